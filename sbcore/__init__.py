@@ -79,4 +79,13 @@ def __dir__() -> list[str]:
 if TYPE_CHECKING:  # for type checkers and IDEs
     from . import hbm  # noqa: F401
     from .errors import InputError, ModelError, RecordingError  # noqa: F401
-    from .model import Arm, Cable, Clamp, ConstantDamping, Damper, InverseFrequencyDamping, Sensor, Weight  # noqa: F401
+    from .model import (  # noqa: F401
+        Arm,
+        Cable,
+        Clamp,
+        ConstantDamping,
+        Damper,
+        InverseFrequencyDamping,
+        Sensor,
+        Weight,
+    )

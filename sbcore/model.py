@@ -256,12 +256,12 @@ class Damper:
             m += a.cable.length_m * a.cable.mass_per_length_kg_m + a.weight.mass_kg
         return m + sum(s.mass_kg for s in self.sensors)
 
-    def replace_arm(self, name: str, **changes: object) -> "Damper":
+    def replace_arm(self, name: str, **changes: object) -> Damper:
         """A copy with arm ``name`` changed by :func:`dataclasses.replace`."""
         arms = tuple(replace(a, **changes) if a.name == name else a for a in self.arms)
         return replace(self, arms=arms)
 
-    def replace_sensor(self, name: str, **changes: object) -> "Damper":
+    def replace_sensor(self, name: str, **changes: object) -> Damper:
         """A copy with sensor ``name`` changed by :func:`dataclasses.replace`."""
         sensors = tuple(replace(s, **changes) if s.name == name else s for s in self.sensors)
         return replace(self, sensors=sensors)

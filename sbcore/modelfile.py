@@ -1,0 +1,357 @@
+"""Read and write damper models in the ``sbcore-damper/1`` JSON format.
+
+Every problem is reported as one :class:`~sbcore.errors.ModelError` naming the file and
+the field (``arms[0].cable.length_m``); nothing is half loaded.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from .errors import ModelError
+from .model import (
+    DEFAULT_CLAMP_INERTIA_KG_M2,
+    Arm,
+    Cable,
+    Clamp,
+    ConstantDamping,
+    Damper,
+    DampingLaw,
+    InverseFrequencyDamping,
+    Sensor,
+    Weight,
+)
+
+__all__ = [
+    "FORMAT",
+    "load_damper",
+    "save_damper",
+    "damper_from_dict",
+    "damper_to_dict",
+    "validate_damper",
+    "write_json_atomic",
+]
+
+FORMAT = "sbcore-damper/1"
+_MISSING = object()
+
+
+class _Reader:
+    """Pulls typed fields out of nested JSON, raising ModelError with the field path."""
+
+    def __init__(self, source: str | None) -> None:
+        self.source = source
+
+    def fail(self, field: str, message: str) -> ModelError:
+        return ModelError(message, file=self.source, field=field or None)
+
+    def obj(self, value: Any, path: str) -> Mapping[str, Any]:
+        if not isinstance(value, Mapping):
+            raise self.fail(path, f"must be a JSON object, got {_kind(value)}")
+        return value
+
+    def get(self, d: Mapping[str, Any], key: str, path: str, default: Any = _MISSING) -> Any:
+        full = f"{path}.{key}" if path else key
+        if key not in d:
+            if default is _MISSING:
+                raise self.fail(full, "is missing")
+            return default
+        return d[key]
+
+    def number(
+        self,
+        d: Mapping[str, Any],
+        key: str,
+        path: str,
+        *,
+        default: Any = _MISSING,
+        positive: bool = False,
+        nonnegative: bool = False,
+        nullable: bool = False,
+    ) -> Any:
+        full = f"{path}.{key}" if path else key
+        value = self.get(d, key, path, default)
+        if value is None and nullable:
+            return None
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise self.fail(full, f"must be a number, got {_kind(value)}")
+        value = float(value)
+        if not math.isfinite(value):
+            raise self.fail(full, "must be finite")
+        if positive and value <= 0:
+            raise self.fail(full, f"must be positive, got {value:g}")
+        if nonnegative and value < 0:
+            raise self.fail(full, f"must not be negative, got {value:g}")
+        return value
+
+    def integer(self, d: Mapping[str, Any], key: str, path: str, default: Any) -> int:
+        full = f"{path}.{key}"
+        value = self.get(d, key, path, default)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or value != int(value):
+            raise self.fail(full, f"must be a whole number, got {_kind(value)}")
+        if value < 1:
+            raise self.fail(full, f"must be at least 1, got {int(value)}")
+        return int(value)
+
+    def string(self, d: Mapping[str, Any], key: str, path: str, default: Any = _MISSING) -> str:
+        full = f"{path}.{key}" if path else key
+        value = self.get(d, key, path, default)
+        if not isinstance(value, str):
+            raise self.fail(full, f"must be a string, got {_kind(value)}")
+        return value
+
+
+def _kind(value: Any) -> str:
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return "true/false"
+    if isinstance(value, str):
+        return f"text {value!r}"
+    if isinstance(value, (int, float)):
+        return f"number {value!r}"
+    if isinstance(value, list):
+        return "a list"
+    return "an object" if isinstance(value, Mapping) else type(value).__name__
+
+
+def _damping(rd: _Reader, value: Any, path: str) -> DampingLaw:
+    d = rd.obj(value, path)
+    law = rd.string(d, "law", path)
+    if law == "constant":
+        return ConstantDamping(rd.number(d, "eta", path, nonnegative=True))
+    if law == "inverse_frequency":
+        return InverseFrequencyDamping(rd.number(d, "eta_i_rad_s", path, nonnegative=True))
+    raise rd.fail(f"{path}.law", f"unknown damping law {law!r} (use 'constant' or 'inverse_frequency')")
+
+
+def damper_from_dict(data: Any, source: str | os.PathLike[str] | None = None) -> Damper:
+    """Build and validate a :class:`Damper` from parsed ``sbcore-damper/1`` JSON.
+
+    Parameters
+    ----------
+    data : dict
+        Parsed JSON.
+    source : str or Path, optional
+        File name used in error messages.
+
+    Raises
+    ------
+    ModelError
+        On the first invalid field, naming it.
+    """
+    rd = _Reader(None if source is None else str(source))
+    top = rd.obj(data, "")
+    fmt = rd.get(top, "format", "")
+    if fmt != FORMAT:
+        raise rd.fail("format", f"unknown format {fmt!r} (expected {FORMAT!r})")
+    name = rd.string(top, "name", "", default="")
+
+    c = rd.obj(rd.get(top, "clamp", ""), "clamp")
+    clamp = Clamp(
+        mass_kg=rd.number(c, "mass_kg", "clamp", nonnegative=True),
+        rotational_stiffness_Nm_per_rad=rd.number(
+            c, "rotational_stiffness_Nm_per_rad", "clamp", default=None, positive=True, nullable=True
+        ),
+        rotational_inertia_kg_m2=rd.number(
+            c, "rotational_inertia_kg_m2", "clamp", default=DEFAULT_CLAMP_INERTIA_KG_M2, nonnegative=True
+        ),
+    )
+
+    arms_raw = rd.get(top, "arms", "")
+    if not isinstance(arms_raw, list) or not 1 <= len(arms_raw) <= 2:
+        raise rd.fail("arms", "must be a list of one or two arms")
+    arms = []
+    for i, raw in enumerate(arms_raw):
+        p = f"arms[{i}]"
+        a = rd.obj(raw, p)
+        side = rd.string(a, "side", p)
+        if side not in ("right", "left"):
+            raise rd.fail(f"{p}.side", f"must be 'right' or 'left', got {side!r}")
+        cp = f"{p}.cable"
+        cd = rd.obj(rd.get(a, "cable", p), cp)
+        cable = Cable(
+            length_m=rd.number(cd, "length_m", cp, positive=True),
+            bending_stiffness_Nm2=rd.number(cd, "bending_stiffness_Nm2", cp, positive=True),
+            mass_per_length_kg_m=rd.number(cd, "mass_per_length_kg_m", cp, positive=True),
+            elements=rd.integer(cd, "elements", cp, 8),
+            damping=_damping(rd, rd.get(cd, "damping", cp), f"{cp}.damping"),
+        )
+        wp = f"{p}.weight"
+        wd = rd.obj(rd.get(a, "weight", p), wp)
+        weight = Weight(
+            mass_kg=rd.number(wd, "mass_kg", wp, nonnegative=True),
+            cg_offset_m=rd.number(wd, "cg_offset_m", wp),
+            inertia_cg_kg_m2=rd.number(wd, "inertia_cg_kg_m2", wp, nonnegative=True),
+        )
+        arms.append(Arm(name=rd.string(a, "name", p), side=side, cable=cable, weight=weight))
+
+    sensors_raw = rd.get(top, "sensors", "", default=[])
+    if not isinstance(sensors_raw, list):
+        raise rd.fail("sensors", "must be a list")
+    sensors = []
+    for i, raw in enumerate(sensors_raw):
+        p = f"sensors[{i}]"
+        s = rd.obj(raw, p)
+        sensors.append(
+            Sensor(
+                name=rd.string(s, "name", p),
+                arm=rd.string(s, "arm", p),
+                position_m=rd.number(s, "position_m", p, nonnegative=True),
+                mass_kg=rd.number(s, "mass_kg", p, default=0.0, nonnegative=True),
+            )
+        )
+    damper = Damper(name=name, clamp=clamp, arms=tuple(arms), sensors=tuple(sensors))
+    validate_damper(damper, source=rd.source)
+    return damper
+
+
+def validate_damper(damper: Damper, source: str | None = None) -> None:
+    """Check the relations between fields that single-field parsing cannot see.
+
+    Raises
+    ------
+    ModelError
+        Naming the field: duplicate names, two arms on one side, a sensor on an unknown
+        arm or off its arm, a non-positive length or stiffness.
+    """
+
+    def fail(field: str, message: str) -> ModelError:
+        return ModelError(message, file=source, field=field)
+
+    if not 1 <= len(damper.arms) <= 2:
+        raise fail("arms", "must hold one or two arms")
+    seen: dict[str, str] = {}
+    for i, a in enumerate(damper.arms):
+        if not a.name or "." in a.name:
+            raise fail(f"arms[{i}].name", "must be a non-empty name without '.'")
+        if a.name in seen or a.name == "clamp":
+            raise fail(f"arms[{i}].name", f"name {a.name!r} is already used")
+        seen[a.name] = "arm"
+        c = a.cable
+        for key in ("length_m", "bending_stiffness_Nm2", "mass_per_length_kg_m"):
+            if not getattr(c, key) > 0:
+                raise fail(f"arms[{i}].cable.{key}", "must be positive")
+        if c.elements < 1:
+            raise fail(f"arms[{i}].cable.elements", "must be at least 1")
+        for key in ("mass_kg", "inertia_cg_kg_m2"):
+            if getattr(a.weight, key) < 0:
+                raise fail(f"arms[{i}].weight.{key}", "must not be negative")
+    if len(damper.arms) == 2 and damper.arms[0].side == damper.arms[1].side:
+        raise fail("arms[1].side", f"both arms are on the {damper.arms[0].side} side")
+    k = damper.clamp.rotational_stiffness_Nm_per_rad
+    if k is not None and not k > 0:
+        raise fail("clamp.rotational_stiffness_Nm_per_rad", "must be positive or null")
+    for i, s in enumerate(damper.sensors):
+        p = f"sensors[{i}]"
+        if not s.name or "." in s.name:
+            raise fail(f"{p}.name", "must be a non-empty name without '.'")
+        if s.name in seen or s.name in ("clamp", "force", "base"):
+            raise fail(f"{p}.name", f"name {s.name!r} is already used")
+        seen[s.name] = "sensor"
+        arm = next((a for a in damper.arms if a.name == s.arm), None)
+        if arm is None:
+            names = ", ".join(repr(a.name) for a in damper.arms)
+            raise fail(f"{p}.arm", f"unknown arm {s.arm!r} (arms: {names})")
+        reach = arm.cable.length_m + max(2.0 * arm.weight.cg_offset_m, 0.0)
+        if s.position_m < 0 or s.position_m > reach + 1e-12:
+            raise fail(
+                f"{p}.position_m",
+                f"{s.position_m:g} m is off arm {arm.name!r} (cable {arm.cable.length_m:g} m, "
+                f"weight to {reach:g} m)",
+            )
+        if s.mass_kg < 0:
+            raise fail(f"{p}.mass_kg", "must not be negative")
+
+
+def load_damper(path: str | os.PathLike[str]) -> Damper:
+    """Read a ``sbcore-damper/1`` JSON file.
+
+    Raises
+    ------
+    ModelError
+        If the file cannot be read, is not JSON, or any field is invalid.
+    """
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8-sig")
+    except OSError as exc:
+        raise ModelError(f"cannot read the file ({exc.strerror or exc})", file=p) from None
+    except UnicodeDecodeError:
+        raise ModelError("is not a UTF-8 text file", file=p) from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ModelError(f"is not valid JSON: {exc.msg}", file=p, line=exc.lineno) from None
+    return damper_from_dict(data, source=str(p))
+
+
+def _damping_to_dict(law: DampingLaw) -> dict[str, Any]:
+    return {"law": law.law, law.coefficient_name: law.coefficient}
+
+
+def damper_to_dict(damper: Damper) -> dict[str, Any]:
+    """The ``sbcore-damper/1`` JSON object of ``damper`` (exact round trip)."""
+    return {
+        "format": FORMAT,
+        "name": damper.name,
+        "clamp": {
+            "mass_kg": damper.clamp.mass_kg,
+            "rotational_stiffness_Nm_per_rad": damper.clamp.rotational_stiffness_Nm_per_rad,
+            "rotational_inertia_kg_m2": damper.clamp.rotational_inertia_kg_m2,
+        },
+        "arms": [
+            {
+                "name": a.name,
+                "side": a.side,
+                "cable": {
+                    "length_m": a.cable.length_m,
+                    "bending_stiffness_Nm2": a.cable.bending_stiffness_Nm2,
+                    "mass_per_length_kg_m": a.cable.mass_per_length_kg_m,
+                    "elements": a.cable.elements,
+                    "damping": _damping_to_dict(a.cable.damping),
+                },
+                "weight": {
+                    "mass_kg": a.weight.mass_kg,
+                    "cg_offset_m": a.weight.cg_offset_m,
+                    "inertia_cg_kg_m2": a.weight.inertia_cg_kg_m2,
+                },
+            }
+            for a in damper.arms
+        ],
+        "sensors": [
+            {"name": s.name, "arm": s.arm, "position_m": s.position_m, "mass_kg": s.mass_kg}
+            for s in damper.sensors
+        ],
+    }
+
+
+def write_json_atomic(data: Any, path: str | os.PathLike[str]) -> None:
+    """Write ``data`` as indented JSON through a temporary file and a rename."""
+    p = Path(path)
+    text = json.dumps(data, indent=2, allow_nan=False) + "\n"
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent or ".")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, p)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def save_damper(damper: Damper, path: str | os.PathLike[str]) -> None:
+    """Write ``damper`` to ``path`` as ``sbcore-damper/1`` JSON, atomically."""
+    validate_damper(damper, source=str(path))
+    write_json_atomic(damper_to_dict(damper), path)

@@ -1,0 +1,303 @@
+"""Linear steady-state response of a damper to harmonic base acceleration.
+
+The response is exact and vectorised over frequencies and over populations of models.
+Each arm on its own (clamp held) has one cable, hence one loss factor, so its dynamic
+stiffness ``EI (1 + i eta(w)) Khat - w^2 M`` is diagonalised at every frequency by the
+undamped modes of ``(Khat, M)``: the receptance is exact modal superposition whatever the
+damping law.  A pitching clamp couples the arms through one DOF, eliminated by a scalar
+Schur complement per frequency.  ``method="direct"`` solves the assembled complex system
+(one batched ``numpy.linalg.solve``) instead, as an independent check.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+import scipy.linalg
+
+from .fe import ArmBlock, Assembly, arm_block, assemble
+from .model import Damper
+
+__all__ = [
+    "FrequencyResponse",
+    "PopulationResponse",
+    "ModeSet",
+    "natural_frequencies",
+    "modes",
+    "frequency_response",
+    "population_response",
+    "acceleration_ratio",
+    "impedance",
+    "dissipated_power",
+]
+
+
+@dataclass(frozen=True, eq=False)
+class FrequencyResponse:
+    """Linear response per unit base acceleration.
+
+    Attributes
+    ----------
+    frequency_hz : ndarray (n,)
+    acceleration : dict
+        Sensor name -> (n,) complex absolute acceleration / base acceleration
+        (the transmissibility, sensor over reference).
+    force : ndarray (n,) complex
+        Clamp force / base acceleration [N per m/s^2].
+    clamp_rotation : ndarray (n,) complex
+        Clamp pitch / base acceleration [rad per m/s^2]; zero for a rigid clamp.
+    """
+
+    frequency_hz: np.ndarray
+    acceleration: dict[str, np.ndarray]
+    force: np.ndarray
+    clamp_rotation: np.ndarray
+
+    @property
+    def omega_rad_s(self) -> np.ndarray:
+        return 2 * np.pi * self.frequency_hz
+
+
+@dataclass(frozen=True, eq=False)
+class PopulationResponse:
+    """:class:`FrequencyResponse` of P models at once: arrays have shape (P, n)."""
+
+    frequency_hz: np.ndarray
+    acceleration: dict[str, np.ndarray]
+    force: np.ndarray
+    clamp_rotation: np.ndarray
+
+    def member(self, i: int) -> FrequencyResponse:
+        """The response of model ``i``."""
+        return FrequencyResponse(
+            self.frequency_hz,
+            {k: v[i] for k, v in self.acceleration.items()},
+            self.force[i],
+            self.clamp_rotation[i],
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class ModeSet:
+    """Undamped modes of a damper.
+
+    Attributes
+    ----------
+    frequency_hz : ndarray (k,)
+        Natural frequencies, ascending.
+    shapes : ndarray (n, k)
+        Mass-normalised mode shapes (relative deflections and rotations).
+    assembly : Assembly
+    """
+
+    frequency_hz: np.ndarray
+    shapes: np.ndarray
+    assembly: Assembly
+
+    def deflection(self, arm: str, positions_m: np.ndarray) -> np.ndarray:
+        """Relative deflection of every mode at ``positions_m`` along ``arm``; (npos, k)."""
+        rows = np.array([self.assembly.interpolation_row(arm, float(s)) for s in positions_m])
+        return rows @ self.shapes
+
+    def clamp_rotation(self) -> np.ndarray:
+        """Clamp pitch of every mode (zeros for a rigid clamp); (k,)."""
+        c = self.assembly.clamp_dof
+        return np.zeros(self.shapes.shape[1]) if c is None else self.shapes[c]
+
+
+def modes(damper: Damper) -> ModeSet:
+    """Undamped natural frequencies and mass-normalised mode shapes of ``damper``."""
+    asm = assemble(damper)
+    eig, shapes = scipy.linalg.eigh(asm.K, asm.M)
+    return ModeSet(np.sqrt(np.clip(eig, 0.0, None)) / (2 * np.pi), shapes, asm)
+
+
+def natural_frequencies(damper: Damper) -> np.ndarray:
+    """Undamped natural frequencies of ``damper`` [Hz], ascending."""
+    asm = assemble(damper)
+    eig = scipy.linalg.eigh(asm.K, asm.M, eigvals_only=True)
+    return np.sqrt(np.clip(eig, 0.0, None)) / (2 * np.pi)
+
+
+def _as_frequencies(freqs_hz: np.ndarray | Sequence[float]) -> np.ndarray:
+    f = np.atleast_1d(np.asarray(freqs_hz, dtype=float))
+    if f.ndim != 1 or not np.all(np.isfinite(f)) or np.any(f <= 0):
+        raise ValueError("frequencies must be a 1-D array of positive finite values [Hz]")
+    return f
+
+
+def _check_same_structure(dampers: Sequence[Damper]) -> None:
+    first = dampers[0]
+    shape = (
+        tuple((a.name, a.side, a.cable.elements) for a in first.arms),
+        first.sensor_names,
+        first.clamp.pitching,
+    )
+    for d in dampers[1:]:
+        other = (
+            tuple((a.name, a.side, a.cable.elements) for a in d.arms),
+            d.sensor_names,
+            d.clamp.pitching,
+        )
+        if other != shape:
+            raise ValueError("population members must share arms, sensors and clamp type")
+
+
+def _stack(blocks: list[ArmBlock], attr: str) -> np.ndarray:
+    """Per-member arrays (P, ...), or a broadcastable (1, ...) when all share one block."""
+    if all(b is blocks[0] for b in blocks):
+        return np.asarray(getattr(blocks[0], attr))[None]
+    return np.stack([np.asarray(getattr(b, attr)) for b in blocks])
+
+
+def _stack_rows(blocks: list[ArmBlock], attr: str, name: str) -> np.ndarray:
+    if all(b is blocks[0] for b in blocks):
+        return np.asarray(getattr(blocks[0], attr)[name])[None]
+    return np.stack([np.asarray(getattr(b, attr)[name]) for b in blocks])
+
+
+def _modal_population(dampers: Sequence[Damper], f: np.ndarray) -> PopulationResponse:
+    first = dampers[0]
+    P = len(dampers)
+    omega = 2 * np.pi * f  # (nf,)
+    w2 = omega**2
+    pitching = first.clamp.pitching
+
+    per_arm = []
+    for i in range(len(first.arms)):
+        blocks = [arm_block(d, i) for d in dampers]
+        EI = np.array([d.arms[i].cable.bending_stiffness_Nm2 for d in dampers])  # (P,)
+        eta = np.stack([d.arms[i].cable.damping.loss_factor(omega) for d in dampers])  # (P, nf)
+        kappa = EI[:, None] * (1 + 1j * eta)  # (P, nf)
+        lam = _stack(blocks, "eig_unit")  # (P|1, k)
+        d_modal = 1.0 / (kappa[..., None] * lam[:, None, :] - w2[None, :, None])  # (P, nf, k)
+        g = _stack(blocks, "modal_load")[:, None, :]  # (P|1, 1, k)
+        per_arm.append((i, blocks, kappa, d_modal, g))
+
+    theta = np.zeros((P, f.size), dtype=complex)
+    if pitching:
+        k_c = np.array([d.clamp.rotational_stiffness_Nm_per_rad for d in dampers])[:, None]
+        J_c = np.array([d.clamp.rotational_inertia_kg_m2 for d in dampers])[:, None]
+        z_cc = k_c - w2[None] * J_c + 0j
+        rhs = np.zeros((P, f.size), dtype=complex)
+        hs = []
+        for _i, blocks, kappa, d_modal, g in per_arm:
+            kcc = np.array([b.stiffness_unit_cc for b in blocks])[:, None]
+            mcc = np.array([b.mass_cc for b in blocks])[:, None]
+            z_cc = z_cc + kappa * kcc - w2[None] * mcc
+            h = (kappa[..., None] * _stack(blocks, "modal_stiffness_unit_c")[:, None, :]
+                 - w2[None, :, None] * _stack(blocks, "modal_mass_c")[:, None, :])
+            hs.append(h)
+            z_cc = z_cc - np.sum(h * h * d_modal, axis=-1)
+            rhs = rhs + np.array([b.load_c for b in blocks])[:, None] - np.sum(h * g * d_modal, axis=-1)
+        theta = rhs / z_cc
+
+    acc: dict[str, np.ndarray] = {}
+    generalised = np.zeros((P, f.size), dtype=complex)  # (M r)^T q
+    rigid = np.array([d.clamp.mass_kg for d in dampers], dtype=float)[:, None] + 0j
+    for a_idx, (i, blocks, _kappa, d_modal, g) in enumerate(per_arm):
+        rhs_modal = g - hs[a_idx] * theta[..., None] if pitching else g
+        q_modal = d_modal * rhs_modal  # (P, nf, k)
+        generalised = generalised - np.sum(g * q_modal, axis=-1)
+        if pitching:
+            generalised = generalised - np.array([b.load_c for b in blocks])[:, None] * theta
+        rigid = rigid + np.array([b.rigid_mass_kg for b in blocks])[:, None]
+        arm_name = first.arms[i].name
+        for s in first.sensors:
+            if s.arm != arm_name:
+                continue
+            row = _stack_rows(blocks, "modal_sensor_rows", s.name)[:, None, :]
+            disp = np.sum(row * q_modal, axis=-1)
+            if pitching:
+                rc = np.array([b.sensor_rows_c[s.name] for b in blocks])[:, None]
+                disp = disp + rc * theta
+            acc[s.name] = 1.0 - w2[None] * disp
+    force = rigid - w2[None] * generalised
+    acc = {s.name: acc[s.name] for s in first.sensors}
+    return PopulationResponse(f, acc, force, theta)
+
+
+def _direct(damper: Damper, f: np.ndarray) -> FrequencyResponse:
+    asm = assemble(damper)
+    omega = 2 * np.pi * f
+    Z = asm.stiffness(omega) - omega[:, None, None] ** 2 * asm.M
+    load = np.broadcast_to(asm.base_load(), (f.size, asm.size))[..., None]
+    q = np.linalg.solve(Z, load)[..., 0]  # (nf, n)
+    acc = {name: 1.0 - omega**2 * (q @ row) for name, row in asm.sensor_rows.items()}
+    theta = q[:, asm.clamp_dof] if asm.clamp_dof is not None else np.zeros(f.size, complex)
+    return FrequencyResponse(f, acc, asm.clamp_force(q, omega), theta)
+
+
+def frequency_response(
+    damper: Damper,
+    freqs_hz: np.ndarray | Sequence[float],
+    *,
+    method: Literal["modal", "direct"] = "modal",
+) -> FrequencyResponse:
+    """Linear steady-state response per unit base acceleration.
+
+    Parameters
+    ----------
+    damper : Damper
+    freqs_hz : array_like (n,)
+        Excitation frequencies [Hz], positive.
+    method : {"modal", "direct"}
+        ``"modal"`` (default): exact per-arm modal superposition with the clamp DOF
+        condensed.  ``"direct"``: batched solve of the assembled complex system.
+
+    Returns
+    -------
+    FrequencyResponse
+        Absolute sensor accelerations / base acceleration, clamp force / base
+        acceleration [N s^2/m], clamp rotation / base acceleration [rad s^2/m].
+    """
+    f = _as_frequencies(freqs_hz)
+    if method == "direct":
+        return _direct(damper, f)
+    if method != "modal":
+        raise ValueError(f"unknown method {method!r}")
+    return _modal_population([damper], f).member(0)
+
+
+def population_response(
+    dampers: Sequence[Damper], freqs_hz: np.ndarray | Sequence[float]
+) -> PopulationResponse:
+    """:func:`frequency_response` of many variants of one model in one vectorised call.
+
+    The members must share arms (names, sides, element counts), sensors and clamp type.
+    Variants that differ only in bending stiffness and damping share their modal data,
+    so the cost is a few array operations of size P x n_freq x n_modes.
+    """
+    if len(dampers) == 0:
+        raise ValueError("empty population")
+    _check_same_structure(dampers)
+    return _modal_population(list(dampers), _as_frequencies(freqs_hz))
+
+
+def acceleration_ratio(response: FrequencyResponse, sensor: str) -> np.ndarray:
+    """The paper's P_aa, defined here as sensor / reference (transmissibility), complex."""
+    return response.acceleration[sensor]
+
+
+def impedance(response: FrequencyResponse) -> np.ndarray:
+    """Mechanical impedance Z = F / v0 at the clamp [N s/m], complex.
+
+    With v0 = a0 / (i w), Z = i w F/a0.
+    """
+    return 1j * response.omega_rad_s * response.force
+
+
+def dissipated_power(response: FrequencyResponse, base_acc_amp_m_s2: np.ndarray | float) -> np.ndarray:
+    """Mean power the exciter puts into the damper, P = 1/2 Re(F v0*) [W].
+
+    Parameters
+    ----------
+    base_acc_amp_m_s2 : float or ndarray (n,)
+        Peak amplitude of the base acceleration [m/s^2].
+    """
+    a0 = np.asarray(base_acc_amp_m_s2, dtype=float)
+    # F = F_unit a0, v0 = a0 / (i w)  ->  1/2 Re(F_unit a0^2 (i / w)) = -a0^2 Im(F_unit) / (2 w)
+    return -0.5 * a0**2 * np.imag(response.force) / response.omega_rad_s
