@@ -1,0 +1,199 @@
+"""Alternating frequency--time (AFT) evaluation of nonlinear forces.
+
+Harmonic coefficients of a scalar periodic signal are stored in the real order
+``a = [a0, c1, s1, c2, s2, ..., cH, sH]``:
+
+    x(tau) = a0 + sum_k (c_k cos k tau + s_k sin k tau),   tau = Omega t,
+
+so the complex amplitude of harmonic k (x = Re(X_k e^{i k tau})) is X_k = c_k - i s_k.
+The nonlinear force is sampled at ``N`` equidistant instants, evaluated in the time domain and
+projected back on the same ``2H + 1`` functions (a discrete Fourier transform written as
+small dense matrices, which is faster than FFT calls for the few harmonics used here).
+Derivatives of the force coefficients with respect to the coefficients of x are formed from
+the analytic derivatives of the time-domain law (``P diag(df/dx) E``), so the Jacobian is exact
+for the discretised problem.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = [
+    "FourierBasis",
+    "default_time_samples",
+    "GroupForces",
+    "cubic_forces",
+    "tanh_friction_forces",
+    "jenkins_forces",
+    "to_complex",
+    "from_complex",
+]
+
+
+def default_time_samples(harmonics: int) -> int:
+    """Default number of time samples per period: a power of two >= max(64, 8 H)."""
+    return int(2 ** np.ceil(np.log2(max(64, 8 * harmonics))))
+
+
+@dataclass(frozen=True)
+class FourierBasis:
+    """Synthesis and analysis matrices for ``H`` harmonics and ``N`` samples per period.
+
+    Attributes
+    ----------
+    E : ndarray (N, 2H+1)
+        Synthesis: x(tau_j) = E @ a.
+    Ed : ndarray (N, 2H+1)
+        Derivative with respect to tau: dx/dtau (tau_j) = Ed @ a (velocity = Omega Ed @ a).
+    P : ndarray (2H+1, N)
+        Analysis (least squares = discrete Fourier transform): a = P @ x.
+    nabla : ndarray (2H+1, 2H+1)
+        d/dtau in coefficient space: Ed = E @ nabla.
+    """
+
+    harmonics: int
+    samples: int
+    E: np.ndarray
+    Ed: np.ndarray
+    P: np.ndarray
+    nabla: np.ndarray
+
+    @classmethod
+    def create(cls, harmonics: int, samples: int | None = None) -> FourierBasis:
+        H = int(harmonics)
+        if H < 1:
+            raise ValueError("harmonics must be >= 1")
+        N = default_time_samples(H) if samples is None else int(samples)
+        if N < 2 * H + 2:
+            raise ValueError(f"need at least 2H + 2 = {2 * H + 2} time samples, got {N}")
+        tau = 2.0 * np.pi * np.arange(N) / N
+        k = np.arange(1, H + 1)
+        E = np.ones((N, 2 * H + 1))
+        E[:, 1::2] = np.cos(np.outer(tau, k))
+        E[:, 2::2] = np.sin(np.outer(tau, k))
+        P = E.T * (2.0 / N)
+        P[0] *= 0.5
+        nabla = np.zeros((2 * H + 1, 2 * H + 1))
+        for kk in range(1, H + 1):
+            c, s = 2 * kk - 1, 2 * kk
+            nabla[c, s] = kk  # d/dtau (s sin k tau) = k s cos k tau
+            nabla[s, c] = -kk  # d/dtau (c cos k tau) = -k c sin k tau
+        return cls(H, N, E, E @ nabla, P, nabla)
+
+
+def to_complex(a: np.ndarray) -> np.ndarray:
+    """Complex harmonic amplitudes (H+1, ...) from real coefficients (2H+1, ...).
+
+    Row 0 is the mean, row k the amplitude X_k = c_k - i s_k of x = Re(X_k e^{i k tau}).
+    """
+    a = np.asarray(a)
+    out = np.empty((1 + (a.shape[0] - 1) // 2,) + a.shape[1:], dtype=complex)
+    out[0] = a[0]
+    out[1:] = a[1::2] - 1j * a[2::2]
+    return out
+
+
+def from_complex(X: np.ndarray) -> np.ndarray:
+    """Real coefficients (2H+1, ...) from complex amplitudes (H+1, ...) (inverse of to_complex)."""
+    X = np.asarray(X, dtype=complex)
+    out = np.empty((2 * X.shape[0] - 1,) + X.shape[1:])
+    out[0] = X[0].real
+    out[1::2] = X[1:].real
+    out[2::2] = -X[1:].imag
+    return out
+
+
+@dataclass(frozen=True)
+class GroupForces:
+    """Force coefficients of a group of m scalar elements and their derivatives.
+
+    Attributes
+    ----------
+    F : ndarray (2H+1, m)
+        Harmonic coefficients of each element's force.
+    dF_da : ndarray (m, 2H+1, 2H+1)
+        Derivative of F[:, e] with respect to the coefficients of that element's coordinate.
+    dF_dv : ndarray (m, 2H+1, 2H+1) or None
+        P diag(df/dv) E: the part due to the velocity (None if the law is rate-independent);
+        used by Hill's stability method.
+    dF_dOmega : ndarray (2H+1, m) or None
+        Derivative with respect to the excitation frequency at fixed coefficients.
+    """
+
+    F: np.ndarray
+    dF_da: np.ndarray
+    dF_dv: np.ndarray | None
+    dF_dOmega: np.ndarray | None
+
+
+def cubic_forces(basis: FourierBasis, a: np.ndarray, k3: np.ndarray) -> GroupForces:
+    """Cubic springs f = k3 x^3; ``a`` (2H+1, m) coefficients of x, ``k3`` (m,)."""
+    x = basis.E @ a
+    f = k3 * x**3
+    dfdx = 3.0 * k3 * x**2
+    dF = np.einsum("kj,je,jl->ekl", basis.P, dfdx, basis.E, optimize=True)
+    return GroupForces(basis.P @ f, dF, None, None)
+
+
+def tanh_friction_forces(
+    basis: FourierBasis, a: np.ndarray, omega: float, slip: np.ndarray, v_eps: np.ndarray
+) -> GroupForces:
+    """Regularised Coulomb friction f = F_s tanh(x' / v_eps), x' = Omega dx/dtau."""
+    xd_tau = basis.Ed @ a
+    v = omega * xd_tau
+    t = np.tanh(v / v_eps)
+    f = slip * t
+    dfdv = slip * (1.0 - t * t) / v_eps
+    dF_dv = np.einsum("kj,je,jl->ekl", basis.P, dfdv, basis.E, optimize=True)
+    dF_da = omega * np.einsum("ekl,lm->ekm", dF_dv, basis.nabla)
+    dF_dOmega = basis.P @ (dfdv * xd_tau)
+    return GroupForces(basis.P @ f, dF_da, dF_dv, dF_dOmega)
+
+
+def jenkins_forces(
+    basis: FourierBasis, a: np.ndarray, stiffness: np.ndarray, slip: np.ndarray
+) -> GroupForces:
+    """Jenkins elements (spring k in series with a slider of force F_s), marched over time.
+
+    The slider starts at the mean of x (force k (x(0) - a0), clipped to +-F_s); the march runs
+    over two periods and the second is kept, which is the periodic state once the element has
+    slipped (and the centred stuck state otherwise).  The derivative of the force with respect
+    to the coefficients is propagated along the march: during stick df = k dx + df_prev, during
+    slip df = 0.
+    """
+    E = basis.E
+    N, nc = E.shape
+    m = a.shape[1]
+    x = E @ a  # (N, m)
+    k = stiffness
+    f = k * (x[0] - a[0])
+    g = k[:, None] * (E[0] - np.eye(nc)[0])[None, :]  # (m, nc)
+    over = np.abs(f) > slip
+    f = np.where(over, np.sign(f) * slip, f)
+    g[over] = 0.0
+    dx = np.diff(x, axis=0, append=x[:1])  # dx[j] = x[j+1] - x[j] (cyclic)
+    dE = np.diff(E, axis=0, append=E[:1])
+    fs = np.empty((N, m))
+    gs = np.empty((N, m, nc))
+    kdE = k[:, None, None] * dE[None, :, :]  # (m, N, nc)
+    for sweep in range(2):
+        for j in range(N):
+            # step from sample j-1 to j (cyclic)
+            jp = j - 1
+            if sweep == 0 and j == 0:
+                trial_f = f
+                trial_g = g
+            else:
+                trial_f = f + k * dx[jp]
+                trial_g = g + kdE[:, jp, :]
+            slipping = np.abs(trial_f) >= slip
+            f = np.where(slipping, np.sign(trial_f) * slip, trial_f)
+            g = np.where(slipping[:, None], 0.0, trial_g)
+            if sweep == 1:
+                fs[j] = f
+                gs[j] = g
+    F = basis.P @ fs
+    dF = np.einsum("kj,jel->ekl", basis.P, gs, optimize=True)
+    return GroupForces(F, dF, None, None)

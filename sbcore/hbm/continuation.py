@@ -1,0 +1,206 @@
+"""Pseudo-arc-length continuation of the forced response in the excitation frequency.
+
+The path y(s) = (X(s), Omega(s)) is followed with a tangent predictor and a Newton corrector
+on the extended system
+
+    R(X, Omega) = 0,   t . (y - y_pred) = 0,
+
+in scaled variables (X / x_scale, Omega / omega_scale), so that turning points (jumps of the
+response) are passed in either sweep direction.  The step length adapts to the corrector's
+iteration count and to the turn of the tangent.  :func:`iter_continuation` is a generator of
+:class:`~sbcore.hbm.branch.Solution` points (stop it whenever you like);
+:func:`continuation` collects it into a :class:`~sbcore.hbm.branch.Branch`.
+
+When the corrector fails even at the minimum step, the failed point is yielded with
+``converged=False`` and the path is resumed by a fixed-frequency solve a little further on.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import numpy as np
+
+from .branch import Branch, Solution
+from .residual import HarmonicProblem, resolve_system
+from .solve import DEFAULT_TOLERANCE, newton
+from .stability import hill_stable
+from .system import System
+
+__all__ = ["iter_continuation", "continuation", "collect"]
+
+
+def _x_scale(system: System, problem: HarmonicProblem, w0: float, w1: float) -> float:
+    ws = np.linspace(min(w0, w1), max(w0, w1), 201)
+    amp = max(float(np.max(np.abs(system.linear_response(w)))) for w in ws)
+    return amp if amp > 0 else 1.0
+
+
+def iter_continuation(system: System, omega_start: float, omega_end: float, harmonics: int = 1, *,
+                      samples: int | None = None, step: float = 0.02, max_step: float = 0.1,
+                      min_step: float = 1e-5, max_points: int = 2000, tol: float = DEFAULT_TOLERANCE,
+                      stability: bool = True, initial: np.ndarray | None = None,
+                      x_scale: float | None = None) -> Iterator[Solution]:
+    """Yield solution points along the forced-response path from omega_start to omega_end.
+
+    Parameters
+    ----------
+    system : System
+    omega_start, omega_end : float
+        Sweep limits [rad/s]; ``omega_end < omega_start`` sweeps downwards.
+    harmonics : int
+        Number of harmonics H (1 = describing function).
+    samples : int or None
+        AFT time samples per period.
+    step, max_step, min_step : float
+        Initial, largest and smallest arc-length step in scaled units: the frequency is scaled
+        by |omega_end - omega_start| and the coefficients by ``x_scale``, so a step of 0.02 is
+        about 2 % of the sweep.
+    max_points : int
+        Safety limit on the number of points.
+    tol : float
+        Relative residual tolerance ||R|| / ||F||.
+    stability : bool
+        Evaluate Hill stability at every point.
+    initial : ndarray (2H+1, n) or None
+        Initial guess at omega_start (default: linear response).
+    x_scale : float or None
+        Scale of the coefficients; default the peak linear response amplitude over the sweep.
+
+    Yields
+    ------
+    Solution
+        In path order; the last point is at ``omega_end`` unless the path turned back for good
+        or ``max_points`` was reached.
+    """
+    system = resolve_system(system, omega_start)
+    problem = HarmonicProblem(system, harmonics, samples)
+    direction = 1.0 if omega_end >= omega_start else -1.0
+    xs = _x_scale(system, problem, omega_start, omega_end) if x_scale is None else float(x_scale)
+    ws = abs(omega_end - omega_start) or abs(omega_start) or 1.0
+    size = problem.size
+    fnorm = max(float(np.linalg.norm(problem.fex)), 1e-300)
+
+    def point(x: np.ndarray, w: float, ok: bool, r: float, it: int) -> Solution:
+        st = hill_stable(problem, x, w) if (stability and ok) else (False if stability else None)
+        return Solution(float(w), x.reshape(problem.nc, problem.n).copy(), ok, r, it, st)
+
+    def tangent(x: np.ndarray, w: float, prev: np.ndarray) -> np.ndarray:
+        _, J, dw = problem.evaluate(x, w)
+        A = np.vstack([np.hstack([J * xs, (dw * ws)[:, None]]), prev[None, :]])
+        b = np.zeros(size + 1)
+        b[-1] = 1.0
+        try:
+            t = np.linalg.solve(A, b)
+        except np.linalg.LinAlgError:
+            t = np.linalg.lstsq(A, b, rcond=None)[0]
+        t /= np.linalg.norm(t)
+        return t if t @ prev >= 0 else -t
+
+    def corrector(yp: np.ndarray, t: np.ndarray, max_iter: int = 12) -> tuple[np.ndarray, bool, float, int]:
+        y = yp.copy()
+        r = np.inf
+        for it in range(1, max_iter + 1):
+            x, w = y[:-1] * xs, y[-1] * ws
+            R, J, dw = problem.evaluate(x, w)
+            r = float(np.linalg.norm(R)) / fnorm
+            g = t @ (y - yp)
+            if r <= tol and abs(g) < 1e-10:
+                return y, True, r, it - 1
+            A = np.vstack([np.hstack([J * xs, (dw * ws)[:, None]]), t[None, :]])
+            try:
+                dy = np.linalg.solve(A, -np.concatenate([R, [g]]))
+            except np.linalg.LinAlgError:
+                return y, False, r, it
+            y = y + dy
+            if not np.all(np.isfinite(y)):
+                return yp, False, np.inf, it
+        x, w = y[:-1] * xs, y[-1] * ws
+        r = float(np.linalg.norm(problem.evaluate(x, w)[0])) / fnorm
+        return y, r <= tol, r, max_iter
+
+    # starting point
+    x0 = problem.linear_guess(omega_start) if initial is None else np.asarray(initial, float).reshape(-1)
+    res = newton(problem, omega_start, x0, tol=tol)
+    yield point(res.x, omega_start, res.converged, res.residual, res.iterations)
+    y = np.concatenate([res.x / xs, [omega_start / ws]])
+    prev = np.zeros(size + 1)
+    prev[-1] = direction
+    t = tangent(res.x, omega_start, prev)
+    ds = step
+    count = 1
+    w_end_s = omega_end / ws
+    while count < max_points:
+        yp = y + ds * t
+        yn, ok, r, it = corrector(yp, t)
+        if ok and ds > min_step and np.linalg.norm(yn - yp) > 0.5 * ds:
+            ok = False  # the corrector wandered off (possibly to another branch)
+        if ok:
+            tn = tangent(yn[:-1] * xs, yn[-1] * ws, t)
+            turn = float(np.clip(tn @ t, -1.0, 1.0))
+            if turn < np.cos(np.radians(20.0)) and ds > min_step:
+                ds = max(ds * 0.5, min_step)  # tangent turned too fast: retry shorter
+                continue
+        else:
+            if ds > min_step:
+                ds = max(ds * 0.5, min_step)
+                continue
+            # give up on arc length here: report the failure and restart a little further on
+            count += 1
+            yield point(yn[:-1] * xs, yn[-1] * ws, False, r, it)
+            w_next = y[-1] * ws + direction * 0.01 * ws
+            if direction * (w_next - omega_end) > 0:
+                return
+            res = newton(problem, w_next, y[:-1] * xs, tol=tol)
+            count += 1
+            yield point(res.x, w_next, res.converged, res.residual, res.iterations)
+            y = np.concatenate([res.x / xs, [w_next / ws]])
+            prev = np.zeros(size + 1)
+            prev[-1] = direction
+            t = tangent(res.x, w_next, prev)
+            ds = step
+            continue
+        # passed the end frequency? finish exactly at omega_end
+        if direction * (yn[-1] - w_end_s) >= 0:
+            frac = (w_end_s - y[-1]) / (yn[-1] - y[-1]) if yn[-1] != y[-1] else 1.0
+            xg = (y[:-1] + frac * (yn[:-1] - y[:-1])) * xs
+            res = newton(problem, omega_end, xg, tol=tol)
+            yield point(res.x, omega_end, res.converged, res.residual, res.iterations)
+            return
+        count += 1
+        yield point(yn[:-1] * xs, yn[-1] * ws, True, r, it)
+        y, t = yn, tn
+        if it <= 3:
+            ds = min(ds * 1.5, max_step)
+        elif it > 6:
+            ds = max(ds * 0.7, min_step)
+
+
+def collect(points: Iterator[Solution] | list[Solution]) -> Branch:
+    """Assemble solution points into a :class:`Branch`."""
+    pts = list(points)
+    if not pts:
+        raise ValueError("no points to collect")
+    return Branch(
+        omega=np.array([p.omega for p in pts]),
+        coefficients=np.array([p.coefficients for p in pts]),
+        converged=np.array([p.converged for p in pts], dtype=bool),
+        stable=np.array([True if p.stable is None else p.stable for p in pts], dtype=bool),
+        residual=np.array([p.residual for p in pts]),
+    )
+
+
+def continuation(system: System, omega_start: float, omega_end: float, harmonics: int = 1,
+                 **options: object) -> Branch:
+    """Forced response along the solution path from omega_start to omega_end [rad/s].
+
+    Follows turning points in either sweep direction; ``harmonics=1`` is the seed paper's
+    describing-function method, more harmonics use AFT.  Keyword options are those of
+    :func:`iter_continuation`.
+
+    Returns
+    -------
+    Branch
+        Points in path order with per-point ``converged`` and Hill ``stable`` flags.
+    """
+    return collect(iter_continuation(system, omega_start, omega_end, harmonics, **options))

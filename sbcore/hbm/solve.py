@@ -1,0 +1,104 @@
+"""Newton solution of the harmonic-balance equations at a fixed frequency."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .branch import Solution
+from .residual import HarmonicProblem, resolve_system
+from .system import System
+
+__all__ = ["solve", "newton", "NewtonResult", "DEFAULT_TOLERANCE"]
+
+#: Default tolerance on ||R|| / ||F_ex|| (relative residual).
+DEFAULT_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True)
+class NewtonResult:
+    x: np.ndarray
+    converged: bool
+    residual: float
+    iterations: int
+
+
+def newton(problem: HarmonicProblem, omega: float, x0: np.ndarray, *, tol: float = DEFAULT_TOLERANCE,
+           max_iter: int = 40) -> NewtonResult:
+    """Damped Newton iteration on R(X, omega) = 0 with the analytic Jacobian.
+
+    Parameters
+    ----------
+    problem : HarmonicProblem
+    omega : float
+        Excitation frequency [rad/s].
+    x0 : ndarray (size,)
+        Initial coefficients.
+    tol : float
+        Convergence when ||R|| <= tol ||F_ex||.
+    max_iter : int
+        Iteration limit.
+    """
+    scale = max(float(np.linalg.norm(problem.fex)), 1e-300)
+    x = np.array(x0, dtype=float)
+    R, J, _ = problem.evaluate(x, omega)
+    r = float(np.linalg.norm(R)) / scale
+    for it in range(1, max_iter + 1):
+        if r <= tol:
+            return NewtonResult(x, True, r, it - 1)
+        try:
+            dx = np.linalg.solve(J, -R)
+        except np.linalg.LinAlgError:
+            dx = np.linalg.lstsq(J, -R, rcond=None)[0]
+        step = 1.0
+        for _ in range(8):  # backtracking on the residual norm
+            xn = x + step * dx
+            Rn, Jn, _ = problem.evaluate(xn, omega)
+            rn = float(np.linalg.norm(Rn)) / scale
+            if rn < r or step < 0.02:
+                break
+            step *= 0.5
+        x, R, J, r = xn, Rn, Jn, rn
+    return NewtonResult(x, r <= tol, r, max_iter)
+
+
+def solve(system: System, omega: float, harmonics: int = 1, *, initial: np.ndarray | None = None,
+          samples: int | None = None, tol: float = DEFAULT_TOLERANCE, max_iter: int = 40,
+          stability: bool = False) -> Solution:
+    """Periodic forced response at one frequency by harmonic balance.
+
+    Parameters
+    ----------
+    system : System
+    omega : float
+        Excitation frequency Omega [rad/s], > 0.
+    harmonics : int
+        Number of harmonics H; 1 is the describing-function (single-term) method.
+    initial : ndarray (2H+1, n) or None
+        Initial coefficients; default: the linear response.
+    samples : int or None
+        AFT time samples per period.
+    tol : float
+        Relative residual tolerance ||R|| / ||F||.
+    max_iter : int
+        Newton iteration limit.
+    stability : bool
+        Also evaluate Hill stability.
+
+    Returns
+    -------
+    Solution
+        ``converged`` is False (and ``residual`` tells by how much) when Newton failed.
+    """
+    system = resolve_system(system, omega)
+    problem = HarmonicProblem(system, harmonics, samples)
+    x0 = problem.linear_guess(omega) if initial is None else np.asarray(initial, float).reshape(-1)
+    res = newton(problem, omega, x0, tol=tol, max_iter=max_iter)
+    stable = None
+    if stability:
+        from .stability import hill_stable
+
+        stable = hill_stable(problem, res.x, omega)
+    return Solution(float(omega), res.x.reshape(problem.nc, problem.n), res.converged,
+                    res.residual, res.iterations, stable)
