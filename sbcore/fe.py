@@ -121,14 +121,15 @@ class ArmBlock:
     mass_cc: float  # this arm's contribution to the clamp-rotation diagonal
     stiffness_unit_cc: float
     influence: np.ndarray  # (n,) r
+    load: np.ndarray  # (n,) -(M r) including the root's rigid motion, per unit base acc.
     load_c: float  # this arm's part of -(M r) on the clamp rotation
     sensor_rows: dict[str, np.ndarray]  # name -> (n,) interpolation rows
     sensor_rows_c: dict[str, float]  # name -> coefficient of the clamp rotation
-    rigid_mass_kg: float  # r^T M r of this arm (cable + weight + sensors)
+    rigid_mass_kg: float  # r^T M r of this arm with its root (cable + weight + sensors)
     # modal data of (stiffness_unit, mass) with the clamp held: mass-normalised shapes
     eig_unit: np.ndarray  # (modes,) eigenvalues for EI = 1 [1/(kg m^3) ...]
     shapes: np.ndarray  # (n, modes)
-    modal_load: np.ndarray  # (modes,) shapes^T (-M r)
+    modal_load: np.ndarray  # (modes,) shapes^T load
     modal_mass_c: np.ndarray  # (modes,) shapes^T mass_c
     modal_stiffness_unit_c: np.ndarray  # (modes,) shapes^T stiffness_unit_c
     modal_sensor_rows: dict[str, np.ndarray]  # name -> (modes,)
@@ -163,25 +164,23 @@ def _arm_block(arm: Arm, sensors: tuple[Sensor, ...]) -> ArmBlock:
     h = cable.length_m / n_el
     n = 2 * n_el
     ke, me = beam_stiffness(h), beam_mass(h) * cable.mass_per_length_kg_m
-    # Extended arm matrices with index n holding the root rotation (in the arm frame);
-    # the root deflection is fixed (v = 0 relative to the clamp) and dropped.
-    size = n + 1
+    # Extended arm matrices: index n holds the root rotation (arm frame) and n + 1 the
+    # root deflection, which is zero relative to the clamp but moves with the base, so
+    # it carries inertia into the base load and the clamp force.
+    size = n + 2
     M = np.zeros((size, size))
     K = np.zeros((size, size))
 
     def ext(idx: np.ndarray) -> np.ndarray:
-        # root rotation -> n, root deflection -> dropped (-1 handled by mask)
         out = idx.copy()
         out[idx == -1] = n  # root rotation
-        out[idx == -2] = -1  # root deflection
+        out[idx == -2] = n + 1  # root deflection
         return out
 
     for idx, _ in _element_map(n_el):
         g = ext(idx)
-        keep = g >= 0
-        gi = g[keep]
-        M[np.ix_(gi, gi)] += me[np.ix_(keep, keep)]
-        K[np.ix_(gi, gi)] += ke[np.ix_(keep, keep)]
+        M[np.ix_(g, g)] += me
+        K[np.ix_(g, g)] += ke
 
     # rigid weight on the last node (v_n, th_n) = (n-2, n-1)
     m, xbar = weight.mass_kg, weight.cg_offset_m
@@ -194,14 +193,15 @@ def _arm_block(arm: Arm, sensors: tuple[Sensor, ...]) -> ArmBlock:
         e, local, _ = _interpolation(arm, s.position_m)
         g = ext(np.array([2 * e - 2, 2 * e - 1, 2 * e, 2 * e + 1]))
         row = np.zeros(size)
-        keep = g >= 0
-        row[g[keep]] += local[keep]
-        rows[s.name] = row
+        row[g] += local
         if s.mass_kg:
             M += s.mass_kg * np.outer(row, row)
+        row[n + 1] = 0.0  # relative deflection: the root does not move relative to the clamp
+        rows[s.name] = row
 
     r = np.zeros(size)
     r[0:n:2] = 1.0
+    r[n + 1] = 1.0
     Mr = M @ r
     Ma, Ka = M[:n, :n], K[:n, :n]
     eig, shapes = scipy.linalg.eigh(Ka, Ma)
@@ -221,10 +221,11 @@ def _arm_block(arm: Arm, sensors: tuple[Sensor, ...]) -> ArmBlock:
         mass_cc=float(M[n, n]),
         stiffness_unit_cc=float(K[n, n]),
         influence=r[:n].copy(),
+        load=-Mr[:n],
         load_c=float(-Mr[n]) * arm.direction,
         sensor_rows={k: v[:n].copy() for k, v in rows.items()},
         sensor_rows_c={k: float(v[n]) * arm.direction for k, v in rows.items()},
-        rigid_mass_kg=float(r[:n] @ Mr[:n]),
+        rigid_mass_kg=float(r @ Mr),
     )
 
 
@@ -262,7 +263,13 @@ class Assembly:
     cable_K : tuple of ndarray (n, n)
         Each arm's cable stiffness alone, real EI; ``K = sum(cable_K) + clamp spring``.
     r : ndarray (n,)
-        Influence vector; the base load is ``-M @ r * a0``.
+        Influence vector (1 on deflections, 0 on rotations).
+    load : ndarray (n,)
+        Base load per unit base acceleration [N per m/s^2]: ``-M_ext r_ext`` where the
+        extension includes each cable root, which moves with the base; equals ``-M @ r``
+        plus the root nodes' consistent-mass coupling.  Use it (or :meth:`base_load`).
+    rigid_mass_kg : float
+        ``r_ext^T M_ext r_ext``: mass of cables, weights and sensors (clamp excluded).
     sensor_rows : dict
         Sensor name -> (n,) row; the sensor's relative deflection is ``row @ q``.
     elements : tuple of ElementDofs
@@ -278,6 +285,8 @@ class Assembly:
     K: np.ndarray
     cable_K: tuple[np.ndarray, ...]
     r: np.ndarray
+    load: np.ndarray
+    rigid_mass_kg: float
     sensor_rows: dict[str, np.ndarray]
     elements: tuple[ElementDofs, ...]
     arm_dofs: tuple[np.ndarray, ...]
@@ -302,14 +311,14 @@ class Assembly:
         return out
 
     def base_load(self) -> np.ndarray:
-        """Load vector per unit base acceleration, ``-M r`` [N per m/s^2]."""
-        return -self.M @ self.r
+        """Load vector per unit base acceleration [N per m/s^2] (see ``load``)."""
+        return self.load
 
     def clamp_force(self, q: np.ndarray, omega_rad_s: np.ndarray) -> np.ndarray:
         """Clamp force per unit base acceleration for relative displacements ``q`` (..., n)."""
         omega = np.asarray(omega_rad_s, dtype=float)
-        rigid = float(self.r @ self.M @ self.r) + self.clamp_mass_kg
-        return rigid - omega**2 * (q @ (self.M @ self.r))
+        # F = sum of absolute inertia forces = rigid mass + (M_ext r_ext)^T q''
+        return self.rigid_mass_kg + self.clamp_mass_kg + omega**2 * (q @ self.load)
 
     def interpolation_row(self, arm: str, position_m: float) -> np.ndarray:
         """Row giving the relative deflection at ``position_m`` along ``arm`` (cable or weight)."""
@@ -341,12 +350,13 @@ def assemble(damper: Damper) -> Assembly:
     M = np.zeros((n, n))
     K = np.zeros((n, n))
     r = np.zeros(n)
+    load = np.zeros(n)
     cable_K = []
     arm_dofs = []
     rows: dict[str, np.ndarray] = {}
     elements: list[ElementDofs] = []
     start = 0
-    for i, (arm, b, size) in enumerate(zip(damper.arms, blocks, sizes)):
+    for i, (arm, b, size) in enumerate(zip(damper.arms, blocks, sizes, strict=True)):
         idx = np.arange(start, start + size)
         arm_dofs.append(idx)
         EI = arm.cable.bending_stiffness_Nm2
@@ -354,10 +364,12 @@ def assemble(damper: Damper) -> Assembly:
         M[np.ix_(idx, idx)] += b.mass
         Kc[np.ix_(idx, idx)] += EI * b.stiffness_unit
         r[idx] = b.influence
+        load[idx] = b.load
         if c is not None:
             M[idx, c] += b.mass_c
             M[c, idx] += b.mass_c
             M[c, c] += b.mass_cc
+            load[c] += b.load_c
             Kc[idx, c] += EI * b.stiffness_unit_c
             Kc[c, idx] += EI * b.stiffness_unit_c
             Kc[c, c] += EI * b.stiffness_unit_cc
@@ -385,7 +397,8 @@ def assemble(damper: Damper) -> Assembly:
         K[c, c] += damper.clamp.rotational_stiffness_Nm_per_rad
     rows = {s.name: rows[s.name] for s in damper.sensors}
     return Assembly(
-        damper=damper, M=M, K=K, cable_K=tuple(cable_K), r=r, sensor_rows=rows,
+        damper=damper, M=M, K=K, cable_K=tuple(cable_K), r=r, load=load,
+        rigid_mass_kg=sum(b.rigid_mass_kg for b in blocks), sensor_rows=rows,
         elements=tuple(elements), arm_dofs=tuple(arm_dofs), clamp_dof=c,
         clamp_mass_kg=damper.clamp.mass_kg,
     )
