@@ -1,0 +1,175 @@
+"""The typed outcome of a fit and its ``sbcore-fit/1`` JSON form."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..model import Damper
+
+__all__ = ["FitProgress", "FitResult", "write_json_atomic"]
+
+FORMAT = "sbcore-fit/1"
+
+
+@dataclass(frozen=True)
+class FitProgress:
+    """Progress of a running fit (one per GA generation and per polish stage).
+
+    Attributes
+    ----------
+    stage : {"ga", "polish", "done"}
+    generation : int
+        GA generation (0 = initial population); the last one during polish.
+    best_cost : float
+        Best objective value so far.
+    best_parameters : mapping str -> float
+        Result key -> value of the best individual so far.
+    evaluations : int
+        Model evaluations so far (one per parameter vector and all its recordings).
+    elapsed_s : float
+        Wall time since the start [s].
+    """
+
+    stage: str
+    generation: int
+    best_cost: float
+    best_parameters: Mapping[str, float]
+    evaluations: int
+    elapsed_s: float
+
+
+@dataclass(frozen=True, eq=False)
+class FitResult:
+    """Identified parameters with their uncertainty.
+
+    Attributes
+    ----------
+    parameters : mapping str -> float
+        Fitted values by name (``spec/formats.md`` section 3); a per-recording parameter
+        appears once per recording as ``name[label]``; tied parameters are included.
+    standard_errors : mapping str -> float
+        One standard error per free coordinate (same keys, tied ones excluded), from
+        the Jacobian and the residual variance; ``inf`` if not identifiable.
+    correlation_names : tuple of str
+        Order of the rows of ``correlations``.
+    correlations : numpy.ndarray
+        (k, k) correlation matrix of the free coordinates.
+    cost : float
+        Objective value at the result, with the noise weights given to the fit.
+    objective : str
+        ``"log"`` or ``"paper"``.
+    model : str
+        Model evaluator, ``"linear"`` or ``"harmonic_balance"``.
+    paper_error : float
+        The paper's error (mean absolute transmissibility-magnitude difference within
+        +/- 1 Hz of each measured resonance) at the result; NaN without accelerations.
+    evaluations : int
+        Model evaluations (parameter vectors) in total.
+    generations : int
+        GA generations run.
+    time_s : float
+        Wall time [s].
+    seed : int
+        Seed of the random generator; the same seed reproduces the fit.
+    cancelled : bool
+        Stopped before the end; the parameters are the best found so far.
+    damper : Damper
+        The fitted model (per-recording parameters at the first recording's values).
+    recording_labels : tuple of str
+    recording_dampers : tuple of Damper
+        The fitted model of each recording.
+    n_residuals : int
+        Real residuals used for the standard errors.
+    residual_variance : float
+        ``s^2`` of the weighted log residuals (about 1 when the noise model is right).
+    """
+
+    parameters: Mapping[str, float]
+    standard_errors: Mapping[str, float]
+    correlation_names: tuple[str, ...]
+    correlations: np.ndarray
+    cost: float
+    objective: str
+    model: str
+    paper_error: float
+    evaluations: int
+    generations: int
+    time_s: float
+    seed: int
+    cancelled: bool
+    damper: Damper
+    recording_labels: tuple[str, ...] = ()
+    recording_dampers: tuple[Damper, ...] = ()
+    n_residuals: int = 0
+    residual_variance: float = float("nan")
+    history: tuple[float, ...] = field(default=(), repr=False)
+
+    def fitted_damper(self, recording: int | str | None = None) -> Damper:
+        """The fitted model, or that of one recording (index or label)."""
+        if recording is None:
+            return self.damper
+        if isinstance(recording, str):
+            recording = self.recording_labels.index(recording)
+        return self.recording_dampers[recording]
+
+    def correlation(self, a: str, b: str) -> float:
+        """Correlation coefficient of two fitted coordinates."""
+        i, j = self.correlation_names.index(a), self.correlation_names.index(b)
+        return float(self.correlations[i, j])
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``sbcore-fit/1`` JSON object (non-finite numbers become ``null``)."""
+        from ..modelfile import damper_to_dict
+
+        def num(v: float) -> float | None:
+            return float(v) if math.isfinite(v) else None
+
+        return {
+            "format": FORMAT,
+            "parameters": {k: num(v) for k, v in self.parameters.items()},
+            "standard_errors": {k: num(v) for k, v in self.standard_errors.items()},
+            "cost": num(self.cost),
+            "evaluations": int(self.evaluations),
+            "seed": int(self.seed),
+            "model": damper_to_dict(self.damper),
+            "objective": self.objective,
+            "model_kind": self.model,
+            "paper_error": num(self.paper_error),
+            "correlations": {
+                "names": list(self.correlation_names),
+                "matrix": [[num(v) for v in row] for row in np.asarray(self.correlations)],
+            },
+            "generations": int(self.generations),
+            "time_s": float(self.time_s),
+            "cancelled": bool(self.cancelled),
+            "residual_variance": num(self.residual_variance),
+            "recordings": list(self.recording_labels),
+        }
+
+    def to_json(self, path: str | os.PathLike[str]) -> None:
+        """Write the ``sbcore-fit/1`` file atomically (temporary file + rename)."""
+        write_json_atomic(path, self.to_dict())
+
+
+def write_json_atomic(path: str | os.PathLike[str], data: object) -> None:
+    """Write ``data`` as JSON to ``path`` through a temporary file and :func:`os.replace`."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            json.dump(data, fh, indent=2, allow_nan=False)
+            fh.write("\n")
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
