@@ -1,6 +1,5 @@
 from __future__ import annotations
 
-
 from sbcore.model import (
     Arm,
     Cable,

@@ -8,7 +8,16 @@ import numpy as np
 import pytest
 
 from sbcore.fe import assemble
-from sbcore.model import Arm, Cable, Clamp, ConstantDamping, Damper, InverseFrequencyDamping, Sensor, Weight
+from sbcore.model import (
+    Arm,
+    Cable,
+    Clamp,
+    ConstantDamping,
+    Damper,
+    InverseFrequencyDamping,
+    Sensor,
+    Weight,
+)
 from sbcore.parameters import with_parameters
 from sbcore.response import (
     dissipated_power,
