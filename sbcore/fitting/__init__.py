@@ -10,7 +10,13 @@ from .driver import FitOptions, Fitter, fit, fit_iter, make_evaluator
 from .ga import GAProgress, GAResult, GeneticSolver
 from .objective import LinearEvaluator, ModelEvaluator, NoiseModel, Objective, build_channels
 from .result import FitProgress, FitResult
-from .spec import FitParameter, ParameterError, ParameterLayout, parse_free_option, resolve_parameters
+from .spec import (
+    FitParameter,
+    ParameterError,
+    ParameterLayout,
+    parse_free_option,
+    resolve_parameters,
+)
 
 __all__ = [
     "FitOptions",

@@ -17,6 +17,7 @@ from ..errors import InputError
 from ..model import Damper
 from .ga import GeneticSolver
 from .objective import (
+    DEFAULT_NOISE,
     LinearEvaluator,
     ModelEvaluator,
     NoiseModel,
@@ -116,7 +117,7 @@ class Fitter:
         channels: Sequence[str] | None = None,
         use_force: bool = True,
         frequency_range_hz: tuple[float, float] | None = None,
-        noise: NoiseModel = NoiseModel(),
+        noise: NoiseModel = DEFAULT_NOISE,
         seed: int | None = None,
         options: FitOptions = FitOptions(),
         callback: Callable[[FitProgress], object] | None = None,
@@ -300,7 +301,7 @@ def fit(
     channels: Sequence[str] | None = None,
     use_force: bool = True,
     frequency_range_hz: tuple[float, float] | None = None,
-    noise: NoiseModel = NoiseModel(),
+    noise: NoiseModel = DEFAULT_NOISE,
     seed: int | None = None,
     population: int | None = None,
     generations: int | None = None,

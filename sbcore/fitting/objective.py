@@ -43,6 +43,7 @@ if TYPE_CHECKING:
     from ..recordings import SteppedSine
 
 __all__ = [
+    "DEFAULT_NOISE",
     "ChannelData",
     "LinearEvaluator",
     "ModelEvaluator",
@@ -75,6 +76,9 @@ class NoiseModel:
     def __post_init__(self) -> None:
         if not (self.magnitude_rel > 0 and self.phase_deg > 0):
             raise InputError("noise standard deviations must be positive")
+
+
+DEFAULT_NOISE = NoiseModel()
 
 
 @dataclass(frozen=True, eq=False)
@@ -142,7 +146,7 @@ def build_channels(
     channels: Sequence[str] | None = None,
     use_force: bool = True,
     frequency_range_hz: tuple[float, float] | None = None,
-    noise: NoiseModel = NoiseModel(),
+    noise: NoiseModel = DEFAULT_NOISE,
     band_half_width_hz: float = 1.0,
 ) -> tuple[ChannelData, ...]:
     """The fitted channels of ``recordings`` against ``damper``.
