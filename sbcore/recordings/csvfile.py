@@ -286,7 +286,7 @@ def format_steppedsine(rec: SteppedSine) -> str:
         header += [FORCE_AMP, FORCE_PHASE]
         columns += list(rec.force_polar)
     lines.append(",".join(header))
-    for row in zip(*columns):
+    for row in zip(*columns, strict=True):
         lines.append(",".join(repr(float(v)) for v in row))
     return "\n".join(lines) + "\n"
 

@@ -87,7 +87,7 @@ def test_extra_columns_are_ignored_and_named(write):
 def test_missing_test_and_eccentricity_are_assumed_and_said(write):
     f = np.array([5.0, 6.0, 7.0, 8.0])
     base = 0.4e-3 * (2 * np.pi * f) ** 2
-    rows = "".join(f"{float(fi)!r},{float(bi)!r},{float(bi)!r},0.0\n" for fi, bi in zip(f, base))
+    rows = "".join(f"{float(fi)!r},{float(bi)!r},{float(bi)!r},0.0\n" for fi, bi in zip(f, base, strict=True))
     rec = load_steppedsine(write("frequency_hz,base_acc_amp_m_s2,acc1_amp_m_s2,acc1_phase_deg\n"
                                  + rows))
     assert rec.test == "cam"
