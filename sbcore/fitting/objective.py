@@ -51,6 +51,7 @@ __all__ = [
     "Objective",
     "ObjectiveKind",
     "build_channels",
+    "paper_error",
     "recording_labels",
 ]
 
@@ -369,3 +370,28 @@ class Objective:
             new.append(ChannelData(c.recording, c.channel, c.rows, c.frequency_hz, c.data,
                                    sm, sp, c.band))
         return Objective(self.layout, self.recordings, tuple(new), self.kind, self.evaluator)
+
+
+def paper_error(
+    damper: Damper,
+    recording: SteppedSine,
+    *,
+    half_width_hz: float = 1.0,
+    evaluator: ModelEvaluator | None = None,
+) -> float:
+    """The seed paper's error of ``damper`` against one recording.
+
+    Mean over the acceleration channels' steps within +/- ``half_width_hz`` of each
+    channel's measured resonance of ``| |H_model| - |H_data| |`` (transmissibility
+    magnitudes, dimensionless).  NaN when the recording has no acceleration channel.
+    """
+    try:
+        chans = build_channels(damper, [recording], use_force=False,
+                               band_half_width_hz=half_width_hz)
+    except InputError:
+        return float("nan")
+    ev = evaluator or LinearEvaluator()
+    model = ev([[damper]], [recording])[0]
+    errs = [np.abs(np.abs(model[c.channel][0, c.rows][c.band]) - np.abs(c.data[c.band]))
+            for c in chans]
+    return float(np.mean(np.concatenate(errs)))
