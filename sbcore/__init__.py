@@ -23,6 +23,10 @@ _EXPORTS: dict[str, str] = {
     "Sensor": "sbcore.model",
     "ConstantDamping": "sbcore.model",
     "InverseFrequencyDamping": "sbcore.model",
+    "make_arm": "sbcore.model",
+    "make_damper": "sbcore.model",
+    "half_model": "sbcore.model",
+    "mirrored": "sbcore.model",
     # errors
     "InputError": "sbcore.errors",
     "ModelError": "sbcore.errors",

@@ -27,6 +27,10 @@ __all__ = [
     "Sensor",
     "Damper",
     "DEFAULT_CLAMP_INERTIA_KG_M2",
+    "make_arm",
+    "make_damper",
+    "half_model",
+    "mirrored",
 ]
 
 DEFAULT_CLAMP_INERTIA_KG_M2 = 2e-4
@@ -265,3 +269,74 @@ class Damper:
         """A copy with sensor ``name`` changed by :func:`dataclasses.replace`."""
         sensors = tuple(replace(s, **changes) if s.name == name else s for s in self.sensors)
         return replace(self, sensors=sensors)
+
+
+# --- convenience constructors for scripts -------------------------------------------------
+
+
+def make_arm(
+    name: str,
+    side: Literal["right", "left"] = "right",
+    *,
+    length_m: float,
+    bending_stiffness_Nm2: float,
+    weight_mass_kg: float,
+    cg_offset_m: float = 0.0,
+    inertia_cg_kg_m2: float = 0.0,
+    mass_per_length_kg_m: float = 0.42,
+    elements: int = 8,
+    eta: float | None = None,
+    eta_i_rad_s: float | None = None,
+) -> Arm:
+    """An arm from flat keyword arguments.
+
+    Give exactly one of ``eta`` (constant loss factor) or ``eta_i_rad_s`` (the paper's
+    inverse-frequency law); neither gives ``eta_i_rad_s = 6``.
+
+    Examples
+    --------
+    >>> make_arm("large", length_m=0.095, bending_stiffness_Nm2=1.9, weight_mass_kg=0.8,
+    ...          cg_offset_m=0.02, inertia_cg_kg_m2=0.0035, eta_i_rad_s=6.0).cable.elements
+    8
+    """
+    if eta is not None and eta_i_rad_s is not None:
+        raise ValueError("give eta or eta_i_rad_s, not both")
+    law: DampingLaw = (
+        ConstantDamping(eta) if eta is not None
+        else InverseFrequencyDamping(6.0 if eta_i_rad_s is None else eta_i_rad_s)
+    )
+    cable = Cable(length_m, bending_stiffness_Nm2, mass_per_length_kg_m, elements, law)
+    return Arm(name, side, cable, Weight(weight_mass_kg, cg_offset_m, inertia_cg_kg_m2))
+
+
+def make_damper(
+    *arms: Arm,
+    sensors: tuple[Sensor, ...] | list[Sensor] = (),
+    clamp_mass_kg: float = 0.35,
+    rotational_stiffness_Nm_per_rad: float | None = None,
+    rotational_inertia_kg_m2: float = DEFAULT_CLAMP_INERTIA_KG_M2,
+    name: str = "",
+) -> Damper:
+    """A damper from one or two arms; sensors default to none.
+
+    Examples
+    --------
+    >>> a = make_arm("large", length_m=0.095, bending_stiffness_Nm2=1.9, weight_mass_kg=0.8)
+    >>> make_damper(a, sensors=[Sensor("acc2", "large", 0.095)]).sensor_names
+    ('acc2',)
+    """
+    clamp = Clamp(clamp_mass_kg, rotational_stiffness_Nm_per_rad, rotational_inertia_kg_m2)
+    return Damper(name, clamp, tuple(arms), tuple(sensors))
+
+
+def half_model(damper: Damper, arm: str) -> Damper:
+    """The paper's "half model": only ``arm`` and its sensors, the clamp unchanged."""
+    kept = damper.arm(arm)
+    sensors = tuple(s for s in damper.sensors if s.arm == arm)
+    return replace(damper, arms=(kept,), sensors=sensors)
+
+
+def mirrored(damper: Damper) -> Damper:
+    """The mirror image: every arm moves to the other side (the response is unchanged)."""
+    flip = {"right": "left", "left": "right"}
+    return replace(damper, arms=tuple(replace(a, side=flip[a.side]) for a in damper.arms))

@@ -12,11 +12,14 @@ from sbcore.model import (
     Arm,
     Cable,
     Clamp,
-    ConstantDamping,
     Damper,
     InverseFrequencyDamping,
     Sensor,
     Weight,
+    half_model,
+    make_arm,
+    make_damper,
+    mirrored,
 )
 from sbcore.parameters import with_parameters
 from sbcore.response import (
@@ -103,7 +106,8 @@ def test_asymmetric_damper_on_pitching_clamp_couples_the_arms():
     soft = frequency_response(soft_d, FREQS)
     assert np.max(np.abs(soft.clamp_rotation)) > 1e-3
     # with a rigid clamp, the large arm's accelerations ignore the small arm entirely
-    no_small = Damper("half", rigid_d.clamp, (rigid_d.arms[0],), rigid_d.sensors[:2])
+    no_small = half_model(rigid_d, "large")
+    assert no_small.sensor_names == ("acc1", "acc2")
     half = frequency_response(no_small, FREQS)
     np.testing.assert_allclose(rigid.acceleration["acc1"], half.acceleration["acc1"], rtol=1e-10)
     # ... but the clamp force sums both arms
@@ -117,11 +121,9 @@ def test_asymmetric_damper_on_pitching_clamp_couples_the_arms():
 
 def test_left_and_right_mirror_images_agree():
     d = asymmetric(pitching=30.0)
-    mirrored = replace(
-        d, arms=tuple(replace(a, side="left" if a.side == "right" else "right") for a in d.arms)
-    )
+    b = frequency_response(mirrored(d), FREQS)
+    assert [a.side for a in mirrored(d).arms] == ["left", "right"]
     a = frequency_response(d, FREQS)
-    b = frequency_response(mirrored, FREQS)
     for name in d.sensor_names:
         np.testing.assert_allclose(a.acceleration[name], b.acceleration[name], rtol=1e-10)
     np.testing.assert_allclose(a.force, b.force, rtol=1e-10)
@@ -149,11 +151,9 @@ def test_sensor_on_weight_follows_rigid_body_kinematics():
 def test_single_dof_limit_of_a_stiff_massless_cable_on_a_point_weight():
     # cable far lighter than the weight: the first mode is the cantilever spring 3EI/L^3 on m
     length, ei, m = 0.1, 2.0, 1.0
-    d = Damper(
-        "sdof", Clamp(0.0),
-        (Arm("a", "right", Cable(length, ei, 1e-6, 8, ConstantDamping(0.05)), Weight(m, 0.0, 0.0)),),
-        (Sensor("tip", "a", length),),
-    )
+    arm = make_arm("a", length_m=length, bending_stiffness_Nm2=ei, weight_mass_kg=m,
+                   mass_per_length_kg_m=1e-6, eta=0.05)
+    d = make_damper(arm, sensors=[Sensor("tip", "a", length)], clamp_mass_kg=0.0)
     k = 3 * ei / length**3
     f = np.linspace(5, 60, 50)
     w = 2 * np.pi * f
