@@ -57,6 +57,9 @@ class FitOptions:
         residual RMS (an estimate of its noise) and polish again.
     max_polish_evaluations : int
         Residual evaluations allowed per polish.
+    tol : float
+        GA convergence: population cost spread ``std <= tol * |mean|`` or relative
+        improvement below ``tol`` over ``patience`` generations (the polish refines).
     """
 
     population: int | None = None
@@ -66,6 +69,7 @@ class FitOptions:
     polish: bool = True
     reweight: bool = True
     max_polish_evaluations: int = 400
+    tol: float = 1e-3
 
 
 class _Cancelled(Exception):
@@ -196,7 +200,7 @@ class Fitter:
         bounds = self.layout.search_bounds()
         solver = GeneticSolver(
             self._cost, bounds, population=pop, generations=o.generations,
-            elitism=o.elitism, patience=o.patience, tol=1e-6, x0=self.layout.start(),
+            elitism=o.elitism, patience=o.patience, tol=o.tol, x0=self.layout.start(),
             rng=self.seed,
         )
         for g in solver:

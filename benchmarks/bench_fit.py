@@ -1,0 +1,128 @@
+"""Fit speed: sbcore's vectorised GA + polish against scipy's differential evolution.
+
+Problem: the paper's half model, 2 free parameters (bending stiffness, eta_i), 5 cam
+recordings x 49 steps x 2 sensors with 2 % / 1 deg noise, the default weighted
+log-magnitude + phase objective, the same search box (log coordinates).
+
+sbcore runs with ``reweight=False`` so that both minimise exactly the same cost.
+
+Reference: :func:`scipy.optimize.differential_evolution` with its defaults (one
+individual per cost call, ``updating="immediate"``, L-BFGS-B polish), stopped as soon as
+it reaches the cost of sbcore's fit (or at its own convergence).
+
+Run: ``python benchmarks/bench_fit.py``.  Prints figures and ratios measured in this
+process; nothing is asserted.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from scipy.optimize import differential_evolution
+
+from sbcore.fitting import FitOptions, Fitter
+from sbcore.model import Arm, Cable, Clamp, Damper, InverseFrequencyDamping, Sensor, Weight
+from sbcore.recordings import SteppedSine
+from sbcore.response import frequency_response
+
+FREQS_HZ = np.arange(5.0, 17.0 + 1e-9, 0.25)
+ECCENTRICITIES_MM = (0.25, 0.5, 0.75, 1.25, 1.5)
+
+
+def half_model(ei: float, eta_i: float) -> Damper:
+    cable = Cable(0.095, ei, 0.42, 8, InverseFrequencyDamping(eta_i))
+    arm = Arm("large", "right", cable, Weight(0.8, 0.02, 0.0035))
+    return Damper("bench", Clamp(0.35), (arm,),
+                  (Sensor("acc1", "large", 0.0475), Sensor("acc2", "large", 0.095)))
+
+
+def campaign(truth: Damper, seed: int) -> list[SteppedSine]:
+    rng = np.random.default_rng(seed)
+    resp = frequency_response(truth, FREQS_HZ)
+    recs = []
+    for e in ECCENTRICITIES_MM:
+        base = (2 * np.pi * FREQS_HZ) ** 2 * e * 1e-3
+        ch = {}
+        for name, h in resp.acceleration.items():
+            noise = np.exp(rng.normal(0, 0.02, h.size) + 1j * np.deg2rad(rng.normal(0, 1, h.size)))
+            ch[name] = h * noise * base
+        recs.append(SteppedSine(FREQS_HZ, base, ch, None, "cam", e, source=f"cam_{e}mm.csv"))
+    return recs
+
+
+def main() -> None:
+    truth = half_model(1.62, 4.4)
+    recs = campaign(truth, 1)
+    start = half_model(1.9, 6.0)
+
+    # --- sbcore ------------------------------------------------------------------
+    times, results = [], []
+    for seed in range(3):
+        t0 = time.perf_counter()
+        job = Fitter(start, recs, seed=seed, options=FitOptions(reweight=False))
+        for _ in job:
+            pass
+        times.append(time.perf_counter() - t0)
+        results.append(job.result)
+    res = results[0]
+    t_sb = float(np.median(times))
+    evals_sb = res.evaluations
+    target = max(r.cost for r in results)
+    print("sbcore fit (GA + polish), median of 3 seeds")
+    print(f"  wall time      {t_sb:8.3f} s")
+    print(f"  evaluations    {evals_sb:8d}   ({evals_sb / t_sb:,.0f} evaluations/s)")
+    print(f"  cost           {res.cost:.6f}  (worst of the 3 seeds {target:.6f})")
+    print(f"  parameters     " + ", ".join(f"{k}={v:.5g}" for k, v in res.parameters.items()))
+
+    # --- the same objective, one individual at a time ----------------------------
+    objective = job.objective
+    layout = job.layout
+    bounds = layout.search_bounds()
+    count = [0]
+
+    def cost1(z: np.ndarray) -> float:
+        count[0] += 1
+        return float(objective.cost(layout.to_physical(z[None]))[0])
+
+    reached = [None]
+    t0 = time.perf_counter()
+
+    def stop_at_target(intermediate_result) -> bool:
+        if intermediate_result.fun <= target * (1 + 1e-9):
+            reached[0] = time.perf_counter() - t0
+            return True
+        return False
+
+    de = differential_evolution(cost1, bounds, rng=0, callback=stop_at_target)
+    t_de = time.perf_counter() - t0
+    x_de = layout.to_physical(de.x)
+    print("scipy differential_evolution (defaults, one evaluation per call)")
+    print(f"  wall time      {t_de:8.3f} s   ({'reached' if reached[0] else 'did not reach'} "
+          f"the sbcore cost before its own end)")
+    print(f"  evaluations    {count[0]:8d}   ({count[0] / t_de:,.0f} evaluations/s)")
+    print(f"  cost           {de.fun:.6f}")
+    print(f"  parameters     " + ", ".join(f"{k}={v:.5g}" for k, v in zip(layout.labels, x_de)))
+
+    # --- raw evaluation throughput ------------------------------------------------
+    Z = np.random.default_rng(0).uniform(bounds[:, 0], bounds[:, 1], (30, bounds.shape[0]))
+    t0 = time.perf_counter()
+    for _ in range(20):
+        objective.cost(layout.to_physical(Z))
+    vec = 20 * 30 / (time.perf_counter() - t0)
+    t0 = time.perf_counter()
+    for z in Z:
+        for _ in range(2):
+            objective.cost(layout.to_physical(z[None]))
+    one = 60 / (time.perf_counter() - t0)
+    print("objective throughput")
+    print(f"  population of 30 per call  {vec:10,.0f} evaluations/s")
+    print(f"  one per call               {one:10,.0f} evaluations/s   (ratio {vec / one:.1f})")
+    print("ratios (sbcore / differential_evolution)")
+    print(f"  evaluations/s  {evals_sb / t_sb / (count[0] / t_de):6.1f} x")
+    print(f"  wall time      {t_sb / t_de:6.3f}   (speed-up {t_de / t_sb:.1f} x)")
+    print(f"  evaluations    {evals_sb / count[0]:6.3f}")
+
+
+if __name__ == "__main__":
+    main()
