@@ -73,7 +73,7 @@ def main() -> None:
     print(f"  wall time      {t_sb:8.3f} s")
     print(f"  evaluations    {evals_sb:8d}   ({evals_sb / t_sb:,.0f} evaluations/s)")
     print(f"  cost           {res.cost:.6f}  (worst of the 3 seeds {target:.6f})")
-    print(f"  parameters     " + ", ".join(f"{k}={v:.5g}" for k, v in res.parameters.items()))
+    print("  parameters     " + ", ".join(f"{k}={v:.5g}" for k, v in res.parameters.items()))
 
     # --- the same objective, one individual at a time ----------------------------
     objective = job.objective
@@ -102,7 +102,7 @@ def main() -> None:
           f"the sbcore cost before its own end)")
     print(f"  evaluations    {count[0]:8d}   ({count[0] / t_de:,.0f} evaluations/s)")
     print(f"  cost           {de.fun:.6f}")
-    print(f"  parameters     " + ", ".join(f"{k}={v:.5g}" for k, v in zip(layout.labels, x_de)))
+    print("  parameters     " + ", ".join(f"{k}={v:.5g}" for k, v in zip(layout.labels, x_de, strict=True)))
 
     # --- raw evaluation throughput ------------------------------------------------
     Z = np.random.default_rng(0).uniform(bounds[:, 0], bounds[:, 1], (30, bounds.shape[0]))
