@@ -256,6 +256,14 @@ class LinearEvaluator:
         for members in groups.values():
             pop = dampers[members[0]]
             freqs = [np.asarray(recordings[r].frequency_hz, dtype=float) for r in members]
+            if all(np.array_equal(fr, freqs[0]) for fr in freqs[1:]):
+                # the common case (one frequency grid): one solve, no re-indexing
+                resp = population_response(pop, freqs[0])
+                ch = dict(resp.acceleration)
+                ch[FORCE] = resp.force
+                for r in members:
+                    out[r] = ch
+                continue
             union, inverse = np.unique(np.concatenate(freqs), return_inverse=True)
             resp = population_response(pop, union)
             start = 0
@@ -305,7 +313,13 @@ class Objective:
 
     def _ratios(self, X: np.ndarray) -> list[np.ndarray]:
         model = self.model_channels(X)
-        return [model[c.recording][c.channel][:, c.rows] / c.data[None] for c in self.channels]
+        out = []
+        for c in self.channels:
+            m = model[c.recording][c.channel]
+            if c.rows.size != m.shape[1]:
+                m = m[:, c.rows]
+            out.append(m / c.data[None])
+        return out
 
     # -- residuals -----------------------------------------------------------------
     @property
