@@ -1,0 +1,1 @@
+"""Qt-free pieces of GUI state (observers, fit setup, curve bundles)."""

@@ -1,0 +1,285 @@
+"""The project window: layout and actions only; state lives in :class:`Project`."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+from PySide6.QtCore import Qt, QTimer
+from PySide6.QtGui import QAction, QKeySequence
+from PySide6.QtWidgets import (
+    QDockWidget,
+    QFileDialog,
+    QMainWindow,
+    QMessageBox,
+    QTabWidget,
+    QWidget,
+)
+
+from sbcore.errors import InputError
+from sbcore.modelfile import save_damper
+
+from .autosave import Autosaver
+from .project import RECORDING_SUFFIXES, Project
+from .settings import RecentFiles
+
+__all__ = ["MainWindow"]
+
+AUTOSAVE_MS = 15_000
+PROJECT_FILTER = "sbgui projects (*.sbproj);;All files (*)"
+MODEL_FILTER = "Damper models (*.json);;All files (*)"
+
+
+class MainWindow(QMainWindow):
+    """Tabs Model / Plots / Fit / Diagnosis, a Recordings dock, menus and autosave."""
+
+    def __init__(self, project: Project, *, autosaver: Autosaver | None = None,
+                 recent: RecentFiles | None = None, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self.autosaver = autosaver if autosaver is not None else Autosaver()
+        self.recent = recent if recent is not None else RecentFiles()
+        self.last_error_dialog: QMessageBox | None = None
+        self.project: Project = project
+        self.setAcceptDrops(True)
+        self.resize(1400, 860)
+        self._build_menus()
+        self._autosave_timer = QTimer(self)
+        self._autosave_timer.setInterval(AUTOSAVE_MS)
+        self._autosave_timer.timeout.connect(self.autosave_now)
+        self._autosave_timer.start()
+        self.set_project(project)
+
+    # --- project ---------------------------------------------------------------------
+    def set_project(self, project: Project) -> None:
+        """Show ``project``: the panels are rebuilt as views of it."""
+        from .panels.diagnosis import DiagnosisPanel
+        from .panels.fit import FitPanel
+        from .panels.model_tab import ModelTab
+        from .panels.plots import ResponsePlots
+        from .panels.recordings import RecordingsPanel
+
+        old = self.centralWidget()
+        if old is not None and hasattr(self, "fit_panel"):
+            self.fit_panel.cancel()
+        self.project = project
+        self.model_tab = ModelTab(project)
+        self.plots = ResponsePlots(project)
+        self.fit_panel = FitPanel(project)
+        self.diagnosis_panel = DiagnosisPanel(project)
+        self.tabs = QTabWidget()
+        self.tabs.setObjectName("main_tabs")
+        self.tabs.addTab(self.model_tab, "Model")
+        self.tabs.addTab(self.plots, "Plots")
+        self.tabs.addTab(self.fit_panel, "Fit")
+        self.tabs.addTab(self.diagnosis_panel, "Diagnosis")
+        self.setCentralWidget(self.tabs)
+        if old is not None:
+            old.deleteLater()
+        self.recordings_panel = RecordingsPanel(project)
+        self.recordings_panel.files_requested.connect(self.open_recordings)
+        dock = getattr(self, "recordings_dock", None)
+        if dock is None:
+            dock = QDockWidget("Recordings", self)
+            dock.setObjectName("recordings_dock")
+            self.addDockWidget(Qt.DockWidgetArea.BottomDockWidgetArea, dock)
+            self.resizeDocks([dock], [170], Qt.Orientation.Vertical)
+            self.recordings_dock = dock
+        previous = dock.widget()
+        dock.setWidget(self.recordings_panel)
+        if previous is not None:
+            previous.deleteLater()
+        for event in (project.model_changed, project.dirty_changed, project.path_changed):
+            event.connect(self._update_title)
+        self._update_title()
+
+    def _update_title(self) -> None:
+        p = self.project
+        self.setWindowTitle(f"sbgui — {p.title}")
+        self.undo_action.setEnabled(p.can_undo)
+        self.redo_action.setEnabled(p.can_redo)
+        self.undo_action.setText(f"&Undo {p.undo_label}".rstrip())
+        self.redo_action.setText(f"&Redo {p.redo_label}".rstrip())
+
+    # --- menus -----------------------------------------------------------------------
+    def _action(self, menu, text: str, slot, shortcut=None) -> QAction:
+        action = QAction(text, self)
+        if shortcut is not None:
+            action.setShortcut(shortcut)
+        action.triggered.connect(slot)
+        menu.addAction(action)
+        return action
+
+    def _build_menus(self) -> None:
+        bar = self.menuBar()
+        file_menu = bar.addMenu("&File")
+        self._action(file_menu, "&New project from model…", self._new_from_model,
+                     QKeySequence.StandardKey.New)
+        self._action(file_menu, "&Open project…", self._open_dialog, QKeySequence.StandardKey.Open)
+        self.recent_menu = file_menu.addMenu("Open &recent")
+        self.recent_menu.aboutToShow.connect(self._fill_recent)
+        self._action(file_menu, "&Save", self.save, QKeySequence.StandardKey.Save)
+        self._action(file_menu, "Save &as…", self.save_as, QKeySequence.StandardKey.SaveAs)
+        file_menu.addSeparator()
+        self._action(file_menu, "Open recor&dings…", self._recordings_dialog)
+        export = file_menu.addMenu("&Export")
+        self._action(export, "Parameter table (CSV)…", lambda: self._export("csv"))
+        self._action(export, "Parameter table (XLSX)…", lambda: self._export("xlsx"))
+        self._action(export, "Plots (PNG)…", lambda: self._export("png"))
+        self._action(export, "Plots (SVG)…", lambda: self._export("svg"))
+        self._action(export, "Report (HTML)…", lambda: self._export("html"))
+        self._action(export, "Model (JSON)…", lambda: self._export("json"))
+        file_menu.addSeparator()
+        self._action(file_menu, "&Quit", self.close, QKeySequence.StandardKey.Quit)
+        edit = bar.addMenu("&Edit")
+        self.undo_action = self._action(edit, "&Undo", lambda: self.project.undo(),
+                                        QKeySequence.StandardKey.Undo)
+        self.redo_action = self._action(edit, "&Redo", lambda: self.project.redo(),
+                                        QKeySequence.StandardKey.Redo)
+
+    def _fill_recent(self) -> None:
+        self.recent_menu.clear()
+        for path in self.recent.paths():
+            action = self.recent_menu.addAction(path)
+            action.triggered.connect(lambda _c=False, p=path: self.open_project(p))
+        if not self.recent.paths():
+            self.recent_menu.addAction("(none)").setEnabled(False)
+
+    # --- errors ----------------------------------------------------------------------
+    def show_errors(self, title: str, errors: Sequence[InputError]) -> None:
+        from .panels.dialogs import input_error_dialog
+
+        if errors:
+            self.last_error_dialog = input_error_dialog(self, title, errors)
+
+    # --- file actions ------------------------------------------------------------------
+    def open_project(self, path: str) -> bool:
+        try:
+            project, problems = Project.open(path)
+        except InputError as err:
+            self.show_errors("Cannot open project", [err])
+            return False
+        self.set_project(project)
+        self.recent.add(path)
+        self.show_errors("Some recordings could not be read", problems)
+        return True
+
+    def open_model(self, path: str) -> bool:
+        try:
+            project = Project.from_model_file(path)
+        except InputError as err:
+            self.show_errors("Cannot open model", [err])
+            return False
+        self.set_project(project)
+        return True
+
+    def open_recordings(self, paths: Sequence[str]) -> None:
+        problems = self.project.add_recordings(list(paths))
+        self.show_errors("Recording not loaded", problems)
+        if not problems:
+            self.statusBar().showMessage(f"{len(paths)} recording(s) added", 4000)
+
+    def save(self) -> bool:
+        if self.project.path is None:
+            return self.save_as()
+        return self._save_to(self.project.path)
+
+    def save_as(self) -> bool:
+        path, _ = QFileDialog.getSaveFileName(self, "Save project", "", PROJECT_FILTER)
+        if not path:
+            return False
+        if not path.endswith(".sbproj"):
+            path += ".sbproj"
+        return self._save_to(path)
+
+    def _save_to(self, path: str) -> bool:
+        try:
+            self.project.save(path)
+        except OSError as err:
+            self.show_errors("Cannot save", [InputError(str(err.strerror), file=path)])
+            return False
+        self.recent.add(path)
+        self.statusBar().showMessage(f"saved {path}", 4000)
+        return True
+
+    def _open_dialog(self) -> None:
+        path, _ = QFileDialog.getOpenFileName(self, "Open project", "", PROJECT_FILTER)
+        if path:
+            self.open_project(path)
+
+    def _new_from_model(self) -> None:
+        path, _ = QFileDialog.getOpenFileName(self, "Damper model", "", MODEL_FILTER)
+        if path:
+            self.open_model(path)
+
+    def _recordings_dialog(self) -> None:
+        self.recordings_panel._choose()  # noqa: SLF001 (same dialog as the panel's button)
+
+    def _export(self, kind: str) -> None:
+        from . import exports
+
+        filters = {"csv": "CSV (*.csv)", "xlsx": "Excel (*.xlsx)", "png": "PNG image (*.png)",
+                   "svg": "SVG image (*.svg)", "html": "HTML report (*.html)",
+                   "json": "Damper model (*.json)"}
+        path, _ = QFileDialog.getSaveFileName(self, "Export", "", filters[kind])
+        if not path:
+            return
+        if not path.lower().endswith(f".{kind}"):
+            path += f".{kind}"
+        try:
+            if kind == "json":
+                save_damper(self.project.damper, path)
+            elif kind in ("csv", "xlsx"):
+                exports.export_parameter_table(self.project, path)
+            elif kind in ("png", "svg"):
+                exports.export_plots(self.plots, path)
+            else:
+                exports.export_report(self.project, self.plots, path)
+        except InputError as err:
+            self.show_errors("Export failed", [err])
+            return
+        except OSError as err:
+            self.show_errors("Export failed", [InputError(str(err.strerror), file=path)])
+            return
+        self.statusBar().showMessage(f"exported {path}", 4000)
+
+    # --- drag and drop ---------------------------------------------------------------
+    def dragEnterEvent(self, event) -> None:  # noqa: N802
+        if event.mimeData().hasUrls():
+            event.acceptProposedAction()
+
+    def dropEvent(self, event) -> None:  # noqa: N802
+        paths = [u.toLocalFile() for u in event.mimeData().urls() if u.isLocalFile()]
+        self.open_dropped(paths)
+        event.acceptProposedAction()
+
+    def open_dropped(self, paths: Sequence[str]) -> None:
+        """Projects open, models start a project, everything else is a recording."""
+        recordings = []
+        for p in paths:
+            suffix = Path(p).suffix.lower()
+            if suffix == ".sbproj":
+                self.open_project(p)
+            elif suffix == ".json":
+                self.open_model(p)
+            elif suffix in RECORDING_SUFFIXES:
+                recordings.append(p)
+            else:
+                self.show_errors("Unknown file", [InputError(
+                    f"not a project, model or recording (expected .sbproj, .json or "
+                    f"{', '.join(RECORDING_SUFFIXES)})", file=p)])
+        if recordings:
+            self.open_recordings(recordings)
+
+    # --- autosave ----------------------------------------------------------------------
+    def autosave_now(self) -> None:
+        if self.project.dirty:
+            try:
+                self.autosaver.save(self.project)
+            except OSError as err:
+                self.statusBar().showMessage(f"autosave failed: {err.strerror}", 6000)
+
+    def closeEvent(self, event) -> None:  # noqa: N802
+        self.fit_panel.cancel()
+        self.diagnosis_panel.cancel()
+        self.autosaver.discard_own()
+        super().closeEvent(event)

@@ -1,0 +1,1 @@
+"""Qt views of the project: each panel observes :class:`sbgui.project.Project`."""

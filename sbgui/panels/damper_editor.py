@@ -1,0 +1,311 @@
+"""Forms for clamp, arms (cable + weight) and sensors, with units and validation.
+
+Every numeric field is bound to a parameter name of ``spec/formats.md`` section 3 and
+writes through :func:`sbcore.parameters.with_parameters`; the model is checked by
+:func:`sbcore.modelfile.validate_damper` before it reaches the project, so a bad value is
+shown next to the form and never enters the model.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+from PySide6.QtCore import Qt, QTimer, Signal
+from PySide6.QtWidgets import (
+    QCheckBox,
+    QComboBox,
+    QDoubleSpinBox,
+    QFormLayout,
+    QGroupBox,
+    QHBoxLayout,
+    QLabel,
+    QLineEdit,
+    QPushButton,
+    QScrollArea,
+    QSpinBox,
+    QVBoxLayout,
+    QWidget,
+)
+
+from sbcore.errors import ModelError
+from sbcore.model import ConstantDamping, Damper, InverseFrequencyDamping, Sensor
+from sbcore.modelfile import validate_damper
+from sbcore.parameters import get_parameter, with_parameters
+
+from ..project import Project
+
+__all__ = ["DamperEditor", "FieldSpec"]
+
+
+@dataclass(frozen=True)
+class FieldSpec:
+    """How one numeric model field is edited."""
+
+    key: str  # field part of the parameter name
+    label: str
+    unit: str
+    decimals: int
+    minimum: float
+    maximum: float
+    step: float
+
+
+CABLE_FIELDS = (
+    FieldSpec("length_m", "Cable length", "m", 4, 0.001, 2.0, 0.001),
+    FieldSpec("bending_stiffness_Nm2", "Bending stiffness EI", "N m²", 3, 0.001, 1000.0, 0.05),
+    FieldSpec("mass_per_length_kg_m", "Mass per length ρA", "kg/m", 3, 0.001, 20.0, 0.01),
+)
+DAMPING_FIELDS = {
+    "eta": FieldSpec("eta", "Loss factor η", "", 4, 0.0, 5.0, 0.005),
+    "eta_i_rad_s": FieldSpec("eta_i_rad_s", "Loss coefficient η_i (η = η_i/ω)", "rad/s", 3,
+                             0.0, 500.0, 0.25),
+}
+WEIGHT_FIELDS = (
+    FieldSpec("mass_kg", "Weight mass", "kg", 4, 0.0, 50.0, 0.01),
+    FieldSpec("cg_offset_m", "Centre-of-mass offset", "m", 4, -0.5, 0.5, 0.001),
+    FieldSpec("inertia_cg_kg_m2", "Inertia about c.o.m.", "kg m²", 6, 0.0, 10.0, 0.0001),
+)
+CLAMP_FIELDS = (
+    FieldSpec("mass_kg", "Clamp mass", "kg", 4, 0.0, 50.0, 0.01),
+    FieldSpec("rotational_inertia_kg_m2", "Pitch inertia", "kg m²", 6, 0.0, 10.0, 0.0001),
+)
+CLAMP_STIFFNESS = FieldSpec("rotational_stiffness_Nm_per_rad", "Rotational stiffness",
+                            "N m/rad", 1, 0.1, 1.0e7, 10.0)
+SENSOR_FIELDS = (
+    FieldSpec("position_m", "Position from clamp", "m", 4, 0.0, 2.0, 0.001),
+    FieldSpec("mass_kg", "Sensor mass", "kg", 4, 0.0, 1.0, 0.001),
+)
+
+
+class _NumberField(QDoubleSpinBox):
+    """A spin box bound to parameter ``name``; emits (name, value) when edited."""
+
+    edited = Signal(str, float)
+
+    def __init__(self, name: str, spec: FieldSpec, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self.name = name
+        self.setObjectName(name)
+        self.setDecimals(spec.decimals)
+        self.setRange(spec.minimum, spec.maximum)
+        self.setSingleStep(spec.step)
+        if spec.unit:
+            self.setSuffix(f" {spec.unit}")
+        self.setKeyboardTracking(False)
+        self.setToolTip(name)
+        self.valueChanged.connect(lambda v: self.edited.emit(self.name, float(v)))
+
+    def show_value(self, value: float) -> None:
+        self.blockSignals(True)
+        self.setValue(value)
+        self.blockSignals(False)
+
+
+class DamperEditor(QScrollArea):
+    """The model forms; a view of ``project.damper``."""
+
+    def __init__(self, project: Project, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self.setWidgetResizable(True)
+        self._project = project
+        self._fields: dict[str, _NumberField] = {}
+        self._structure: tuple[object, ...] = ()
+        self.message = QLabel()
+        self.message.setObjectName("validation_message")
+        self.message.setWordWrap(True)
+        self.message.setStyleSheet("color: #b00020;")
+        project.model_changed.connect(self.refresh)
+        self._build()
+
+    # --- building -------------------------------------------------------------------
+    def _structure_of(self, d: Damper) -> tuple[object, ...]:
+        return (tuple((a.name, a.side, a.cable.damping.law) for a in d.arms),
+                tuple((s.name, s.arm) for s in d.sensors), d.clamp.pitching)
+
+    def _field(self, name: str, spec: FieldSpec, form: QFormLayout) -> _NumberField:
+        field = _NumberField(name, spec)
+        field.edited.connect(self._on_number)
+        field.editingFinished.connect(self._project.end_gesture)
+        self._fields[name] = field
+        form.addRow(spec.label, field)
+        return field
+
+    def _build(self) -> None:
+        d = self._project.damper
+        self._fields = {}
+        self._structure = self._structure_of(d)
+        body = QWidget()
+        layout = QVBoxLayout(body)
+
+        top = QFormLayout()
+        self.name_edit = QLineEdit(d.name)
+        self.name_edit.setObjectName("model_name")
+        self.name_edit.editingFinished.connect(self._on_name)
+        top.addRow("Model name", self.name_edit)
+        layout.addLayout(top)
+
+        clamp_box = QGroupBox("Clamp")
+        form = QFormLayout(clamp_box)
+        for spec in CLAMP_FIELDS:
+            self._field(f"clamp.{spec.key}", spec, form)
+        self.pitch_check = QCheckBox("Clamp can pitch (rotational spring)")
+        self.pitch_check.setObjectName("clamp_pitching")
+        self.pitch_check.setChecked(d.clamp.pitching)
+        self.pitch_check.toggled.connect(self._on_pitching)
+        form.addRow(self.pitch_check)
+        stiffness = self._field(f"clamp.{CLAMP_STIFFNESS.key}", CLAMP_STIFFNESS, form)
+        stiffness.setEnabled(d.clamp.pitching)
+        layout.addWidget(clamp_box)
+
+        for arm in d.arms:
+            box = QGroupBox(f"Arm “{arm.name}” ({arm.side})")
+            form = QFormLayout(box)
+            for spec in CABLE_FIELDS:
+                self._field(f"{arm.name}.{spec.key}", spec, form)
+            elements = QSpinBox()
+            elements.setObjectName(f"{arm.name}.elements")
+            elements.setRange(1, 64)
+            elements.setValue(arm.cable.elements)
+            elements.setKeyboardTracking(False)
+            elements.valueChanged.connect(lambda n, a=arm.name: self._on_elements(a, n))
+            form.addRow("Finite elements", elements)
+            law = QComboBox()
+            law.setObjectName(f"{arm.name}.damping_law")
+            law.addItem("η = η_i / ω (inverse frequency)", "inverse_frequency")
+            law.addItem("η constant", "constant")
+            law.setCurrentIndex(law.findData(arm.cable.damping.law))
+            law.currentIndexChanged.connect(
+                lambda _i, a=arm.name, w=law: self._on_law(a, str(w.currentData())))
+            form.addRow("Damping law", law)
+            coef = arm.cable.damping.coefficient_name
+            self._field(f"{arm.name}.{coef}", DAMPING_FIELDS[coef], form)
+            for spec in WEIGHT_FIELDS:
+                self._field(f"{arm.name}.{spec.key}", spec, form)
+            layout.addWidget(box)
+
+        sensors_box = QGroupBox("Sensors (accelerometers)")
+        sensors_layout = QVBoxLayout(sensors_box)
+        for s in d.sensors:
+            row = QGroupBox(s.name)
+            form = QFormLayout(row)
+            arm_box = QComboBox()
+            arm_box.setObjectName(f"{s.name}.arm")
+            for a in d.arms:
+                arm_box.addItem(a.name)
+            arm_box.setCurrentText(s.arm)
+            arm_box.currentTextChanged.connect(lambda t, n=s.name: self._on_sensor_arm(n, t))
+            form.addRow("On arm", arm_box)
+            for spec in SENSOR_FIELDS:
+                self._field(f"{s.name}.{spec.key}", spec, form)
+            remove = QPushButton(f"Remove {s.name}")
+            remove.clicked.connect(lambda _c=False, n=s.name: self._remove_sensor(n))
+            form.addRow(remove)
+            sensors_layout.addWidget(row)
+        buttons = QHBoxLayout()
+        add = QPushButton("Add sensor")
+        add.setObjectName("add_sensor")
+        add.clicked.connect(self._add_sensor)
+        buttons.addWidget(add)
+        buttons.addStretch(1)
+        sensors_layout.addLayout(buttons)
+        layout.addWidget(sensors_box)
+        layout.addWidget(self.message)
+        layout.addStretch(1)
+        self.setWidget(body)
+        self.refresh()
+
+    def field(self, name: str) -> QDoubleSpinBox:
+        """The spin box of parameter ``name`` (for tests and keyboard focus)."""
+        return self._fields[name]
+
+    # --- model -> view ---------------------------------------------------------------
+    def refresh(self) -> None:
+        d = self._project.damper
+        if self._structure_of(d) != self._structure:
+            # rebuilt after the current signal returns: the sender may be a form widget
+            self._structure = self._structure_of(d)
+            QTimer.singleShot(0, self._build)
+            return
+        if self.name_edit.text() != d.name:
+            self.name_edit.setText(d.name)
+        for name, field in self._fields.items():
+            value = get_parameter(d, name)
+            if name == f"clamp.{CLAMP_STIFFNESS.key}":
+                field.setEnabled(d.clamp.pitching)
+                if not d.clamp.pitching:
+                    continue
+            field.show_value(value)
+
+    # --- view -> model ---------------------------------------------------------------
+    def _propose(self, damper: Damper, label: str, merge_key: str | None = None) -> bool:
+        try:
+            validate_damper(damper)
+        except ModelError as err:
+            self.message.setText(str(err))
+            self.refresh()
+            return False
+        self.message.clear()
+        self._project.set_damper(damper, label, merge_key)
+        return True
+
+    def _on_number(self, name: str, value: float) -> None:
+        if name == f"clamp.{CLAMP_STIFFNESS.key}" and not self._project.damper.clamp.pitching:
+            return
+        self._propose(with_parameters(self._project.damper, {name: value}), f"edit {name}",
+                      merge_key=name)
+
+    def _on_name(self) -> None:
+        text = self.name_edit.text().strip()
+        if text and text != self._project.damper.name:
+            self._propose(replace(self._project.damper, name=text), "rename model")
+
+    def _on_pitching(self, on: bool) -> None:
+        d = self._project.damper
+        k = self._fields[f"clamp.{CLAMP_STIFFNESS.key}"].value() if on else None
+        self._propose(replace(d, clamp=replace(d.clamp, rotational_stiffness_Nm_per_rad=k)),
+                      "clamp pitching" if on else "rigid clamp")
+
+    def _on_elements(self, arm: str, n: int) -> None:
+        d = self._project.damper
+        cable = replace(d.arm(arm).cable, elements=int(n))
+        self._propose(d.replace_arm(arm, cable=cable), f"{arm} elements", f"{arm}.elements")
+
+    def _on_law(self, arm: str, law: str) -> None:
+        d = self._project.damper
+        cable = d.arm(arm).cable
+        if cable.damping.law == law:
+            return
+        # keep the loss factor at the first natural frequency of a typical damper (10 Hz)
+        omega = 2 * 3.141592653589793 * 10.0
+        eta = float(cable.damping.loss_factor(omega))
+        new = ConstantDamping(eta) if law == "constant" else InverseFrequencyDamping(eta * omega)
+        self._propose(d.replace_arm(arm, cable=replace(cable, damping=new)),
+                      f"{arm} damping law")
+
+    def _on_sensor_arm(self, sensor: str, arm: str) -> None:
+        d = self._project.damper
+        if d.sensor(sensor).arm != arm:
+            s = d.sensor(sensor)
+            position = min(s.position_m, d.arm(arm).cable.length_m)
+            self._propose(d.replace_sensor(sensor, arm=arm, position_m=position),
+                          f"move {sensor}")
+
+    def _add_sensor(self) -> None:
+        d = self._project.damper
+        names = set(d.sensor_names)
+        k = len(names) + 1
+        while f"acc{k}" in names:
+            k += 1
+        arm = d.arms[0]
+        sensor = Sensor(f"acc{k}", arm.name, arm.cable.length_m / 2)
+        self._propose(replace(d, sensors=(*d.sensors, sensor)), f"add acc{k}")
+
+    def _remove_sensor(self, name: str) -> None:
+        d = self._project.damper
+        sensors = tuple(s for s in d.sensors if s.name != name)
+        self._propose(replace(d, sensors=sensors), f"remove {name}")
+
+    def keyPressEvent(self, event) -> None:  # noqa: N802 (Qt naming)
+        if event.key() == Qt.Key.Key_Escape:
+            self.message.clear()
+        super().keyPressEvent(event)

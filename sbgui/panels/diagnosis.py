@@ -1,0 +1,225 @@
+"""The diagnosis page: run on a worker; verdict, ranked candidates, explanation,
+before / after curves, and "Apply to model".
+
+It shows a :class:`sbgui.components.results.DiagnosisView`, built from the engine's
+result (``sbcore.diagnosis``) or from a saved ``sbcore-diagnosis/1`` report.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pyqtgraph as pg
+from PySide6.QtCore import Qt
+from PySide6.QtWidgets import (
+    QAbstractItemView,
+    QFileDialog,
+    QHBoxLayout,
+    QHeaderView,
+    QLabel,
+    QPushButton,
+    QSplitter,
+    QTableWidget,
+    QTableWidgetItem,
+    QTextEdit,
+    QVBoxLayout,
+    QWidget,
+)
+from superqt.utils import GeneratorWorker
+
+from sbcore.errors import InputError
+
+from ..components.curves import frequency_grid, model_curves
+from ..components.results import DiagnosisView
+from ..project import Project, ProjectError
+from ..workers import DiagnosisJob, start
+from .plots import recording_color
+
+__all__ = ["DiagnosisPanel"]
+
+
+class DiagnosisPanel(QWidget):
+    """Verdict, candidates, explanation and before/after curves."""
+
+    def __init__(self, project: Project, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self._project = project
+        self._job: DiagnosisJob | None = None
+        self._worker: GeneratorWorker | None = None
+        self.run_button = QPushButton("Run diagnosis")
+        self.run_button.setObjectName("run_diagnosis")
+        self.run_button.clicked.connect(self.run)
+        self.cancel_button = QPushButton("Cancel")
+        self.cancel_button.setEnabled(False)
+        self.cancel_button.clicked.connect(self.cancel)
+        self.load_button = QPushButton("Load report…")
+        self.load_button.clicked.connect(self._load_report)
+        self.apply_button = QPushButton("Apply to model")
+        self.apply_button.setObjectName("apply_diagnosis")
+        self.apply_button.clicked.connect(self._apply)
+        self.status = QLabel("")
+        self.verdict = QLabel()
+        self.verdict.setObjectName("diagnosis_verdict")
+        self.verdict.setStyleSheet("font-size: 15pt; font-weight: bold;")
+        self.candidates = QTableWidget(0, 4)
+        self.candidates.setObjectName("diagnosis_candidates")
+        self.candidates.setHorizontalHeaderLabels(("effect", "ΔBIC", "error", "parameters"))
+        self.candidates.verticalHeader().setVisible(False)
+        self.candidates.setEditTriggers(QAbstractItemView.EditTrigger.NoEditTriggers)
+        self.candidates.horizontalHeader().setSectionResizeMode(
+            QHeaderView.ResizeMode.ResizeToContents)
+        self.candidates.horizontalHeader().setStretchLastSection(True)
+        self.explanation = QTextEdit()
+        self.explanation.setReadOnly(True)
+        self.before_after = pg.GraphicsLayoutWidget()
+        self.before_after.setBackground("w")
+
+        buttons = QHBoxLayout()
+        for b in (self.run_button, self.cancel_button, self.load_button, self.apply_button):
+            buttons.addWidget(b)
+        buttons.addStretch(1)
+        left = QWidget()
+        lv = QVBoxLayout(left)
+        lv.addLayout(buttons)
+        lv.addWidget(self.status)
+        lv.addWidget(self.verdict)
+        lv.addWidget(QLabel("Ranked candidates (ΔBIC < 0: better than the model as it is)"))
+        lv.addWidget(self.candidates, 2)
+        lv.addWidget(QLabel("Explanation"))
+        lv.addWidget(self.explanation, 1)
+        split = QSplitter(Qt.Orientation.Horizontal)
+        split.addWidget(left)
+        split.addWidget(self.before_after)
+        split.setSizes([520, 800])
+        layout = QVBoxLayout(self)
+        layout.addWidget(split)
+        project.diagnosis_changed.connect(self.refresh)
+        project.recordings_changed.connect(self.refresh)
+        self.refresh()
+
+    # --- view ---------------------------------------------------------------------
+    def refresh(self) -> None:
+        view = self._project.diagnosis
+        self.apply_button.setEnabled(view is not None and view.best_model is not None)
+        if view is None:
+            self.verdict.setText("No diagnosis yet")
+            self.candidates.setRowCount(0)
+            self.explanation.setPlainText(
+                "Run the diagnosis to fit the model to all recordings, locate where they "
+                "disagree, and try the physics the model leaves out (friction, cubic "
+                "stiffness, damping law, sensor mass, clamp compliance, missing arm).")
+        else:
+            self._show(view)
+        self._draw_curves(view)
+
+    def _show(self, view: DiagnosisView) -> None:
+        self.verdict.setText("Verdict: the model explains the recordings" if view.verdict == "none"
+                             else f"Verdict: {view.verdict.replace('_', ' ')}")
+        self.candidates.setRowCount(len(view.candidates))
+        for i, c in enumerate(view.candidates):
+            params = ", ".join(f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v}"
+                               for k, v in c.parameters.items())
+            cells = (c.effect, f"{c.delta_bic:.1f}",
+                     f"{c.error:.4g}" if math.isfinite(c.error) else "—", params)
+            for col, text in enumerate(cells):
+                self.candidates.setItem(i, col, QTableWidgetItem(text))
+        bands = "\n".join(f"• {m.dataset} {m.channel}: {m.f_low_hz:g}–{m.f_high_hz:g} Hz — "
+                          f"{m.description}" for m in view.mismatch)
+        self.explanation.setPlainText(view.explanation + ("\n\nMismatch bands:\n" + bands
+                                                          if bands else ""))
+
+    def _draw_curves(self, view: DiagnosisView | None) -> None:
+        self.before_after.clear()
+        project = self._project
+        before = project.damper
+        after = None if view is None else view.best_model
+        grid = frequency_grid(before, [r.frequency_range_hz for r in project.recordings])
+        b = model_curves(before, grid)
+        a = None if after is None else model_curves(after, grid)
+        for col, name in enumerate(before.sensor_names):
+            plot = self.before_after.addPlot(row=col, col=0, title=f"{name}: before / after")
+            plot.setLogMode(y=True)
+            plot.showGrid(x=True, y=True, alpha=0.25)
+            plot.setLabel("bottom", "frequency", units="Hz")
+            plot.addLegend(offset=(-5, 5))
+            for k, e in enumerate(project.recordings):
+                if name in e.recording.channel_names:
+                    plot.plot(e.recording.frequency_hz, np.abs(e.recording.transmissibility(name)),
+                              pen=None, symbol="o", symbolSize=4, symbolPen=None,
+                              symbolBrush=recording_color(k))
+            plot.plot(grid, np.abs(b.transmissibility[name]), pen=pg.mkPen("k", width=2),
+                      name="before (current model)")
+            if a is not None and name in a.transmissibility:
+                plot.plot(grid, np.abs(a.transmissibility[name]),
+                          pen=pg.mkPen("#2e7d32", width=2), name="after (with found physics)")
+
+    # --- actions ------------------------------------------------------------------
+    def run(self) -> None:
+        if self._worker is not None:
+            return
+        project = self._project
+        try:
+            job = DiagnosisJob(project.damper, [e.recording for e in project.recordings],
+                               project.fit_setup.settings.seed)
+        except InputError as err:
+            self.status.setText(str(err))
+            return
+        self._job = job
+        self.run_button.setEnabled(False)
+        self.cancel_button.setEnabled(True)
+        self.status.setText("diagnosing…")
+        self._worker = start(job, yielded=lambda s: self.status.setText(f"diagnosing: {s}"),
+                             returned=project.set_diagnosis, errored=self._on_error,
+                             finished=self._on_finished)
+
+    def cancel(self) -> None:
+        if self._job is not None:
+            self._job.cancel()
+
+    def _on_error(self, err: Exception) -> None:
+        if isinstance(err, InputError):
+            self.status.setText(f"diagnosis failed: {err}")
+            return
+        raise err
+
+    def _on_finished(self) -> None:
+        self._worker = None
+        self._job = None
+        self.run_button.setEnabled(True)
+        self.cancel_button.setEnabled(False)
+        if self.status.text().startswith("diagnosing"):
+            self.status.setText("finished")
+
+    def _apply(self) -> None:
+        try:
+            self._project.apply_diagnosis()
+        except InputError as err:
+            self.status.setText(str(err))
+
+    def _load_report(self) -> None:
+        path, _ = QFileDialog.getOpenFileName(self, "Diagnosis report", "",
+                                              "Diagnosis reports (*.json)")
+        if path:
+            self.load_report(path)
+
+    def load_report(self, path: str) -> None:
+        """Show a ``sbcore-diagnosis/1`` report file (e.g. from ``sbcore diagnose``)."""
+        try:
+            with open(path, encoding="utf-8") as fh:
+                data = json.load(fh)
+            if data.get("format") != "sbcore-diagnosis/1":
+                raise ProjectError(f"unknown format {data.get('format')!r}", file=path,
+                                   field="format")
+            view = DiagnosisView.from_report(data, source=path)
+        except json.JSONDecodeError as err:
+            self.status.setText(str(ProjectError(err.msg, file=path, line=err.lineno)))
+            return
+        except (KeyError, TypeError) as err:
+            self.status.setText(str(ProjectError(f"missing or bad entry {err}", file=path)))
+            return
+        except InputError as err:
+            self.status.setText(str(err))
+            return
+        self._project.set_diagnosis(view)

@@ -1,0 +1,339 @@
+"""The fit page: parameter table, GA settings, Start / Cancel, live progress, results.
+
+The fit runs on a worker thread (:mod:`sbgui.workers`); each generation's update is
+kept and drawn by a timer (throttled), so the window stays responsive whatever the
+engine's pace.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import pyqtgraph as pg
+from PySide6.QtCore import Qt, QTimer
+from PySide6.QtWidgets import (
+    QAbstractItemView,
+    QFormLayout,
+    QGroupBox,
+    QHBoxLayout,
+    QHeaderView,
+    QLabel,
+    QProgressBar,
+    QPushButton,
+    QSpinBox,
+    QSplitter,
+    QTableWidget,
+    QTableWidgetItem,
+    QVBoxLayout,
+    QWidget,
+)
+from superqt.utils import GeneratorWorker
+
+from sbcore.errors import InputError
+
+from ..components.fit_setup import FitParameterRow, GASettings
+from ..components.results import FitRecord
+from ..project import Project
+from ..workers import FitJob, FitUpdate, start
+from .plots import ResponsePlots
+
+__all__ = ["FitPanel", "PARAMETER_COLUMNS"]
+
+PARAMETER_COLUMNS = ("parameter", "value", "lower", "upper", "free", "per recording")
+DRAW_INTERVAL_MS = 150
+PREVIEW_INTERVAL_MS = 600
+
+
+class FitPanel(QWidget):
+    """Fit set-up and a live view of a running fit."""
+
+    def __init__(self, project: Project, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self._project = project
+        self._job: FitJob | None = None
+        self._worker: GeneratorWorker | None = None
+        self._latest: FitUpdate | None = None
+        self._history: list[tuple[int, float]] = []
+        self._filling = False
+        self.updates_received = 0
+        self.redraws = 0
+
+        self.table = QTableWidget(0, len(PARAMETER_COLUMNS))
+        self.table.setObjectName("fit_parameters")
+        self.table.setHorizontalHeaderLabels(PARAMETER_COLUMNS)
+        self.table.verticalHeader().setVisible(False)
+        self.table.horizontalHeader().setSectionResizeMode(QHeaderView.ResizeMode.ResizeToContents)
+        self.table.itemChanged.connect(self._on_item)
+
+        self.population = QSpinBox()
+        self.population.setRange(4, 2000)
+        self.generations = QSpinBox()
+        self.generations.setRange(1, 10000)
+        self.seed = QSpinBox()
+        self.seed.setRange(0, 2**31 - 1)
+        for box in (self.population, self.generations, self.seed):
+            box.setKeyboardTracking(False)
+            box.valueChanged.connect(self._on_settings)
+        settings = QGroupBox("Genetic algorithm")
+        form = QFormLayout(settings)
+        form.addRow("Population", self.population)
+        form.addRow("Generations", self.generations)
+        form.addRow("Random seed", self.seed)
+
+        self.start_button = QPushButton("Start fit")
+        self.start_button.setObjectName("start_fit")
+        self.start_button.clicked.connect(self.start_fit)
+        self.cancel_button = QPushButton("Cancel")
+        self.cancel_button.setObjectName("cancel_fit")
+        self.cancel_button.setEnabled(False)
+        self.cancel_button.clicked.connect(self.cancel)
+        self.progress = QProgressBar()
+        self.progress.setObjectName("fit_progress")
+        self.status = QLabel("ready")
+        self.status.setWordWrap(True)
+        buttons = QHBoxLayout()
+        buttons.addWidget(self.start_button)
+        buttons.addWidget(self.cancel_button)
+
+        self.results = QTableWidget(0, 3)
+        self.results.setObjectName("fit_results")
+        self.results.setHorizontalHeaderLabels(("parameter", "value", "standard error"))
+        self.results.verticalHeader().setVisible(False)
+        self.results.setEditTriggers(QAbstractItemView.EditTrigger.NoEditTriggers)
+        self.results.horizontalHeader().setSectionResizeMode(
+            QHeaderView.ResizeMode.ResizeToContents)
+        self.result_label = QLabel("no fit yet")
+        self.apply_button = QPushButton("Apply to model")
+        self.apply_button.setObjectName("apply_fit")
+        self.apply_button.setEnabled(False)
+        self.apply_button.clicked.connect(self._apply)
+
+        left = QWidget()
+        lv = QVBoxLayout(left)
+        lv.addWidget(QLabel("Parameters (tick to fit; bounds in the parameter's unit)"))
+        lv.addWidget(self.table, 3)
+        lv.addWidget(settings)
+        lv.addLayout(buttons)
+        lv.addWidget(self.progress)
+        lv.addWidget(self.status)
+        lv.addWidget(self.result_label)
+        lv.addWidget(self.results, 2)
+        lv.addWidget(self.apply_button)
+
+        self.convergence = pg.PlotWidget(title="Convergence")
+        self.convergence.setBackground("w")
+        self.convergence.setLabel("bottom", "generation")
+        self.convergence.setLabel("left", "best cost")
+        self.convergence.setLogMode(y=True)
+        self.convergence.showGrid(x=True, y=True, alpha=0.3)
+        self.convergence_curve = self.convergence.plot(pen=pg.mkPen("#1565c0", width=2),
+                                                       symbol="o", symbolSize=4)
+        self.live = ResponsePlots(project, compact=True)
+        right = QSplitter(Qt.Orientation.Vertical)
+        right.addWidget(self.convergence)
+        right.addWidget(self.live)
+        right.setSizes([250, 450])
+        split = QSplitter(Qt.Orientation.Horizontal)
+        split.addWidget(left)
+        split.addWidget(right)
+        split.setSizes([520, 800])
+        layout = QHBoxLayout(self)
+        layout.addWidget(split)
+
+        self._draw_timer = QTimer(self)
+        self._draw_timer.setInterval(DRAW_INTERVAL_MS)
+        self._draw_timer.timeout.connect(self._draw_latest)
+        self._preview_timer = QTimer(self)
+        self._preview_timer.setInterval(PREVIEW_INTERVAL_MS)
+        self._preview_timer.timeout.connect(self._push_preview)
+        project.fit_setup_changed.connect(self.refresh_setup)
+        project.fits_changed.connect(self.show_latest_result)
+        self.refresh_setup()
+        self.show_latest_result()
+
+    # --- set-up table -------------------------------------------------------------
+    def refresh_setup(self) -> None:
+        setup = self._project.fit_setup
+        self._filling = True
+        self.table.setRowCount(len(setup.rows))
+        for i, r in enumerate(setup.rows):
+            name = QTableWidgetItem(r.name)
+            name.setFlags(Qt.ItemFlag.ItemIsEnabled | Qt.ItemFlag.ItemIsSelectable)
+            value = QTableWidgetItem(f"{r.value:.6g}")
+            value.setFlags(Qt.ItemFlag.ItemIsEnabled | Qt.ItemFlag.ItemIsSelectable)
+            self.table.setItem(i, 0, name)
+            self.table.setItem(i, 1, value)
+            self.table.setItem(i, 2, QTableWidgetItem(f"{r.lower:.6g}"))
+            self.table.setItem(i, 3, QTableWidgetItem(f"{r.upper:.6g}"))
+            for col, on in ((4, r.free), (5, r.per_recording)):
+                item = QTableWidgetItem()
+                item.setFlags(Qt.ItemFlag.ItemIsEnabled | Qt.ItemFlag.ItemIsUserCheckable)
+                item.setCheckState(Qt.CheckState.Checked if on else Qt.CheckState.Unchecked)
+                self.table.setItem(i, col, item)
+        s = setup.settings
+        for box, v in ((self.population, s.population), (self.generations, s.generations),
+                       (self.seed, s.seed)):
+            box.blockSignals(True)
+            box.setValue(v)
+            box.blockSignals(False)
+        self._filling = False
+
+    def _on_item(self, item: QTableWidgetItem) -> None:
+        if self._filling:
+            return
+        setup = self._project.fit_setup
+        row = setup.rows[item.row()]
+        col = item.column()
+        try:
+            if col in (2, 3):
+                try:
+                    number = float(item.text())
+                except ValueError:
+                    raise InputError(f"{item.text()!r} is not a number",
+                                     field=f"{row.name} {PARAMETER_COLUMNS[col]}") from None
+                row = replace(row, **{"lower" if col == 2 else "upper": number})
+            elif col == 4:
+                row = replace(row, free=item.checkState() == Qt.CheckState.Checked)
+                if not row.free:
+                    row = replace(row, per_recording=False)
+            elif col == 5:
+                row = replace(row, per_recording=item.checkState() == Qt.CheckState.Checked)
+                if row.per_recording:
+                    row = replace(row, free=True)
+            row.checked()
+        except InputError as err:
+            self.status.setText(str(err))
+            self.refresh_setup()
+            return
+        self.status.setText("ready")
+        self._project.set_fit_setup(setup.with_row(row))
+        self.refresh_setup()
+
+    def set_row(self, row: FitParameterRow) -> None:
+        """Change one row programmatically (scripts, tests)."""
+        self._project.set_fit_setup(self._project.fit_setup.with_row(row.checked()))
+
+    def _on_settings(self) -> None:
+        settings = GASettings(self.population.value(), self.generations.value(), self.seed.value())
+        self._project.set_fit_setup(replace(self._project.fit_setup, settings=settings))
+
+    # --- running ----------------------------------------------------------------
+    @property
+    def running(self) -> bool:
+        return self._worker is not None
+
+    def start_fit(self) -> None:
+        if self.running:
+            return
+        project = self._project
+        try:
+            job = FitJob(project.damper, [e.recording for e in project.recordings],
+                         project.fit_setup)
+        except InputError as err:
+            self.status.setText(f"cannot start: {err}")
+            window = self.window()
+            if hasattr(window, "show_errors"):
+                window.show_errors("Cannot start the fit", [err])
+            return
+        self._job = job
+        self._latest = None
+        self._history = []
+        self.updates_received = 0
+        self.redraws = 0
+        self.progress.setRange(0, job.generations)
+        self.progress.setValue(0)
+        self.start_button.setEnabled(False)
+        self.cancel_button.setEnabled(True)
+        self.status.setText("fitting…")
+        self._worker = start(job, yielded=self._on_update, returned=self._on_done,
+                             errored=self._on_error, finished=self._on_finished)
+        self._draw_timer.start()
+        self._preview_timer.start()
+
+    def cancel(self) -> None:
+        """Stop the running fit; the best parameters so far are kept."""
+        if self._job is not None:
+            self._job.cancel()
+            self.status.setText("cancelling… (keeping the best so far)")
+
+    def wait(self, timeout_ms: int = 30_000) -> None:
+        """Block until the worker ends (tests, shutdown)."""
+        from PySide6.QtCore import QThreadPool
+
+        QThreadPool.globalInstance().waitForDone(timeout_ms)
+
+    def _on_update(self, update: FitUpdate) -> None:
+        self._latest = update
+        self.updates_received += 1
+        if update.stage == "ga":
+            self._history.append((update.generation, update.best_cost))
+
+    def _draw_latest(self) -> None:
+        u = self._latest
+        if u is None:
+            return
+        self.redraws += 1
+        self.progress.setValue(min(u.generation, u.generations))
+        self.status.setText(f"{u.stage}: generation {u.generation}/{u.generations}, best cost "
+                            f"{u.best_cost:.4g}, {u.evaluations} evaluations, "
+                            f"{u.elapsed_s:.1f} s")
+        if self._history:
+            g, c = zip(*self._history, strict=True)
+            self.convergence_curve.setData(list(g), [max(x, 1e-300) for x in c])
+
+    def _push_preview(self) -> None:
+        if self._latest is not None:
+            self._project.set_preview(self._latest.best_model)
+
+    def _on_done(self, record: FitRecord) -> None:
+        self._draw_latest()
+        self._project.add_fit(record)
+        self.progress.setValue(self.progress.maximum())
+        self.status.setText("cancelled: best parameters so far kept" if record.stopped
+                            else "finished")
+
+    def _on_error(self, err: Exception) -> None:
+        if isinstance(err, InputError):
+            self.status.setText(f"fit failed: {err}")
+            window = self.window()
+            if hasattr(window, "show_errors"):
+                window.show_errors("Fit failed", [err])
+            return
+        raise err
+
+    def _on_finished(self) -> None:
+        self._draw_timer.stop()
+        self._preview_timer.stop()
+        self._worker = None
+        self._job = None
+        self._project.set_preview(None)
+        self.start_button.setEnabled(True)
+        self.cancel_button.setEnabled(False)
+
+    # --- results ----------------------------------------------------------------
+    def show_latest_result(self) -> None:
+        record = self._project.latest_fit
+        self.apply_button.setEnabled(record is not None)
+        if record is None:
+            self.results.setRowCount(0)
+            return
+        self.results.setRowCount(len(record.parameters))
+        for i, (name, value) in enumerate(record.parameters.items()):
+            se = record.standard_errors.get(name, math.nan)
+            cells = (name, f"{value:.6g}", "—" if not math.isfinite(se) else f"± {se:.3g}")
+            for col, text in enumerate(cells):
+                self.results.setItem(i, col, QTableWidgetItem(text))
+        paper = "" if not math.isfinite(record.paper_error) else \
+            f", paper error {record.paper_error:.4g}"
+        self.result_label.setText(
+            f"{'cancelled' if record.stopped else 'finished'} fit: cost {record.cost:.4g}"
+            f"{paper}, {record.evaluations} evaluations, seed {record.seed}")
+        if record.history and not self._history:
+            self.convergence_curve.setData(list(range(len(record.history))),
+                                           [max(x, 1e-300) for x in record.history])
+
+    def _apply(self) -> None:
+        record = self._project.latest_fit
+        if record is not None:
+            self._project.apply_fit(record)

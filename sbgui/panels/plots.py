@@ -1,0 +1,267 @@
+"""Response plots: transmissibility magnitude and phase per sensor, force, impedance,
+power, and the residuals of every recording against the model.
+
+Measured points and model curves are overlaid with one colour per recording; the model
+alone is black, a live preview (the fit's best so far) dashed red.  All frequency axes
+are linked; a crosshair reads frequency and value; log/linear toggles act on every plot.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+import pyqtgraph as pg
+from PySide6.QtCore import Qt
+from PySide6.QtWidgets import QCheckBox, QHBoxLayout, QLabel, QTabWidget, QVBoxLayout, QWidget
+
+from ..components.curves import (
+    Curves,
+    Quantity,
+    frequency_grid,
+    magnitude_residual_db,
+    measured_curves,
+    model_at_recording,
+    model_curves,
+)
+from ..project import Project
+
+__all__ = ["ResponsePlots", "recording_color"]
+
+PALETTE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2",
+           "#17becf", "#bcbd22", "#7f7f7f")
+MODEL_PEN = pg.mkPen("k", width=2)
+PREVIEW_PEN = pg.mkPen("#c62828", width=2, style=Qt.PenStyle.DashLine)
+BAND_BRUSH = pg.mkBrush(255, 80, 80, 50)
+
+
+def recording_color(index: int) -> str:
+    return PALETTE[index % len(PALETTE)]
+
+
+def _new_plot(layout: pg.GraphicsLayoutWidget, row: int, col: int, title: str,
+              left: str, units: str | None = None) -> pg.PlotItem:
+    plot = layout.addPlot(row=row, col=col, title=title)
+    plot.showGrid(x=True, y=True, alpha=0.25)
+    plot.setLabel("left", left, units=units)
+    plot.setLabel("bottom", "frequency", units="Hz")
+    return plot
+
+
+class ResponsePlots(QWidget):
+    """All response plots of the project.
+
+    Parameters
+    ----------
+    project : Project
+    compact : bool
+        Only the transmissibility magnitudes (the live view of the fit page).
+    """
+
+    def __init__(self, project: Project, compact: bool = False,
+                 parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self._project = project
+        self._compact = compact
+        self.log_frequency = QCheckBox("log frequency")
+        self.log_magnitude = QCheckBox("log magnitude")
+        self.log_magnitude.setChecked(True)
+        self.show_phase = QCheckBox("phase")
+        self.show_phase.setChecked(True)
+        self.readout = QLabel("move the mouse over a plot")
+        self.readout.setObjectName("crosshair_readout")
+        self.readout.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
+        controls = QHBoxLayout()
+        for w in (self.log_frequency, self.log_magnitude) + (() if compact else
+                                                              (self.show_phase,)):
+            controls.addWidget(w)
+            w.toggled.connect(self.redraw)
+        controls.addStretch(1)
+        controls.addWidget(self.readout)
+
+        self.transmissibility_view = pg.GraphicsLayoutWidget()
+        self.transmissibility_view.setBackground("w")
+        self.exciter_view = pg.GraphicsLayoutWidget()
+        self.exciter_view.setBackground("w")
+        self.residual_view = pg.GraphicsLayoutWidget()
+        self.residual_view.setBackground("w")
+        self.tabs = QTabWidget()
+        self.tabs.addTab(self.transmissibility_view, "Transmissibility")
+        if not compact:
+            self.tabs.addTab(self.exciter_view, "Force · impedance · power")
+            self.tabs.addTab(self.residual_view, "Residuals")
+        layout = QVBoxLayout(self)
+        layout.setContentsMargins(0, 0, 0, 0)
+        layout.addLayout(controls)
+        layout.addWidget(self.tabs)
+        self.plots: dict[str, pg.PlotItem] = {}
+        self._crosshairs: list[pg.InfiniteLine] = []
+        self._proxies: list[pg.SignalProxy] = []
+        for event in (project.model_changed, project.recordings_changed,
+                      project.preview_changed, project.diagnosis_changed):
+            event.connect(self.redraw)
+        self.redraw()
+
+    # --- drawing ---------------------------------------------------------------------
+    def _grid(self) -> np.ndarray:
+        ranges = [r.frequency_range_hz for r in self._project.recordings]
+        return frequency_grid(self._project.damper, ranges)
+
+    def redraw(self) -> None:
+        """Rebuild every plot from the project (cheap: one linear solve per curve set)."""
+        project = self._project
+        damper = project.damper
+        grid = self._grid()
+        model = model_curves(damper, grid)
+        preview = None if project.preview is None else model_curves(project.preview, grid)
+        entries = project.recordings
+        measured = [measured_curves(e.recording) for e in entries]
+        at_steps = [model_at_recording(damper, e.recording) for e in entries]
+        labels = project.recording_labels
+        for view in (self.transmissibility_view, self.exciter_view, self.residual_view):
+            view.clear()
+        self.plots = {}
+        self._crosshairs = []
+        self._proxies = []
+        sensors = damper.sensor_names
+        log_x = self.log_frequency.isChecked()
+        log_y = self.log_magnitude.isChecked()
+
+        for col, name in enumerate(sensors):
+            mag = _new_plot(self.transmissibility_view, 0, col, f"{name}: |a / a₀|",
+                            "transmissibility")
+            mag.setLogMode(x=log_x, y=log_y)
+            legend = mag.addLegend(offset=(-5, 5))
+            self.plots[f"{name}.magnitude"] = mag
+            for k, (c, lab) in enumerate(zip(measured, labels, strict=True)):
+                if name in c.transmissibility:
+                    mag.plot(c.frequency_hz, np.abs(c.transmissibility[name]), pen=None,
+                             symbol="o", symbolSize=5, symbolBrush=recording_color(k),
+                             symbolPen=None, name=lab)
+            mag.plot(grid, np.abs(model.transmissibility[name]), pen=MODEL_PEN, name="model")
+            if preview is not None:
+                mag.plot(grid, np.abs(preview.transmissibility[name]), pen=PREVIEW_PEN,
+                         name="fit (best so far)")
+            del legend
+            if self.show_phase.isChecked() and not self._compact:
+                ph = _new_plot(self.transmissibility_view, 1, col, f"{name}: phase",
+                               "phase", "°")
+                ph.setLogMode(x=log_x, y=False)
+                self.plots[f"{name}.phase"] = ph
+                for k, c in enumerate(measured):
+                    if name in c.transmissibility:
+                        ph.plot(c.frequency_hz, np.degrees(np.angle(c.transmissibility[name])),
+                                pen=None, symbol="o", symbolSize=5,
+                                symbolBrush=recording_color(k), symbolPen=None)
+                ph.plot(grid, np.degrees(np.angle(model.transmissibility[name])), pen=MODEL_PEN)
+                if preview is not None:
+                    ph.plot(grid, np.degrees(np.angle(preview.transmissibility[name])),
+                            pen=PREVIEW_PEN)
+
+        if not self._compact:
+            self._draw_exciter(grid, model, preview, measured, at_steps, labels, log_x, log_y)
+            self._draw_residuals(measured, at_steps, labels, sensors, log_x)
+        self._link_and_crosshair()
+
+    def _draw_exciter(self, grid: np.ndarray, model: Curves, preview: Curves | None,
+                      measured: Sequence[Curves], at_steps: Sequence[Curves],
+                      labels: Sequence[str], log_x: bool, log_y: bool) -> None:
+        specs = (
+            ("force", Quantity.FORCE, "|F / a₀|", "N s²/m", lambda c: c.force_per_base_acc),
+            ("impedance", Quantity.IMPEDANCE, "|Z|", "N s/m", lambda c: c.impedance_N_s_m),
+            ("power", Quantity.POWER, "P", "W", lambda c: c.power_W),
+        )
+        have_recordings = bool(measured)
+        for row, (key, quantity, left, units, pick) in enumerate(specs):
+            title = quantity.value
+            if key == "power" and not have_recordings:
+                title += " at 0.1 m/s clamp velocity"
+            plot = _new_plot(self.exciter_view, row, 0, title, left, units)
+            plot.setLogMode(x=log_x, y=log_y)
+            plot.addLegend(offset=(-5, 5))
+            self.plots[key] = plot
+            for k, (c, m, lab) in enumerate(zip(measured, at_steps, labels, strict=True)):
+                values = pick(c)
+                if values is not None:
+                    plot.plot(c.frequency_hz, np.abs(values), pen=None, symbol="o",
+                              symbolSize=5, symbolBrush=recording_color(k), symbolPen=None,
+                              name=lab)
+                if key == "power":  # power depends on each recording's base motion
+                    plot.plot(m.frequency_hz, np.abs(pick(m)),
+                              pen=pg.mkPen(recording_color(k), width=1.5))
+            if key != "power" or not have_recordings:
+                plot.plot(grid, np.abs(pick(model)), pen=MODEL_PEN, name="model")
+            if preview is not None and key != "power":
+                plot.plot(grid, np.abs(pick(preview)), pen=PREVIEW_PEN, name="fit (best so far)")
+
+    def _draw_residuals(self, measured: Sequence[Curves], at_steps: Sequence[Curves],
+                        labels: Sequence[str], sensors: Sequence[str], log_x: bool) -> None:
+        diagnosis = self._project.diagnosis
+        channels = [*sensors, "force"]
+        for col, name in enumerate(channels):
+            plot = _new_plot(self.residual_view, 0, col, f"{name}: measured / model",
+                             "level difference", "dB")
+            plot.setLogMode(x=log_x, y=False)
+            plot.addLegend(offset=(-5, 5))
+            plot.addItem(pg.InfiniteLine(0, angle=0, pen=pg.mkPen("k", width=1)))
+            self.plots[f"{name}.residual"] = plot
+            for k, (c, m, lab) in enumerate(zip(measured, at_steps, labels, strict=True)):
+                if name == "force":
+                    if c.force_per_base_acc is None:
+                        continue
+                    r = magnitude_residual_db(c.force_per_base_acc, m.force_per_base_acc)
+                elif name in c.transmissibility:
+                    r = magnitude_residual_db(c.transmissibility[name], m.transmissibility[name])
+                else:
+                    continue
+                plot.plot(c.frequency_hz, r, pen=pg.mkPen(recording_color(k), width=1),
+                          symbol="o", symbolSize=4, symbolBrush=recording_color(k),
+                          symbolPen=None, name=lab)
+            if diagnosis is not None:
+                for band in diagnosis.mismatch:
+                    if band.channel != name:
+                        continue
+                    lo, hi = band.f_low_hz, band.f_high_hz
+                    if log_x:
+                        lo, hi = math.log10(lo), math.log10(hi)
+                    region = pg.LinearRegionItem((lo, hi), movable=False, brush=BAND_BRUSH)
+                    region.setToolTip(f"{band.dataset}: {band.description}")
+                    plot.addItem(region)
+
+    # --- linking and crosshair -----------------------------------------------------
+    def _link_and_crosshair(self) -> None:
+        plots = list(self.plots.values())
+        if not plots:
+            return
+        master = plots[0]
+        for p in plots[1:]:
+            p.setXLink(master)
+        for p in plots:
+            line = pg.InfiniteLine(angle=90, movable=False, pen=pg.mkPen("#607d8b", width=1))
+            line.setVisible(False)
+            p.addItem(line, ignoreBounds=True)
+            self._crosshairs.append(line)
+        for view in (self.transmissibility_view, self.exciter_view, self.residual_view):
+            proxy = pg.SignalProxy(view.scene().sigMouseMoved, rateLimit=30,
+                                   slot=self._mouse_moved)
+            self._proxies.append(proxy)
+
+    def _mouse_moved(self, event: tuple) -> None:
+        pos = event[0]
+        for key, plot in self.plots.items():
+            if plot.sceneBoundingRect().contains(pos):
+                point = plot.vb.mapSceneToView(pos)
+                self.show_crosshair(key, point.x(), point.y())
+                return
+
+    def show_crosshair(self, key: str, x_view: float, y_view: float) -> None:
+        """Put the crosshair at view coordinates of plot ``key`` and update the readout."""
+        plot = self.plots[key]
+        log_x, log_y = plot.ctrl.logXCheck.isChecked(), plot.ctrl.logYCheck.isChecked()
+        f = 10**x_view if log_x else x_view
+        y = 10**y_view if log_y else y_view
+        for line in self._crosshairs:
+            line.setVisible(True)
+            line.setPos(x_view)
+        self.readout.setText(f"{key}:  f = {f:.3f} Hz,  value = {y:.4g}")

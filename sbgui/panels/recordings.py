@@ -1,0 +1,101 @@
+"""The list of recordings: test kind, eccentricity, frequency range and quality.
+
+Files are opened with the button or dropped onto the list (or the main window); a file
+that cannot be read gives a dialog naming the problem and the rest are still added.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from PySide6.QtCore import Signal
+from PySide6.QtGui import QColor
+from PySide6.QtWidgets import (
+    QAbstractItemView,
+    QFileDialog,
+    QHBoxLayout,
+    QHeaderView,
+    QPushButton,
+    QTableWidget,
+    QTableWidgetItem,
+    QVBoxLayout,
+    QWidget,
+)
+
+from ..project import Project
+from .plots import recording_color
+
+__all__ = ["RecordingsPanel", "COLUMNS"]
+
+COLUMNS = ("recording", "test", "eccentricity [mm]", "range [Hz]", "channels", "quality")
+FILE_FILTER = "Recordings (*.csv *.txt *.uff *.unv *.tdms);;All files (*)"
+
+
+class RecordingsPanel(QWidget):
+    """Table of the project's recordings with Open and Remove."""
+
+    files_requested = Signal(list)  # paths chosen in the file dialog
+
+    def __init__(self, project: Project, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self._project = project
+        self.table = QTableWidget(0, len(COLUMNS))
+        self.table.setObjectName("recordings_table")
+        self.table.setHorizontalHeaderLabels(COLUMNS)
+        self.table.setSelectionBehavior(QAbstractItemView.SelectionBehavior.SelectRows)
+        self.table.setEditTriggers(QAbstractItemView.EditTrigger.NoEditTriggers)
+        self.table.horizontalHeader().setSectionResizeMode(QHeaderView.ResizeMode.ResizeToContents)
+        self.table.horizontalHeader().setStretchLastSection(True)
+        self.table.verticalHeader().setVisible(False)
+        open_button = QPushButton("Open recordings…")
+        open_button.setObjectName("open_recordings")
+        open_button.clicked.connect(self._choose)
+        remove = QPushButton("Remove")
+        remove.clicked.connect(self._remove)
+        buttons = QHBoxLayout()
+        buttons.addWidget(open_button)
+        buttons.addWidget(remove)
+        buttons.addStretch(1)
+        layout = QVBoxLayout(self)
+        layout.addLayout(buttons)
+        layout.addWidget(self.table)
+        project.recordings_changed.connect(self.refresh)
+        self.refresh()
+
+    def refresh(self) -> None:
+        entries = self._project.recordings
+        labels = self._project.recording_labels
+        self.table.setRowCount(len(entries))
+        for row, (e, label) in enumerate(zip(entries, labels, strict=True)):
+            lo, hi = e.frequency_range_hz
+            ecc = "—" if e.eccentricity_mm is None else f"{e.eccentricity_mm:g}"
+            cells = (label, e.test, ecc, f"{lo:g} – {hi:g}",
+                     ", ".join(e.channel_names) + (", force" if e.recording.force is not None
+                                                   else ""), e.quality)
+            for col, text in enumerate(cells):
+                item = QTableWidgetItem(text)
+                if col == 0:
+                    item.setForeground(QColor(recording_color(row)))
+                    item.setToolTip(e.path)
+                if col == 5 and e.notes:
+                    item.setToolTip("\n".join(e.notes))
+                self.table.setItem(row, col, item)
+
+    def _choose(self) -> None:
+        paths, _ = QFileDialog.getOpenFileNames(self, "Open recordings", "", FILE_FILTER)
+        if paths:
+            self.files_requested.emit(list(paths))
+
+    def _remove(self) -> None:
+        rows = sorted({i.row() for i in self.table.selectedIndexes()}, reverse=True)
+        for r in rows:
+            self._project.remove_recording(r)
+
+    def selected_rows(self) -> Sequence[int]:
+        return sorted({i.row() for i in self.table.selectedIndexes()})
+
+    def sizeHint(self):  # noqa: N802
+        hint = super().sizeHint()
+        hint.setWidth(max(hint.width(), 480))
+        return hint
+

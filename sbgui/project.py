@@ -1,0 +1,431 @@
+"""Qt-free project state: the damper model, recordings, fit set-up and results.
+
+Views subscribe to the :class:`~sbgui.components.events.Event` attributes of
+:class:`Project` (napari style) and never keep copies of the state.  A project file
+(``.sbproj``) is JSON, ``"format": "sbgui-project/1"``, written atomically; recordings
+are referenced by path (relative to the project file when below it).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from sbcore.errors import InputError, RecordingError
+from sbcore.model import Damper
+from sbcore.modelfile import damper_from_dict, damper_to_dict, load_damper, write_json_atomic
+
+from .components.events import Event
+from .components.fit_setup import FitSetup
+from .components.results import DiagnosisView, FitRecord
+from .components.undo import SnapshotStack
+
+__all__ = [
+    "PROJECT_FORMAT",
+    "ProjectError",
+    "RecordingEntry",
+    "Project",
+    "load_recording",
+    "RECORDING_SUFFIXES",
+]
+
+PROJECT_FORMAT = "sbgui-project/1"
+RECORDING_SUFFIXES = (".csv", ".txt", ".uff", ".unv", ".tdms")
+
+
+class ProjectError(InputError):
+    """A project file is invalid."""
+
+
+def load_recording(path: str | os.PathLike[str], damper: Damper | None = None) -> Any:
+    """Read one recording file as a :class:`sbcore.SteppedSine`.
+
+    Stepped-sine CSV (``sbcore-steppedsine/1``) is read by
+    :func:`sbcore.recordings.load_steppedsine`; time histories and UFF go through the
+    engine's readers, which reduce them to stepped-sine data.
+
+    Raises
+    ------
+    sbcore.errors.InputError
+        Naming the file, line and column of the problem.
+    """
+    from sbcore import recordings  # lazy: the recordings package is heavy (pandas)
+
+    p = Path(path)
+    suffix = p.suffix.lower()
+    if not p.is_file():
+        raise RecordingError("no such file", file=str(p))
+    reader = getattr(recordings, "load_recording", None)
+    if reader is not None:  # the engine's own dispatcher by file kind
+        return reader(p, damper) if damper is not None else reader(p)
+    if suffix in (".csv", ".txt"):
+        return recordings.load_steppedsine(p, damper)
+    if suffix in (".uff", ".unv"):
+        return recordings.load_uff(p)
+    raise RecordingError(f"unknown recording type {suffix!r} (expected one of "
+                         f"{', '.join(RECORDING_SUFFIXES)})", file=str(p))
+
+
+@dataclass(frozen=True)
+class RecordingEntry:
+    """One recording of the project: where it came from and what it holds."""
+
+    path: str
+    recording: Any  # sbcore.SteppedSine
+
+    @property
+    def name(self) -> str:
+        return Path(self.path).name
+
+    @property
+    def test(self) -> str:
+        return str(self.recording.test)
+
+    @property
+    def eccentricity_mm(self) -> float | None:
+        return self.recording.eccentricity_mm
+
+    @property
+    def frequency_range_hz(self) -> tuple[float, float]:
+        f = self.recording.frequency_hz
+        return float(min(f[0], f[-1])), float(max(f[0], f[-1]))
+
+    @property
+    def n_steps(self) -> int:
+        return int(len(self.recording.frequency_hz))
+
+    @property
+    def channel_names(self) -> tuple[str, ...]:
+        return tuple(self.recording.channel_names)
+
+    @property
+    def quality(self) -> str:
+        """Plain-words quality: steps, sweep direction and what the reader assumed."""
+        notes = tuple(getattr(self.recording, "notes", ()))
+        text = f"{self.n_steps} steps, sweep {self.recording.sweep_direction}"
+        if self.recording.force is None:
+            text += ", no force"
+        if notes:
+            text += f", {len(notes)} note{'s' if len(notes) > 1 else ''}"
+        return text
+
+    @property
+    def notes(self) -> tuple[str, ...]:
+        return tuple(getattr(self.recording, "notes", ()))
+
+
+class Project:
+    """Everything a lab session works on.
+
+    Events (callbacks without arguments unless stated):
+
+    - ``model_changed``: the damper changed (edit, undo, redo, apply).
+    - ``recordings_changed``: recordings added or removed.
+    - ``fit_setup_changed``, ``fits_changed``, ``diagnosis_changed``.
+    - ``path_changed``, ``dirty_changed``.
+    - ``preview_changed``: the transient preview model (live fit) changed; not saved.
+    """
+
+    def __init__(self, damper: Damper, *, path: str | None = None) -> None:
+        self._history: SnapshotStack[Damper] = SnapshotStack(damper)
+        self._recordings: list[RecordingEntry] = []
+        self._fits: list[FitRecord] = []
+        self._diagnosis: DiagnosisView | None = None
+        self._fit_setup = FitSetup.for_model(damper)
+        self._path = path
+        self._dirty = False
+        self.model_changed = Event()
+        self.recordings_changed = Event()
+        self.fit_setup_changed = Event()
+        self.fits_changed = Event()
+        self.diagnosis_changed = Event()
+        self.preview_changed = Event()
+        self._preview: Damper | None = None
+        self.path_changed = Event()
+        self.dirty_changed = Event()
+
+    # --- model ------------------------------------------------------------------
+    @property
+    def damper(self) -> Damper:
+        return self._history.current
+
+    def set_damper(self, damper: Damper, label: str = "edit model",
+                   merge_key: str | None = None) -> None:
+        """Replace the model; one undo step (edits with the same ``merge_key`` merge)."""
+        if damper == self.damper:
+            return
+        self._history.push(damper, label, merge_key)
+        self._model_changed()
+
+    def end_gesture(self) -> None:
+        """Close a merged edit (mouse released, editing finished)."""
+        self._history.end_gesture()
+
+    def _model_changed(self) -> None:
+        self._fit_setup = self._fit_setup.synced(self.damper)
+        self._set_dirty(True)
+        self.model_changed.emit()
+        self.fit_setup_changed.emit()
+
+    @property
+    def can_undo(self) -> bool:
+        return self._history.can_undo
+
+    @property
+    def can_redo(self) -> bool:
+        return self._history.can_redo
+
+    @property
+    def undo_label(self) -> str:
+        return self._history.undo_label
+
+    @property
+    def redo_label(self) -> str:
+        return self._history.redo_label
+
+    def undo(self) -> None:
+        if self._history.can_undo:
+            self._history.undo()
+            self._model_changed()
+
+    def redo(self) -> None:
+        if self._history.can_redo:
+            self._history.redo()
+            self._model_changed()
+
+    # --- recordings -------------------------------------------------------------
+    @property
+    def recordings(self) -> tuple[RecordingEntry, ...]:
+        return tuple(self._recordings)
+
+    @property
+    def recording_labels(self) -> tuple[str, ...]:
+        from sbcore.fitting.objective import recording_labels
+
+        return recording_labels([r.recording for r in self._recordings])
+
+    def add_recording(self, path: str | os.PathLike[str]) -> RecordingEntry:
+        """Read and add a recording; raises :class:`InputError` and leaves the project as is."""
+        rec = load_recording(path, self.damper)
+        entry = RecordingEntry(str(Path(path).resolve()), rec)
+        self._recordings.append(entry)
+        self._set_dirty(True)
+        self.recordings_changed.emit()
+        return entry
+
+    def add_recordings(self, paths: Sequence[str | os.PathLike[str]]) -> list[InputError]:
+        """Add several; returns the problems of the files that could not be read."""
+        problems: list[InputError] = []
+        added = False
+        for p in paths:
+            try:
+                rec = load_recording(p, self.damper)
+            except InputError as err:
+                problems.append(err)
+                continue
+            self._recordings.append(RecordingEntry(str(Path(p).resolve()), rec))
+            added = True
+        if added:
+            self._set_dirty(True)
+            self.recordings_changed.emit()
+        return problems
+
+    def remove_recording(self, index: int) -> None:
+        del self._recordings[index]
+        self._set_dirty(True)
+        self.recordings_changed.emit()
+
+    # --- fit ----------------------------------------------------------------------
+    @property
+    def fit_setup(self) -> FitSetup:
+        return self._fit_setup
+
+    def set_fit_setup(self, setup: FitSetup) -> None:
+        if setup != self._fit_setup:
+            self._fit_setup = setup
+            self._set_dirty(True)
+            self.fit_setup_changed.emit()
+
+    @property
+    def fits(self) -> tuple[FitRecord, ...]:
+        return tuple(self._fits)
+
+    @property
+    def latest_fit(self) -> FitRecord | None:
+        return self._fits[-1] if self._fits else None
+
+    def add_fit(self, record: FitRecord) -> None:
+        self._fits.append(record)
+        self._set_dirty(True)
+        self.fits_changed.emit()
+
+    def apply_fit(self, record: FitRecord) -> None:
+        """Make the fitted model the project's model (undoable)."""
+        self.set_damper(record.model, "apply fit")
+
+    @property
+    def preview(self) -> Damper | None:
+        """A transient model shown next to the project's (the fit's best so far)."""
+        return self._preview
+
+    def set_preview(self, damper: Damper | None) -> None:
+        self._preview = damper
+        self.preview_changed.emit()
+
+    # --- diagnosis ----------------------------------------------------------------
+    @property
+    def diagnosis(self) -> DiagnosisView | None:
+        return self._diagnosis
+
+    def set_diagnosis(self, view: DiagnosisView | None) -> None:
+        self._diagnosis = view
+        self._set_dirty(True)
+        self.diagnosis_changed.emit()
+
+    def apply_diagnosis(self) -> None:
+        """Add the physics the diagnosis found to the model (undoable)."""
+        view = self._diagnosis
+        if view is None or view.best_model is None:
+            raise InputError("the diagnosis has no extended model to apply", field="verdict")
+        self.set_damper(view.best_model, f"apply {view.verdict}")
+
+    # --- file ---------------------------------------------------------------------
+    @property
+    def path(self) -> str | None:
+        return self._path
+
+    @property
+    def dirty(self) -> bool:
+        return self._dirty
+
+    def _set_dirty(self, dirty: bool) -> None:
+        if dirty != self._dirty:
+            self._dirty = dirty
+            self.dirty_changed.emit()
+
+    def adopt_path(self, path: str | None) -> None:
+        """Take ``path`` as the file name and mark modified (a recovered copy)."""
+        self._path = path
+        self.path_changed.emit()
+        self._set_dirty(True)
+
+    def mark_clean(self) -> None:
+        """The project equals its file (just opened or built)."""
+        self._set_dirty(False)
+
+    @property
+    def title(self) -> str:
+        name = Path(self._path).name if self._path else "untitled"
+        return f"{name}{' *' if self._dirty else ''} — {self.damper.name}"
+
+    def to_dict(self, relative_to: str | os.PathLike[str] | None = None) -> dict[str, Any]:
+        base = None if relative_to is None else Path(relative_to).resolve()
+
+        def ref(path: str) -> str:
+            p = Path(path)
+            if base is not None:
+                try:
+                    return p.resolve().relative_to(base).as_posix()
+                except ValueError:
+                    pass
+            return str(p)
+
+        return {
+            "format": PROJECT_FORMAT,
+            "model": damper_to_dict(self.damper),
+            "recordings": [{"path": ref(r.path)} for r in self._recordings],
+            "fit_setup": self._fit_setup.to_dict(),
+            "fits": [f.to_dict() for f in self._fits],
+            "diagnosis": None if self._diagnosis is None else self._diagnosis.to_report(),
+        }
+
+    def write(self, path: str | os.PathLike[str]) -> None:
+        """Write the project file atomically, without changing :attr:`path` (autosave)."""
+        p = Path(path)
+        data = self.to_dict(relative_to=p.parent)
+        write_json_atomic(_finite(data), p)
+
+    def save(self, path: str | os.PathLike[str] | None = None) -> None:
+        """Save (to ``path`` or the current path) and mark clean."""
+        target = path if path is not None else self._path
+        if target is None:
+            raise ProjectError("the project has no file name yet", field="path")
+        self.write(target)
+        if str(target) != self._path:
+            self._path = str(target)
+            self.path_changed.emit()
+        self._set_dirty(False)
+
+    @classmethod
+    def from_dict(cls, data: Any, source: str | None = None,
+                  base_dir: str | os.PathLike[str] | None = None
+                  ) -> tuple[Project, list[InputError]]:
+        """A project from its JSON; also the problems of recordings that did not load."""
+        if not isinstance(data, dict):
+            raise ProjectError("a project file must hold a JSON object", file=source)
+        if data.get("format") != PROJECT_FORMAT:
+            raise ProjectError(f"unknown format {data.get('format')!r}, expected "
+                               f"{PROJECT_FORMAT!r}", file=source, field="format")
+        if "model" not in data:
+            raise ProjectError("missing model", file=source, field="model")
+        damper = damper_from_dict(data["model"], source=source)
+        project = cls(damper)
+        base = Path(base_dir) if base_dir is not None else Path.cwd()
+        paths = []
+        for i, r in enumerate(data.get("recordings", [])):
+            if not isinstance(r, dict) or not isinstance(r.get("path"), str):
+                raise ProjectError("a recording needs a path", file=source,
+                                   field=f"recordings[{i}].path")
+            p = Path(r["path"])
+            paths.append(p if p.is_absolute() else base / p)
+        problems = project.add_recordings(paths)
+        if "fit_setup" in data:
+            project._fit_setup = FitSetup.from_dict(data["fit_setup"], damper)
+        try:
+            project._fits = [FitRecord.from_dict(f, source) for f in data.get("fits", [])]
+            if data.get("diagnosis") is not None:
+                project._diagnosis = DiagnosisView.from_report(data["diagnosis"], source)
+        except (KeyError, TypeError, ValueError) as err:
+            if isinstance(err, InputError):
+                raise
+            raise ProjectError(f"invalid fit or diagnosis result: {err}", file=source,
+                               field="fits") from err
+        project.mark_clean()
+        return project, problems
+
+    @classmethod
+    def open(cls, path: str | os.PathLike[str]) -> tuple[Project, list[InputError]]:
+        """Read a ``.sbproj`` file; also the problems of recordings that did not load."""
+        p = Path(path)
+        try:
+            text = p.read_text(encoding="utf-8")
+        except OSError as err:
+            raise ProjectError(f"cannot read: {err.strerror}", file=str(p)) from err
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as err:
+            raise ProjectError(f"not valid JSON: {err.msg}", file=str(p), line=err.lineno) from err
+        project, problems = cls.from_dict(data, source=str(p), base_dir=p.parent)
+        project._path = str(p)
+        return project, problems
+
+    @classmethod
+    def from_model_file(cls, path: str | os.PathLike[str]) -> Project:
+        """A new project around a ``sbcore-damper/1`` model file."""
+        return cls(load_damper(path))
+
+
+def _finite(value: Any) -> Any:
+    """JSON-safe copy: non-finite floats become ``None``."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite(v) for v in value]
+    return value
