@@ -1,0 +1,69 @@
+"""``damping_law``: the loss factor's frequency dependence differs from the model's law.
+
+The model's law (constant eta, or the paper's eta = eta_i / omega) is replaced by the
+other one, each cable's coefficient converted at its first resonance so that the
+start point damps that resonance alike.  With one resonance in band the two laws differ
+only off resonance; with several, peak widths are wrong in opposite senses at low and
+high modes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import Literal
+
+import numpy as np
+
+from ...fitting.spec import FitParameter
+from ...model import ConstantDamping, Damper, InverseFrequencyDamping
+from ...response import natural_frequencies
+from .base import Hypothesis
+
+__all__ = ["EFFECT", "extend", "hypotheses", "other_law"]
+
+EFFECT = "damping_law"
+Law = Literal["constant", "inverse_frequency"]
+
+
+def other_law(law: str) -> Law:
+    """The law the hypothesis tries instead of ``law``."""
+    return "constant" if law == "inverse_frequency" else "inverse_frequency"
+
+
+def extend(damper: Damper, law: Law, omega_ref_rad_s: float | None = None) -> Damper:
+    """``damper`` with every cable's damping changed to ``law``.
+
+    Parameters
+    ----------
+    damper : Damper
+    law : {"constant", "inverse_frequency"}
+    omega_ref_rad_s : float, optional
+        Frequency at which the old and new laws give the same loss factor [rad/s];
+        default the model's first natural frequency.
+    """
+    if omega_ref_rad_s is None:
+        fn = natural_frequencies(damper)
+        omega_ref_rad_s = float(2 * np.pi * fn[0]) if fn.size else 2 * np.pi * 10.0
+    out = damper
+    for a in damper.arms:
+        eta = float(a.cable.damping.loss_factor(omega_ref_rad_s))
+        new = ConstantDamping(eta) if law == "constant" else \
+            InverseFrequencyDamping(eta * omega_ref_rad_s)
+        out = out.replace_arm(a.name, cable=replace(a.cable, damping=new))
+    return out
+
+
+def hypotheses(damper: Damper, base_free: tuple[FitParameter, ...]) -> tuple[Hypothesis, ...]:
+    """The model with the other law on every cable (when all cables share one law)."""
+    laws = {a.cable.damping.law for a in damper.arms}
+    if len(laws) != 1:
+        return ()
+    law = other_law(laws.pop())
+    new = extend(damper, law)
+    free = tuple(FitParameter(f"{a.name}.bending_stiffness_Nm2") for a in new.arms) + tuple(
+        FitParameter(f"{a.name}.{a.cable.damping.coefficient_name}") for a in new.arms)
+    own = tuple(f"{a.name}.{a.cable.damping.coefficient_name}" for a in new.arms)
+    return (Hypothesis(
+        effect=EFFECT, label=f"{law.replace('_', '-')} loss factor", damper=new, free=free,
+        own=own, words={"law": law}, extra_p=1,
+    ),)

@@ -1,0 +1,90 @@
+"""``missing_arm``: the other arm (cable and weight) is absent from the model.
+
+The paper's own situation: the full asymmetric damper was tested while the model held
+only its larger half.  With a rigid clamp the arms do not interact, so the missing arm
+is invisible in this arm's accelerations but its resonances (and antiresonances) appear
+in the clamp force.  The added arm sits on the other side with a cable like the existing
+one (same bending stiffness, mass per length and damping, tied during the fit) of
+unknown length, and a weight of unknown mass whose centre-of-mass offset is the existing
+weight's and whose radius of gyration is the existing weight's.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from ...fitting.spec import FitParameter
+from ...model import Arm, Damper, Weight
+from .base import Hypothesis
+
+__all__ = ["EFFECT", "extend", "hypotheses", "new_arm_name"]
+
+EFFECT = "missing_arm"
+_MASS_FACTORS = (0.25, 0.45, 0.7, 1.0, 1.4)
+_LENGTH_FACTORS = (0.45, 0.6, 0.75, 0.95, 1.2)
+
+
+def new_arm_name(damper: Damper) -> str:
+    """A name for the added arm that the model does not use yet."""
+    name, k = "other", 2
+    taken = {a.name for a in damper.arms} | {s.name for s in damper.sensors} | {"clamp"}
+    while name in taken:
+        name, k = f"other{k}", k + 1
+    return name
+
+
+def extend(damper: Damper, mass_kg: float, length_m: float, *, template: str | None = None,
+           name: str | None = None) -> Damper:
+    """``damper`` with a second arm on the free side.
+
+    Parameters
+    ----------
+    damper : Damper
+        A one-arm model.
+    mass_kg : float
+        Mass of the added weight [kg].
+    length_m : float
+        Free length of the added cable [m].
+    template : str, optional
+        Arm whose cable (and weight shape) the new arm copies; default the first.
+    name : str, optional
+        Name of the new arm; default :func:`new_arm_name`.
+    """
+    t = damper.arm(template) if template else damper.arms[0]
+    k2 = t.weight.inertia_cg_kg_m2 / t.weight.mass_kg
+    arm = Arm(
+        name=name or new_arm_name(damper),
+        side="left" if t.side == "right" else "right",
+        cable=replace(t.cable, length_m=float(length_m)),
+        weight=Weight(float(mass_kg), t.weight.cg_offset_m, float(mass_kg) * k2),
+    )
+    return replace(damper, arms=damper.arms + (arm,))
+
+
+def hypotheses(damper: Damper, base_free: tuple[FitParameter, ...], *, has_force: bool
+               ) -> tuple[Hypothesis, ...]:
+    """One hypothesis for a one-arm model (visible only when the force is recorded or
+    the clamp pitches)."""
+    if len(damper.arms) != 1 or not (has_force or damper.clamp.pitching):
+        return ()
+    t = damper.arms[0]
+    m0, L0 = t.weight.mass_kg, t.cable.length_m
+    name = new_arm_name(damper)
+    new = extend(damper, m0 * 0.7, L0 * 0.75, name=name)
+    coef = t.cable.damping.coefficient_name
+    k2 = t.weight.inertia_cg_kg_m2 / m0
+    free = base_free + (
+        FitParameter(f"{name}.mass_kg", 0.15 * m0, 2.0 * m0),
+        FitParameter(f"{name}.length_m", 0.3 * L0, 1.6 * L0),
+        FitParameter(f"{name}.bending_stiffness_Nm2", tied_to=f"{t.name}.bending_stiffness_Nm2"),
+        FitParameter(f"{name}.{coef}", tied_to=f"{t.name}.{coef}"),
+        FitParameter(f"{name}.inertia_cg_kg_m2", tied_to=f"{name}.mass_kg", ratio=k2),
+    )
+    starts = tuple({f"{name}.mass_kg": m0 * a, f"{name}.length_m": L0 * b}
+                   for a in _MASS_FACTORS for b in _LENGTH_FACTORS)
+    return (Hypothesis(
+        effect=EFFECT, label="the other arm", damper=new, free=free,
+        own=(f"{name}.mass_kg", f"{name}.length_m"),
+        report_keys={"mass_kg": f"{name}.mass_kg", "length_m": f"{name}.length_m"},
+        starts=starts, extra_p=0,
+    ),)
