@@ -18,8 +18,9 @@ import numpy as np
 from ..errors import InputError
 from ..recordings import SteppedSine, load_steppedsine
 from ..recordings.resonance import ResonanceEstimate, estimate_resonances
+from ..recordings.timehistory import StepQuality
 
-__all__ = ["register", "run", "summary"]
+__all__ = ["amplitude_table", "load_any", "quality_table", "register", "run", "summary"]
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -28,7 +29,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "info", help="summarise stepped-sine recordings",
         description="Summarise sbcore-steppedsine/1 recordings: test, channels, frequency "
                     "range, steps, assumptions, resonance estimates.")
-    parser.add_argument("files", nargs="+", metavar="FILE", help="stepped-sine CSV file(s)")
+    parser.add_argument("files", nargs="+", metavar="FILE",
+                        help="stepped-sine CSV file(s); also time histories (CSV with time_s, "
+                             "a folder of them, .tdms, UFF 58 .uff/.unv), which are reduced")
     parser.add_argument("--model", metavar="MODEL.json",
                         help="damper model: every sensor column must be one of its sensors")
     parser.set_defaults(run=run)
@@ -48,15 +51,76 @@ def run(args: argparse.Namespace, out: TextIO | None = None) -> int:
     """Load every file (all must be valid) and print their summaries."""
     out = out or sys.stdout
     damper = _load_model(args.model)
-    recordings = [load_steppedsine(Path(f), damper) for f in args.files]
-    for k, rec in enumerate(recordings):
+    loaded = [load_any(Path(f), damper) for f in args.files]
+    recordings = [rec for rec, _ in loaded]
+    for k, (rec, quality) in enumerate(loaded):
         if k:
             print(file=out)
         print(summary(rec), file=out)
+        if quality:
+            print(quality_table(quality), file=out)
     if len(recordings) > 1:
         print(file=out)
         print(amplitude_table(recordings), file=out)
     return 0
+
+
+def _is_timehistory_csv(path: Path) -> bool:
+    from ..recordings._table import read_text
+
+    text, _ = read_text(path)
+    for line in text.split("\n"):
+        stripped = line.strip()
+        if stripped.startswith("#"):
+            if "sbcore-timehistory" in stripped:
+                return True
+            continue
+        if stripped:
+            return "time_s" in stripped and "base_acc_amp_m_s2" not in stripped
+    return False
+
+
+def load_any(path: Path, damper: object | None = None
+             ) -> tuple[SteppedSine, tuple[StepQuality, ...]]:
+    """Load a stepped-sine CSV or UFF file, or reduce a time-history file/folder.
+
+    Returns the recording and, for time histories, the quality of each step.
+    """
+    from ..recordings.csvfile import check_against
+    from ..recordings.timefiles import load_timehistory
+    from ..recordings.uff import load_steppedsine_uff, read_uff_sets
+
+    suffix = path.suffix.lower()
+    quality: tuple[StepQuality, ...] = ()
+    if path.is_dir() or suffix == ".tdms" or (
+            suffix in (".csv", ".txt") and path.is_file() and _is_timehistory_csv(path)):
+        rec, quality = load_timehistory(path).reduce()
+    elif suffix in (".uff", ".unv"):
+        if any(s.get("func_type") == 1 for s in read_uff_sets(path)):
+            rec, quality = load_timehistory(path).reduce()
+        else:
+            rec = load_steppedsine_uff(path)
+    else:
+        return load_steppedsine(path, damper), ()
+    if damper is not None:
+        check_against(rec, damper)
+    return rec, quality
+
+
+def quality_table(quality: tuple[StepQuality, ...]) -> str:
+    """One line per reduced time-history step: frequency, cycles, SNR, distortion, flags."""
+    lines = ["time-history steps (least-squares reduction):",
+             f"  {'step':<28} {'f_Hz':>9} {'cycles':>7} {'SNR_dB':>7} {'THD_ref_%':>9} "
+             f"{'sigma_phase_deg':>15}  status"]
+    for q in quality:
+        status = "ok" if q.ok else ("kept: " if q.kept else "LEFT OUT: ") + "; ".join(q.flags)
+        est = "*" if q.frequency_estimated else " "
+        lines.append(f"  {q.label[-28:]:<28} {q.frequency_hz:>8.4f}{est} {q.cycles:>7.1f} "
+                     f"{q.snr_db:>7.1f} {100 * q.thd.get('reference', 0.0):>9.2f} "
+                     f"{q.phase_sigma_deg:>15.3f}  {status}")
+    if any(q.frequency_estimated for q in quality):
+        lines.append("  * frequency estimated from the reference signal")
+    return "\n".join(lines)
 
 
 def _range(values: np.ndarray, fmt: str = ".4g") -> str:
@@ -71,7 +135,7 @@ def _opt(value: float | None, fmt: str) -> str:
 def summary(rec: SteppedSine) -> str:
     """Plain-text summary of one recording."""
     f = rec.frequency_hz
-    lines = [f"file: {rec.source}", "format: sbcore-steppedsine/1"]
+    lines = [f"file: {rec.source}"]
     test = rec.test
     if rec.eccentricity_mm is not None:
         test += f", eccentricity {rec.eccentricity_mm:.6g} mm"
@@ -119,16 +183,19 @@ def summary(rec: SteppedSine) -> str:
 
 def amplitude_table(recordings: list[SteppedSine]) -> str:
     """How each channel's resonances move with the amplitude level, one row per recording."""
-    rows: list[tuple[str, ResonanceEstimate]] = []
+    rows: list[tuple[str, int, ResonanceEstimate]] = []
     for rec in recordings:
-        rows += [(Path(rec.source or "?").name, e) for e in estimate_resonances(rec)]
+        count: dict[str, int] = {}
+        for e in estimate_resonances(rec):
+            mode = count[e.channel] = count.get(e.channel, 0) + 1
+            rows.append((Path(rec.source or "?").name, mode, e))
     if not rows:
         return "resonance vs amplitude: no peaks"
-    rows.sort(key=lambda r: (r[1].channel, round(r[1].frequency_hz), r[1].base_displacement_amp_m))
-    lines = ["resonance vs amplitude (sorted by channel, mode, base displacement):",
+    rows.sort(key=lambda r: (r[2].channel, r[1], r[2].base_displacement_amp_m))
+    lines = ["resonance vs amplitude (by channel, n-th peak, base displacement):",
              f"  {'channel':<10} {'file':<24} {'base_disp_mm':>12} {'base_acc':>9} "
              f"{'f_Hz':>9} {'zeta':>8} {'|T|_peak':>9}"]
-    for name, e in rows:
+    for name, _, e in rows:
         lines.append(f"  {e.channel:<10} {name:<24} {1e3 * e.base_displacement_amp_m:>12.4g} "
                      f"{e.base_acc_amp_m_s2:>9.4g} {e.frequency_hz:>9.4f} "
                      f"{_opt(e.damping_ratio, '.4f'):>8} {e.peak_magnitude:>9.4g}")

@@ -205,7 +205,8 @@ def read_timehistory_tdms(path: str | Path) -> TimeHistorySet:
         if _TIME in chans:
             time = np.asarray(chans[_TIME][:], dtype=float)
         elif "wf_increment" in ref.properties:
-            time = ref.time_track()
+            time = float(ref.properties.get("wf_start_offset", 0.0)) + float(
+                ref.properties["wf_increment"]) * np.arange(len(ref))
         else:
             raise RecordingError(f"{where}: no '{_TIME}' channel and no wf_increment property",
                                  file=p, field=group.name)

@@ -129,7 +129,7 @@ def test_missing_file_and_folder(tmp_path, capsys):
     assert main(["info", str(tmp_path / "nope.csv")]) == 2
     assert "no such file" in capsys.readouterr().err
     assert main(["info", str(tmp_path)]) == 2
-    assert "is a folder" in capsys.readouterr().err
+    assert "folder holds no .csv" in capsys.readouterr().err
 
 
 def _run_module(*args: str) -> subprocess.CompletedProcess:
