@@ -57,11 +57,16 @@ _EXPORTS: dict[str, str] = {
     "save_steppedsine": "sbcore.recordings",
     # fitting and diagnosis
     "fit": "sbcore.fitting",
+    "fit_iter": "sbcore.fitting",
+    "Fitter": "sbcore.fitting",
+    "FitResult": "sbcore.fitting",
+    "FitParameter": "sbcore.fitting",
+    "FitOptions": "sbcore.fitting",
     "diagnose": "sbcore.diagnosis",
 }
 
 _SUBMODULES = {"hbm", "fe", "response", "model", "modelfile", "parameters", "recordings",
-               "fitting", "diagnosis", "samples", "errors"}
+               "fitting", "diagnosis", "synthetic", "errors"}
 
 __all__ = sorted([*_EXPORTS, "hbm", "__version__"])
 
