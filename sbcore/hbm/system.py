@@ -11,6 +11,8 @@ on harmonic ``k`` as ``i sign(k Omega) D``.  ``D`` may also be a callable
 
 Every nonlinear element acts on one relative coordinate ``x = q[dof] - q[dof2]`` (or
 ``x = q[dof]`` to ground, ``dof2=None``) and applies ``+f`` to ``dof`` and ``-f`` to ``dof2``.
+The optional ``gains=(g1, g2)`` generalise this to ``x = g1 q[dof] - g2 q[dof2]`` (for DOFs
+whose sign differs from the element's frame, e.g. rotations of a left damper arm).
 """
 
 from __future__ import annotations
@@ -57,6 +59,7 @@ class CubicSpring:
     k3: float
     dof: int
     dof2: int | None = None
+    gains: tuple[float, float] = (1.0, 1.0)
 
     def __post_init__(self) -> None:
         _check_dofs(self.dof, self.dof2)
@@ -86,6 +89,7 @@ class CoulombFriction:
     dof: int
     dof2: int | None = None
     velocity_scale: float | None = None
+    gains: tuple[float, float] = (1.0, 1.0)
 
     def __post_init__(self) -> None:
         _check_dofs(self.dof, self.dof2)
@@ -117,6 +121,7 @@ class Jenkins:
     slip_force: float
     dof: int
     dof2: int | None = None
+    gains: tuple[float, float] = (1.0, 1.0)
 
     def __post_init__(self) -> None:
         _check_dofs(self.dof, self.dof2)
@@ -136,9 +141,10 @@ def direction_vector(element: Element, n: int) -> np.ndarray:
     w = np.zeros(n)
     if element.dof >= n or (element.dof2 is not None and element.dof2 >= n):
         raise ValueError(f"element {element!r} refers to a DOF beyond n = {n}")
-    w[element.dof] = 1.0
+    g1, g2 = element.gains
+    w[element.dof] = g1
     if element.dof2 is not None:
-        w[element.dof2] = -1.0
+        w[element.dof2] = -g2
     return w
 
 
