@@ -14,14 +14,44 @@ from .csvfile import (
     parse_steppedsine,
     save_steppedsine,
 )
+from .resonance import ResonanceEstimate, estimate_resonances
 from .steppedsine import FORMAT, SteppedSine
+from .timefiles import (
+    load_timehistory,
+    read_timehistory_csv,
+    read_timehistory_tdms,
+    read_timehistory_uff,
+)
+from .timehistory import StepQuality, StepRecord, TimeHistorySet, reduce_steps
+from .uff import (
+    TransmissibilitySet,
+    load_steppedsine_uff,
+    read_uff_transmissibility,
+    save_steppedsine_uff,
+    write_uff_transmissibility,
+)
 
 __all__ = [
     "FORMAT",
+    "ResonanceEstimate",
+    "StepQuality",
+    "StepRecord",
     "SteppedSine",
+    "TimeHistorySet",
+    "TransmissibilitySet",
     "check_against",
+    "estimate_resonances",
     "format_steppedsine",
     "load_steppedsine",
+    "load_steppedsine_uff",
+    "load_timehistory",
     "parse_steppedsine",
+    "read_timehistory_csv",
+    "read_timehistory_tdms",
+    "read_timehistory_uff",
+    "read_uff_transmissibility",
+    "reduce_steps",
     "save_steppedsine",
+    "save_steppedsine_uff",
+    "write_uff_transmissibility",
 ]
