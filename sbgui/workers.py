@@ -54,7 +54,8 @@ class FitJob:
             damper, list(recordings), params,
             per_recording=[p.name for p in params if p.per_recording],
             seed=s.seed,
-            options=FitOptions(population=s.population, generations=s.generations),
+            options=FitOptions(population=s.population, generations=s.generations,
+                               patience=s.patience),
         )
 
     def cancel(self) -> None:

@@ -64,11 +64,24 @@ class FitParameterRow:
 
 @dataclass(frozen=True)
 class GASettings:
-    """Genetic-algorithm settings: population size, generations, random seed."""
+    """Genetic-algorithm settings.
+
+    Attributes
+    ----------
+    population : int
+        Individuals per generation.
+    generations : int
+        Most generations.
+    seed : int
+        Random seed; the same seed reproduces the fit.
+    patience : int
+        Generations without improvement before the search stops early.
+    """
 
     population: int = 40
     generations: int = 60
     seed: int = 1
+    patience: int = 12
 
 
 def _bounds(damper: Damper, name: str, value: float) -> tuple[float, float]:
@@ -151,7 +164,8 @@ class FitSetup:
         return {
             "settings": {"population": self.settings.population,
                          "generations": self.settings.generations,
-                         "seed": self.settings.seed},
+                         "seed": self.settings.seed,
+                         "patience": self.settings.patience},
             "parameters": [
                 {"name": r.name, "lower": r.lower, "upper": r.upper, "free": r.free,
                  "per_recording": r.per_recording}
@@ -163,7 +177,7 @@ class FitSetup:
     def from_dict(cls, data: Mapping[str, Any], damper: Damper) -> FitSetup:
         s = data.get("settings", {})
         settings = GASettings(int(s.get("population", 40)), int(s.get("generations", 60)),
-                              int(s.get("seed", 1)))
+                              int(s.get("seed", 1)), int(s.get("patience", 12)))
         saved = {str(p["name"]): p for p in data.get("parameters", [])}
         rows = []
         for r in default_setup(damper):

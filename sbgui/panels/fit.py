@@ -72,7 +72,10 @@ class FitPanel(QWidget):
         self.generations.setRange(1, 10000)
         self.seed = QSpinBox()
         self.seed.setRange(0, 2**31 - 1)
-        for box in (self.population, self.generations, self.seed):
+        self.patience = QSpinBox()
+        self.patience.setRange(1, 10000)
+        self.patience.setToolTip("generations without improvement before the search stops")
+        for box in (self.population, self.generations, self.seed, self.patience):
             box.setKeyboardTracking(False)
             box.valueChanged.connect(self._on_settings)
         settings = QGroupBox("Genetic algorithm")
@@ -80,6 +83,7 @@ class FitPanel(QWidget):
         form.addRow("Population", self.population)
         form.addRow("Generations", self.generations)
         form.addRow("Random seed", self.seed)
+        form.addRow("Patience", self.patience)
 
         self.start_button = QPushButton("Start fit")
         self.start_button.setObjectName("start_fit")
@@ -173,7 +177,7 @@ class FitPanel(QWidget):
                 self.table.setItem(i, col, item)
         s = setup.settings
         for box, v in ((self.population, s.population), (self.generations, s.generations),
-                       (self.seed, s.seed)):
+                       (self.seed, s.seed), (self.patience, s.patience)):
             box.blockSignals(True)
             box.setValue(v)
             box.blockSignals(False)
@@ -215,7 +219,8 @@ class FitPanel(QWidget):
         self._project.set_fit_setup(self._project.fit_setup.with_row(row.checked()))
 
     def _on_settings(self) -> None:
-        settings = GASettings(self.population.value(), self.generations.value(), self.seed.value())
+        settings = GASettings(self.population.value(), self.generations.value(),
+                              self.seed.value(), self.patience.value())
         self._project.set_fit_setup(replace(self._project.fit_setup, settings=settings))
 
     # --- running ----------------------------------------------------------------

@@ -1,0 +1,68 @@
+"""GUI tests run offscreen; recovery files and settings go to temporary folders."""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
+
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+import sbcore  # noqa: E402
+from sbcore import synthetic  # noqa: E402
+from sbcore.recordings import save_steppedsine  # noqa: E402
+
+SAMPLE = Path(__file__).resolve().parents[2] / "sample_data"
+
+
+@pytest.fixture(autouse=True)
+def _isolated(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("SBGUI_RECOVERY_DIR", str(tmp_path / "recovery"))
+
+
+@pytest.fixture
+def half_model() -> sbcore.Damper:
+    return sbcore.load_damper(SAMPLE / "sample_half_model.json")
+
+
+@pytest.fixture
+def campaign(tmp_path: Path, half_model: sbcore.Damper) -> list[Path]:
+    """Two cam recordings of the half model (0.5 and 1.5 mm), written as CSV."""
+    truth = synthetic.Truth(half_model)
+    rng = np.random.default_rng(7)
+    paths = []
+    for e, tag in ((0.5, "0p5"), (1.5, "1p5")):
+        rec = synthetic.simulate(truth, synthetic.CamTest(e), rng=rng)
+        path = tmp_path / f"cam_{tag}mm.csv"
+        save_steppedsine(rec, path)
+        paths.append(path)
+    return paths
+
+
+@pytest.fixture
+def recent(tmp_path: Path):
+    from PySide6.QtCore import QSettings
+
+    from sbgui.settings import RecentFiles
+
+    return RecentFiles(QSettings(str(tmp_path / "settings.ini"), QSettings.Format.IniFormat))
+
+
+@pytest.fixture
+def make_window(qtbot, tmp_path: Path, recent):
+    """Build a main window around a project (closed by qtbot at the end)."""
+    from sbgui.autosave import Autosaver
+    from sbgui.main_window import MainWindow
+
+    def make(project):
+        window = MainWindow(project, autosaver=Autosaver(tmp_path / "recovery"), recent=recent)
+        qtbot.addWidget(window)
+        window.resize(1300, 820)
+        window.show()
+        qtbot.waitExposed(window)
+        return window
+
+    return make
