@@ -1,0 +1,61 @@
+"""``sbcore diagnose MODEL.json DATA.csv [...] --report REPORT.json [--curves CURVES.csv]
+[--seed N]``: locate where the model and the recordings disagree and what is missing.
+
+Bad input (model, recordings, seed) raises :class:`~sbcore.errors.InputError`, which the
+command line turns into exit 2.  Progress goes to stderr.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+__all__ = ["register", "run"]
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``diagnose`` subcommand."""
+    p = subparsers.add_parser(
+        "diagnose", help="find the physics the model leaves out of the recordings",
+        description="Fit the model to all recordings, locate where they disagree, try the "
+                    "physics the model leaves out (friction, cubic stiffness, damping law, "
+                    "sensor mass, clamp compliance, missing arm) and report.")
+    p.add_argument("model", metavar="MODEL.json", help="damper model (sbcore-damper/1)")
+    p.add_argument("data", nargs="+", metavar="DATA.csv", help="stepped-sine recordings")
+    p.add_argument("--report", required=True, metavar="REPORT.json", help="report to write")
+    p.add_argument("--curves", metavar="CURVES.csv", help="data/baseline/best curves to write")
+    p.add_argument("--seed", type=int, default=None, metavar="N", help="random seed")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Load, diagnose, write; print the verdict and the explanation."""
+    from ..diagnosis import Diagnosis, diagnose_iter
+    from ..errors import InputError
+    from ..modelfile import load_damper
+    from ..recordings import load_steppedsine
+
+    if args.seed is not None and args.seed < 0:
+        raise InputError(f"--seed must be a non-negative integer, got {args.seed}")
+    for out in [args.report] + ([args.curves] if args.curves else []):
+        parent = Path(out).resolve().parent
+        if not parent.is_dir():
+            raise InputError(f"cannot write {out}: directory {parent} does not exist")
+    damper = load_damper(args.model)
+    recordings = [load_steppedsine(Path(f), damper) for f in args.data]
+    result = None
+    for item in diagnose_iter(damper, recordings, seed=args.seed):
+        if isinstance(item, Diagnosis):
+            result = item
+        elif not args.quiet:
+            print(f"[{100 * item.fraction:3.0f} %] {item.stage}: {item.message}",
+                  file=sys.stderr)
+    if result is None:
+        print("sbcore: diagnosis cancelled", file=sys.stderr)
+        return 1
+    result.write(args.report, args.curves)
+    print(f"verdict: {result.verdict}")
+    print(result.explanation)
+    return 0
