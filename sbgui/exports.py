@@ -109,6 +109,7 @@ def export_parameter_table(project: Project, path: str | os.PathLike[str]) -> No
 
 def plot_views(plots: object) -> list[tuple[str, pg.GraphicsLayoutWidget]]:
     """(title, view) of every plot page of a :class:`ResponsePlots`."""
+    plots.refresh_now()  # type: ignore[attr-defined]
     tabs = plots.tabs  # type: ignore[attr-defined]
     return [(tabs.tabText(i), tabs.widget(i)) for i in range(tabs.count())]
 
@@ -122,6 +123,7 @@ def _ready(view: pg.GraphicsLayoutWidget) -> None:
 
 def export_plots(plots: object, path: str | os.PathLike[str], page: int | None = None) -> None:
     """The current (or ``page``) plot page as ``.png`` or ``.svg``."""
+    plots.refresh_now()  # type: ignore[attr-defined]
     tabs = plots.tabs  # type: ignore[attr-defined]
     view = tabs.widget(tabs.currentIndex() if page is None else page)
     _ready(view)

@@ -96,54 +96,123 @@ class ResponsePlots(QWidget):
         layout.addLayout(controls)
         layout.addWidget(self.tabs)
         self.plots: dict[str, pg.PlotItem] = {}
+        self._items: dict[str, pg.PlotDataItem] = {}
+        self._built: tuple[object, ...] | None = None
+        self._stale = True
         self._crosshairs: list[pg.InfiniteLine] = []
         self._proxies: list[pg.SignalProxy] = []
         for event in (project.model_changed, project.recordings_changed,
                       project.preview_changed, project.diagnosis_changed):
             event.connect(self.redraw)
-        self.redraw()
 
     # --- drawing ---------------------------------------------------------------------
     def _grid(self) -> np.ndarray:
         ranges = [r.frequency_range_hz for r in self._project.recordings]
         return frequency_grid(self._project.damper, ranges)
 
+    def _structure(self) -> tuple[object, ...]:
+        p = self._project
+        return (p.damper.sensor_names, tuple(id(e.recording) for e in p.recordings),
+                self.log_frequency.isChecked(), self.log_magnitude.isChecked(),
+                self.show_phase.isChecked(), id(p.diagnosis))
+
     def redraw(self) -> None:
-        """Rebuild every plot from the project (cheap: one linear solve per curve set)."""
+        """Bring the plots up to date: a rebuild when what is shown changed, otherwise
+        only the model-dependent curves get new data (cheap, e.g. while dragging)."""
+        if not self.isVisible():
+            self._stale = True
+            return
+        self.refresh_now()
+
+    def refresh_now(self) -> None:
+        """Update even when hidden (exports, tests)."""
+        self._stale = False
+        if self._structure() != self._built:
+            self._rebuild()
+        self._update_curves()
+
+    def showEvent(self, event) -> None:  # noqa: N802
+        super().showEvent(event)
+        if getattr(self, "_stale", True):
+            self.redraw()
+
+    def _series(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """Every model-dependent curve, by item key; the numbers come from sbcore."""
         project = self._project
         damper = project.damper
         grid = self._grid()
         model = model_curves(damper, grid)
         preview = None if project.preview is None else model_curves(project.preview, grid)
+        empty = (np.empty(0), np.empty(0))
+        out: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        for name in damper.sensor_names:
+            t = model.transmissibility[name]
+            out[f"{name}.magnitude/model"] = (grid, np.abs(t))
+            out[f"{name}.phase/model"] = (grid, np.degrees(np.angle(t)))
+            if preview is not None:
+                tp = preview.transmissibility[name]
+                out[f"{name}.magnitude/preview"] = (grid, np.abs(tp))
+                out[f"{name}.phase/preview"] = (grid, np.degrees(np.angle(tp)))
+            else:
+                out[f"{name}.magnitude/preview"] = out[f"{name}.phase/preview"] = empty
+        if self._compact:
+            return out
+        picks = {"force": lambda c: c.force_per_base_acc, "impedance": lambda c: c.impedance_N_s_m,
+                 "power": lambda c: c.power_W}
+        for key, pick in picks.items():
+            out[f"{key}/model"] = (grid, np.abs(pick(model)))
+            out[f"{key}/preview"] = empty if preview is None or key == "power" else \
+                (grid, np.abs(pick(preview)))
+        for k, e in enumerate(project.recordings):
+            m = model_at_recording(damper, e.recording)
+            c = measured_curves(e.recording)
+            out[f"power/rec{k}"] = (m.frequency_hz, np.abs(m.power_W))
+            for name in c.transmissibility:
+                if name in m.transmissibility:
+                    out[f"{name}.residual/rec{k}"] = (c.frequency_hz, magnitude_residual_db(
+                        c.transmissibility[name], m.transmissibility[name]))
+            if c.force_per_base_acc is not None:
+                out[f"force.residual/rec{k}"] = (c.frequency_hz, magnitude_residual_db(
+                    c.force_per_base_acc, m.force_per_base_acc))
+        return out
+
+    def _update_curves(self) -> None:
+        series = self._series()
+        for key, item in self._items.items():
+            x, y = series.get(key, (np.empty(0), np.empty(0)))
+            item.setData(x, y)
+
+    def _curve(self, plot: pg.PlotItem, key: str, pen: object, name: str | None = None,
+               **style: object) -> None:
+        self._items[key] = plot.plot([], [], pen=pen, name=name, **style)
+
+    def _rebuild(self) -> None:
+        project = self._project
+        damper = project.damper
         entries = project.recordings
         measured = [measured_curves(e.recording) for e in entries]
-        at_steps = [model_at_recording(damper, e.recording) for e in entries]
         labels = project.recording_labels
         for view in (self.transmissibility_view, self.exciter_view, self.residual_view):
             view.clear()
         self.plots = {}
+        self._items = {}
         self._crosshairs = []
         self._proxies = []
-        sensors = damper.sensor_names
         log_x = self.log_frequency.isChecked()
         log_y = self.log_magnitude.isChecked()
-
-        for col, name in enumerate(sensors):
+        for col, name in enumerate(damper.sensor_names):
             mag = _new_plot(self.transmissibility_view, 0, col, f"{name}: |a / a₀|",
                             "transmissibility")
             mag.setLogMode(x=log_x, y=log_y)
-            legend = mag.addLegend(offset=(-5, 5))
+            mag.addLegend(offset=(-5, 5))
             self.plots[f"{name}.magnitude"] = mag
             for k, (c, lab) in enumerate(zip(measured, labels, strict=True)):
                 if name in c.transmissibility:
                     mag.plot(c.frequency_hz, np.abs(c.transmissibility[name]), pen=None,
                              symbol="o", symbolSize=5, symbolBrush=recording_color(k),
                              symbolPen=None, name=lab)
-            mag.plot(grid, np.abs(model.transmissibility[name]), pen=MODEL_PEN, name="model")
-            if preview is not None:
-                mag.plot(grid, np.abs(preview.transmissibility[name]), pen=PREVIEW_PEN,
-                         name="fit (best so far)")
-            del legend
+            self._curve(mag, f"{name}.magnitude/model", MODEL_PEN, "model")
+            self._curve(mag, f"{name}.magnitude/preview", PREVIEW_PEN, "fit (best so far)")
             if self.show_phase.isChecked() and not self._compact:
                 ph = _new_plot(self.transmissibility_view, 1, col, f"{name}: phase",
                                "phase", "°")
@@ -154,19 +223,16 @@ class ResponsePlots(QWidget):
                         ph.plot(c.frequency_hz, np.degrees(np.angle(c.transmissibility[name])),
                                 pen=None, symbol="o", symbolSize=5,
                                 symbolBrush=recording_color(k), symbolPen=None)
-                ph.plot(grid, np.degrees(np.angle(model.transmissibility[name])), pen=MODEL_PEN)
-                if preview is not None:
-                    ph.plot(grid, np.degrees(np.angle(preview.transmissibility[name])),
-                            pen=PREVIEW_PEN)
-
+                self._curve(ph, f"{name}.phase/model", MODEL_PEN)
+                self._curve(ph, f"{name}.phase/preview", PREVIEW_PEN)
         if not self._compact:
-            self._draw_exciter(grid, model, preview, measured, at_steps, labels, log_x, log_y)
-            self._draw_residuals(measured, at_steps, labels, sensors, log_x)
+            self._build_exciter(measured, labels, log_x, log_y)
+            self._build_residuals(measured, labels, damper.sensor_names, log_x)
         self._link_and_crosshair()
+        self._built = self._structure()
 
-    def _draw_exciter(self, grid: np.ndarray, model: Curves, preview: Curves | None,
-                      measured: Sequence[Curves], at_steps: Sequence[Curves],
-                      labels: Sequence[str], log_x: bool, log_y: bool) -> None:
+    def _build_exciter(self, measured: Sequence[Curves], labels: Sequence[str], log_x: bool,
+                       log_y: bool) -> None:
         specs = (
             ("force", Quantity.FORCE, "|F / a₀|", "N s²/m", lambda c: c.force_per_base_acc),
             ("impedance", Quantity.IMPEDANCE, "|Z|", "N s/m", lambda c: c.impedance_N_s_m),
@@ -175,49 +241,43 @@ class ResponsePlots(QWidget):
         have_recordings = bool(measured)
         for row, (key, quantity, left, units, pick) in enumerate(specs):
             title = quantity.value
-            if key == "power" and not have_recordings:
-                title += " at 0.1 m/s clamp velocity"
+            if key == "power":
+                title += (": points measured, lines model at each recording's base motion"
+                          if have_recordings else " at 0.1 m/s clamp velocity")
             plot = _new_plot(self.exciter_view, row, 0, title, left, units)
             plot.setLogMode(x=log_x, y=log_y)
             plot.addLegend(offset=(-5, 5))
             self.plots[key] = plot
-            for k, (c, m, lab) in enumerate(zip(measured, at_steps, labels, strict=True)):
+            for k, (c, lab) in enumerate(zip(measured, labels, strict=True)):
                 values = pick(c)
                 if values is not None:
                     plot.plot(c.frequency_hz, np.abs(values), pen=None, symbol="o",
                               symbolSize=5, symbolBrush=recording_color(k), symbolPen=None,
                               name=lab)
                 if key == "power":  # power depends on each recording's base motion
-                    plot.plot(m.frequency_hz, np.abs(pick(m)),
-                              pen=pg.mkPen(recording_color(k), width=1.5))
+                    self._curve(plot, f"power/rec{k}", pg.mkPen(recording_color(k), width=1.5))
             if key != "power" or not have_recordings:
-                plot.plot(grid, np.abs(pick(model)), pen=MODEL_PEN, name="model")
-            if preview is not None and key != "power":
-                plot.plot(grid, np.abs(pick(preview)), pen=PREVIEW_PEN, name="fit (best so far)")
+                self._curve(plot, f"{key}/model", MODEL_PEN, "model")
+            if key != "power":
+                self._curve(plot, f"{key}/preview", PREVIEW_PEN, "fit (best so far)")
 
-    def _draw_residuals(self, measured: Sequence[Curves], at_steps: Sequence[Curves],
-                        labels: Sequence[str], sensors: Sequence[str], log_x: bool) -> None:
+    def _build_residuals(self, measured: Sequence[Curves], labels: Sequence[str],
+                         sensors: Sequence[str], log_x: bool) -> None:
         diagnosis = self._project.diagnosis
-        channels = [*sensors, "force"]
-        for col, name in enumerate(channels):
+        for col, name in enumerate([*sensors, "force"]):
             plot = _new_plot(self.residual_view, 0, col, f"{name}: measured / model",
                              "level difference", "dB")
             plot.setLogMode(x=log_x, y=False)
             plot.addLegend(offset=(-5, 5))
             plot.addItem(pg.InfiniteLine(0, angle=0, pen=pg.mkPen("k", width=1)))
             self.plots[f"{name}.residual"] = plot
-            for k, (c, m, lab) in enumerate(zip(measured, at_steps, labels, strict=True)):
-                if name == "force":
-                    if c.force_per_base_acc is None:
-                        continue
-                    r = magnitude_residual_db(c.force_per_base_acc, m.force_per_base_acc)
-                elif name in c.transmissibility:
-                    r = magnitude_residual_db(c.transmissibility[name], m.transmissibility[name])
-                else:
-                    continue
-                plot.plot(c.frequency_hz, r, pen=pg.mkPen(recording_color(k), width=1),
-                          symbol="o", symbolSize=4, symbolBrush=recording_color(k),
-                          symbolPen=None, name=lab)
+            for k, (c, lab) in enumerate(zip(measured, labels, strict=True)):
+                has = c.force_per_base_acc is not None if name == "force" else \
+                    name in c.transmissibility
+                if has:
+                    color = recording_color(k)
+                    self._curve(plot, f"{name}.residual/rec{k}", pg.mkPen(color, width=1), lab,
+                                symbol="o", symbolSize=4, symbolBrush=color, symbolPen=None)
             if diagnosis is not None:
                 for band in diagnosis.mismatch:
                     if band.channel != name:

@@ -11,6 +11,7 @@ from sbgui.project import Project
 
 
 def _model_curve(window, key: str) -> np.ndarray:
+    window.plots.refresh_now()
     plot = window.plots.plots[key]
     curves = [c for c in plot.listDataItems() if c.name() == "model"]
     assert len(curves) == 1

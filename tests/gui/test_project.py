@@ -10,7 +10,7 @@ import pytest
 import sbcore
 from sbgui.autosave import Autosaver
 from sbgui.components.fit_setup import FitSetup
-from sbgui.project import Project, ProjectError
+from sbgui.project import Project
 
 
 def test_import_sbcore_does_not_import_qt() -> None:

@@ -13,6 +13,7 @@ def test_open_recordings_lists_and_overlays(make_window, half_model, campaign) -
     window = make_window(Project(half_model))
     window.open_recordings([str(p) for p in campaign])
     table = window.recordings_panel.table
+    window.tabs.setCurrentWidget(window.plots)
     assert table.rowCount() == 2
     assert table.item(0, 0).text() == "cam_0p5mm"
     assert table.item(0, 1).text() == "cam"
@@ -58,6 +59,7 @@ def test_residuals_and_mismatch_bands(make_window, half_model, campaign) -> None
     project = Project(half_model)
     project.add_recordings(campaign)
     window = make_window(project)
+    window.tabs.setCurrentWidget(window.plots)
     residual = window.plots.plots["acc2.residual"]
     data = [c for c in residual.listDataItems() if c.name() == "cam_0p5mm"]
     assert data and np.all(np.abs(data[0].getData()[1]) < 3.0)  # dB; truth = model + noise
@@ -65,6 +67,7 @@ def test_residuals_and_mismatch_bands(make_window, half_model, campaign) -> None
         MismatchBand("cam_1p5mm.csv", "acc2", 7.5, 9.25, "resonance lower"),)))
     import pyqtgraph as pg
 
+    window.plots.refresh_now()
     regions = [i for i in window.plots.plots["acc2.residual"].items
                if isinstance(i, pg.LinearRegionItem)]
     assert len(regions) == 1 and regions[0].getRegion() == (7.5, 9.25)
