@@ -132,11 +132,32 @@ def export_plots(plots: object, path: str | os.PathLike[str], page: int | None =
         exporter = pg_exporters.ImageExporter(view.scene())
         exporter.parameters()["width"] = max(int(view.width()), 800)
     elif suffix == ".svg":
-        exporter = pg_exporters.SVGExporter(view.scene())
+        # Qt's own SVG painter: pyqtgraph's SVGExporter fails on the path syntax of Qt >= 6.7
+        with _atomic(path) as tmp:
+            _render_svg(view, tmp)
+        return
     else:
         raise InputError("plots are exported as .png or .svg", file=str(path))
     with _atomic(path) as tmp:
         exporter.export(str(tmp))
+
+
+def _render_svg(view: pg.GraphicsLayoutWidget, path: Path) -> None:
+    from PySide6.QtCore import QRect, QSize
+    from PySide6.QtGui import QPainter
+    from PySide6.QtSvg import QSvgGenerator
+
+    w, h = int(view.width()), int(view.height())
+    generator = QSvgGenerator()
+    generator.setFileName(str(path))
+    generator.setSize(QSize(w, h))
+    generator.setViewBox(QRect(0, 0, w, h))
+    generator.setTitle("sbgui plots")
+    painter = QPainter(generator)
+    try:
+        view.render(painter)
+    finally:
+        painter.end()
 
 
 def _png_base64(view: pg.GraphicsLayoutWidget) -> str:

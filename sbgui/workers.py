@@ -20,7 +20,7 @@ from sbcore.parameters import with_parameters
 from .components.fit_setup import FitSetup
 from .components.results import DiagnosisView, FitRecord
 
-__all__ = ["FitJob", "FitUpdate", "DiagnosisJob", "start"]
+__all__ = ["FitJob", "FitUpdate", "DiagnosisJob", "DiagnosisUpdate", "diagnosis_view", "start"]
 
 
 @dataclass(frozen=True)
@@ -69,50 +69,38 @@ class FitJob:
         return FitRecord.from_result(self.fitter.result)
 
 
+@dataclass(frozen=True)
+class DiagnosisUpdate:
+    """A stage of a running diagnosis: name, fraction done (0..1), plain-words message."""
+
+    stage: str
+    fraction: float
+    message: str
+
+
 class DiagnosisJob:
-    """A diagnosis run by :mod:`sbcore.diagnosis` (when the engine provides it)."""
+    """A diagnosis by :class:`sbcore.diagnosis.Diagnoser` of ``damper`` and ``recordings``."""
 
     def __init__(self, damper: Damper, recordings: Sequence[Any], seed: int = 1) -> None:
-        from sbcore.errors import InputError
+        from sbcore.diagnosis import Diagnoser
 
-        try:
-            from sbcore import diagnosis
-        except ImportError as err:
-            raise InputError(f"the diagnosis engine is not available yet ({err.name})",
-                             field="diagnosis") from None
-        if not recordings:
-            raise InputError("open at least one recording to diagnose", field="recordings")
-        self._engine = diagnosis
-        self.damper = damper
-        self.recordings = list(recordings)
-        self.seed = seed
-        self._job: Any = None
+        self.diagnoser = Diagnoser(damper, list(recordings), seed=seed)
 
     def cancel(self) -> None:
-        if self._job is not None and hasattr(self._job, "stop"):
-            self._job.stop()
+        self.diagnoser.stop()
 
-    def run(self) -> Generator[str, None, DiagnosisView]:
-        engine = self._engine
-        iterate = getattr(engine, "diagnose_iter", None)
-        if iterate is not None:
-            result = None
-            for item in iterate(self.damper, self.recordings, seed=self.seed):
-                if hasattr(item, "verdict"):
-                    result = item
-                else:
-                    yield str(getattr(item, "stage", item))
-        else:
-            yield "diagnosing"
-            result = engine.diagnose(self.damper, self.recordings, seed=self.seed)
-        return diagnosis_view(result)
+    def run(self) -> Generator[DiagnosisUpdate, None, DiagnosisView | None]:
+        for p in self.diagnoser:
+            yield DiagnosisUpdate(str(p.stage), float(p.fraction), str(p.message))
+        result = self.diagnoser._result  # noqa: SLF001 (None when cancelled)
+        return None if result is None or result.cancelled else diagnosis_view(result)
 
 
 def diagnosis_view(result: Any) -> DiagnosisView:
     """A :class:`DiagnosisView` from the engine's result (its sbcore-diagnosis/1 dict)."""
     report = result.to_dict() if hasattr(result, "to_dict") else result
     view = DiagnosisView.from_report(report)
-    best_model = getattr(result, "best_model", None) or getattr(result, "extended_damper", None)
+    best_model = getattr(result, "best_model", None)
     if isinstance(best_model, Damper):
         from dataclasses import replace
 

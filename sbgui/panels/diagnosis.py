@@ -19,6 +19,7 @@ from PySide6.QtWidgets import (
     QHBoxLayout,
     QHeaderView,
     QLabel,
+    QProgressBar,
     QPushButton,
     QSplitter,
     QTableWidget,
@@ -34,7 +35,7 @@ from sbcore.errors import InputError
 from ..components.curves import frequency_grid, model_curves
 from ..components.results import DiagnosisView
 from ..project import Project, ProjectError
-from ..workers import DiagnosisJob, start
+from ..workers import DiagnosisJob, DiagnosisUpdate, start
 from .plots import recording_color
 
 __all__ = ["DiagnosisPanel"]
@@ -60,6 +61,9 @@ class DiagnosisPanel(QWidget):
         self.apply_button.setObjectName("apply_diagnosis")
         self.apply_button.clicked.connect(self._apply)
         self.status = QLabel("")
+        self.status.setWordWrap(True)
+        self.progress = QProgressBar()
+        self.progress.setRange(0, 100)
         self.verdict = QLabel()
         self.verdict.setObjectName("diagnosis_verdict")
         self.verdict.setStyleSheet("font-size: 15pt; font-weight: bold;")
@@ -83,6 +87,7 @@ class DiagnosisPanel(QWidget):
         left = QWidget()
         lv = QVBoxLayout(left)
         lv.addLayout(buttons)
+        lv.addWidget(self.progress)
         lv.addWidget(self.status)
         lv.addWidget(self.verdict)
         lv.addWidget(QLabel("Ranked candidates (ΔBIC < 0: better than the model as it is)"))
@@ -165,14 +170,32 @@ class DiagnosisPanel(QWidget):
                                project.fit_setup.settings.seed)
         except InputError as err:
             self.status.setText(str(err))
+            window = self.window()
+            if hasattr(window, "show_errors"):
+                window.show_errors("Cannot start the diagnosis", [err])
             return
         self._job = job
         self.run_button.setEnabled(False)
         self.cancel_button.setEnabled(True)
         self.status.setText("diagnosing…")
-        self._worker = start(job, yielded=lambda s: self.status.setText(f"diagnosing: {s}"),
-                             returned=project.set_diagnosis, errored=self._on_error,
-                             finished=self._on_finished)
+        self.progress.setValue(0)
+        self._worker = start(job, yielded=self._on_update, returned=self._on_done,
+                             errored=self._on_error, finished=self._on_finished)
+
+    @property
+    def running(self) -> bool:
+        return self._worker is not None
+
+    def _on_update(self, update: DiagnosisUpdate) -> None:
+        self.progress.setValue(int(round(100 * update.fraction)))
+        self.status.setText(f"diagnosing: {update.message or update.stage}")
+
+    def _on_done(self, view: DiagnosisView | None) -> None:
+        if view is None:
+            self.status.setText("cancelled")
+            return
+        self.progress.setValue(100)
+        self._project.set_diagnosis(view)
 
     def cancel(self) -> None:
         if self._job is not None:
@@ -190,7 +213,7 @@ class DiagnosisPanel(QWidget):
         self.run_button.setEnabled(True)
         self.cancel_button.setEnabled(False)
         if self.status.text().startswith("diagnosing"):
-            self.status.setText("finished")
+            self.status.setText("finished" if self._project.diagnosis is not None else "")
 
     def _apply(self) -> None:
         try:
