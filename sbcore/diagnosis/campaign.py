@@ -154,8 +154,8 @@ def _profile_gain(model: np.ndarray, data: np.ndarray) -> np.ndarray:
     """Bounded complex log-gain per population member, (P,) for model (P, n), data (n,)."""
     with np.errstate(divide="ignore", invalid="ignore"):
         z = np.log(data[None] / model)
-    z = np.where(np.isfinite(z), z, 0.0)
-    g = np.mean(z, axis=1)
+    ok = np.isfinite(z)
+    g = np.sum(np.where(ok, z, 0.0), axis=1) / np.maximum(np.sum(ok, axis=1), 1)
     gr = np.clip(g.real, -MAX_GAIN_REL, MAX_GAIN_REL)
     lim = np.deg2rad(MAX_GAIN_PHASE_DEG)
     gi = np.clip(g.imag, -lim, lim)

@@ -26,9 +26,12 @@ from ..fitting.spec import FitParameter, ParameterLayout, resolve_parameters
 from ..model import Damper
 from ..parameters import default_free_parameters
 from .campaign import Campaign
+from .effects.base import ExtraParameter
 
 __all__ = [
     "FitOutcome",
+    "fit_extended",
+    "rows_of",
     "Cancelled",
     "baseline_parameters",
     "bic",
@@ -83,6 +86,9 @@ class FitOutcome:
         Model evaluations.
     time_s : float
         Wall time [s].
+    evaluator : ModelEvaluator or None
+        The fitted model's own evaluator when it has nonlinear elements (they are not
+        part of ``damper``); ``None`` for a linear model.
     """
 
     damper: Damper
@@ -95,6 +101,7 @@ class FitOutcome:
     p: int
     evaluations: int
     time_s: float
+    evaluator: ModelEvaluator | None = None
 
     @property
     def bic(self) -> float:
@@ -267,3 +274,131 @@ def refit(outcome: FitOutcome, campaign: Campaign, evaluator: ModelEvaluator, *,
     z = polish(res, outcome.z, layout.search_bounds(), max_evaluations=polish_evaluations,
                xtol=1e-8, ftol=1e-8).z
     return _finish(layout, obj, z, outcome.p - layout.size, polish_evaluations, t0)
+
+
+def rows_of(campaign: Campaign) -> tuple[np.ndarray | None, ...]:
+    """Per recording, the sorted union of the steps its channels use (None: unused)."""
+    out: list[np.ndarray | None] = []
+    for r in range(len(campaign.recordings)):
+        rows = [c.rows for c in campaign.channels if c.recording == r and c.size]
+        out.append(np.unique(np.concatenate(rows)) if rows else None)
+    return tuple(out)
+
+
+def fit_extended(
+    damper: Damper,
+    free: Sequence[FitParameter],
+    extra: Sequence[ExtraParameter],
+    make_evaluator: Callable[[np.ndarray, tuple[np.ndarray | None, ...]], ModelEvaluator],
+    campaign: Campaign,
+    *,
+    starts: Sequence[Mapping[str, float]] = (),
+    seed: int = 0,
+    population: int = 8,
+    generations: int = 2,
+    polish_evaluations: int = 12,
+    should_stop: Callable[[], bool] | None = None,
+) -> FitOutcome:
+    """Fit a model with nonlinear elements: damper parameters plus ``extra`` ones.
+
+    The search vector is the damper layout's coordinates followed by the extra
+    parameters (log coordinates when positive).  Each population is evaluated by
+    ``make_evaluator(E, rows)`` (E the extra values of every member) through the fitting
+    engine's :class:`~sbcore.fitting.Objective`, searched by its GA and polished.
+    """
+    t0 = time.perf_counter()
+    layout = resolve_parameters(damper, list(free), campaign.labels)
+    k = layout.size
+    ex = list(extra)
+    elog = np.array([e.log for e in ex], dtype=bool)
+    rows = rows_of(campaign)
+
+    def to_e(Ze: np.ndarray) -> np.ndarray:
+        return np.where(elog, np.exp(np.where(elog, Ze, 0.0)), Ze)
+
+    def from_e(E: np.ndarray) -> np.ndarray:
+        return np.where(elog, np.log(np.where(elog, E, 1.0)), E)
+
+    ebounds = np.array([[e.lower, e.upper] for e in ex], dtype=float)
+    bounds = np.vstack([layout.search_bounds(), from_e(ebounds.T).T])
+    evaluations = 0
+
+    def objective(Z: np.ndarray) -> tuple[Objective, np.ndarray]:
+        nonlocal evaluations
+        if should_stop is not None and should_stop():
+            raise Cancelled
+        Z = np.atleast_2d(Z)
+        evaluations += Z.shape[0]
+        ev = make_evaluator(to_e(Z[:, k:]), rows)
+        return _objective(layout, campaign, ev), layout.to_physical(Z[:, :k])
+
+    def cost(Z: np.ndarray) -> np.ndarray:
+        obj, X = objective(Z)
+        return obj.cost(X)
+
+    def res(Z: np.ndarray) -> np.ndarray:
+        obj, X = objective(Z)
+        return obj.weighted_log_residuals(X)
+
+    z_start = np.concatenate([layout.start(), from_e(np.array([e.start for e in ex]))])
+    z0 = [z_start]
+    for s in starts:
+        z = z_start.copy()
+        x = layout.to_physical(z[:k])
+        for i, c in enumerate(layout.coordinates):
+            if c.name in s:
+                x[i] = float(np.clip(s[c.name], c.lower, c.upper))
+        z[:k] = layout.to_search(x)
+        for j, e in enumerate(ex):
+            if e.name in s:
+                z[k + j] = from_e(np.array([np.clip(s[e.name], e.lower, e.upper)]))[0] \
+                    if e.log else np.clip(s[e.name], e.lower, e.upper)
+        z0.append(z)
+    z0a = np.array(z0)
+    if generations > 0:
+        solver = GeneticSolver(cost, bounds, population=max(population, len(z0) + 2),
+                               generations=generations, elitism=2, patience=3, tol=1e-3,
+                               x0=z0a, rng=seed)
+        for _ in solver:
+            pass
+        z = solver.result.x
+    else:
+        z = z0a[int(np.argmin(cost(z0a)))]
+    if polish_evaluations > 0:
+        z = polish(res, z, bounds, max_evaluations=polish_evaluations, xtol=1e-6, ftol=1e-6).z
+    r0 = res(z[None])[0]
+    rss = float(r0 @ r0)
+    try:
+        J = jacobian(res, z, bounds)
+        se_z = covariance(J, rss).standard_errors
+    except (np.linalg.LinAlgError, ValueError):
+        se_z = np.full(z.size, np.inf)
+    x = layout.to_physical(z[:k])
+    e = to_e(z[k:])
+    se = np.concatenate([np.where(layout.log_mask, x * se_z[:k], se_z[:k]),
+                         np.where(elog, e * se_z[k:], se_z[k:])])
+    values = dict(layout.labelled(x))
+    values.update({p.name: float(v) for p, v in zip(ex, e, strict=True)})
+    names = list(layout.labels) + [p.name for p in ex]
+    return FitOutcome(
+        damper=layout.damper_for(x, 0), values=values,
+        standard_errors=dict(zip(names, map(float, se), strict=True)),
+        layout=layout, z=z, rss=rss, n=int(r0.size), p=k + len(ex),
+        evaluations=evaluations, time_s=time.perf_counter() - t0,
+        evaluator=_FixedEvaluator(make_evaluator, e),
+    )
+
+
+class _FixedEvaluator:
+    """The evaluator of one fitted nonlinear model, on whichever steps are asked."""
+
+    name = "harmonic_balance"
+
+    def __init__(self, make: Callable[[np.ndarray, tuple[np.ndarray | None, ...]],
+                                      ModelEvaluator], e: np.ndarray) -> None:
+        self._make, self._e = make, np.asarray(e, dtype=float)
+
+    def __call__(self, dampers: Sequence[Sequence[Damper]], recordings: Sequence) -> list:
+        rows = tuple(np.arange(r.frequency_hz.size) for r in recordings)
+        E = np.repeat(self._e[None], len(dampers[0]), axis=0)
+        return self._make(E, rows)(dampers, recordings)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Iterator, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -24,6 +24,7 @@ from .estimate import (
     FitOutcome,
     baseline_parameters,
     channel_blocks,
+    fit_extended,
     fit_model,
     model_channels,
     refit,
@@ -31,6 +32,9 @@ from .estimate import (
 from .localise import Localisation, localise
 from .noise import ChannelNoise, residual_noise
 from .select import CandidateResult, Decision, Generalisation, decide, ranking
+
+#: a nonlinear candidate this close to the noise makes trying the other one unnecessary
+NONLINEAR_ENOUGH = 1.3
 
 __all__ = ["Diagnoser", "Diagnosis", "DiagnosisOptions", "DiagnosisProgress", "diagnose",
            "diagnose_iter", "fit_error"]
@@ -233,6 +237,44 @@ class Diagnoser:
                          seed=self.seed, population=max(o.population, len(h.starts) + 4),
                          generations=o.generations, should_stop=self._stopped)
 
+    def _nonlinear_split(self, campaign: Campaign) -> tuple[list[int], list[int]]:
+        """(fit, held-out) recordings of a nonlinear fit: extreme (and middle) levels are
+        fitted, the other levels held out."""
+        order = sorted(range(len(campaign.recordings)),
+                       key=lambda i: campaign.recordings[i].eccentricity_mm or 0.0)
+        if len(order) >= 4:
+            fit = [order[0], order[len(order) // 2], order[-1]]
+        else:
+            fit = [order[0], order[-1]]
+        return fit, [i for i in order if i not in fit]
+
+    def _fit_nonlinear(self, h: Hypothesis, campaign: Campaign, baseline: FitOutcome
+                       ) -> tuple[FitOutcome, list[dict[str, np.ndarray]], Generalisation]:
+        fit_recs, held = self._nonlinear_split(campaign)
+        masks = []
+        for c in campaign.channels:
+            rank = np.argsort(np.argsort(c.frequency_hz))
+            masks.append((rank % 3 == 0) & (c.recording in fit_recs))
+        train = campaign.rows_subset(masks)
+        assert h.make_evaluator is not None
+        fit = fit_extended(h.damper, h.free, h.extra, h.make_evaluator, train,
+                           starts=h.starts, seed=self.seed, population=8, generations=2,
+                           polish_evaluations=5, should_stop=self._stopped)
+        assert fit.evaluator is not None
+        curves = model_channels(fit.damper, campaign, fit.evaluator)
+        blocks = channel_blocks(curves, campaign)
+        rss = _chi2(blocks)
+        full = replace(fit, rss=rss, n=campaign.n_residuals)
+        held_mask = [np.full(c.size, c.recording in held) for c in campaign.channels]
+        test = campaign.rows_subset(held_mask)
+        train_lin = campaign.rows_subset([np.full(c.size, c.recording in fit_recs)
+                                          for c in campaign.channels])
+        rb = refit(baseline, train_lin, self.evaluator)
+        cb = _chi2(channel_blocks(model_channels(rb.damper, test, self.evaluator), test))
+        cc = _chi2(blocks, held_mask)
+        g = Generalisation("held-out amplitude levels", 1, cb, cc, int(cc < cb))
+        return full, curves, g
+
     def _folds(self, campaign: Campaign) -> tuple[str, list[list[np.ndarray]]]:
         """Per fold, per channel entry, the held-out steps."""
         n_rec = len(campaign.recordings)
@@ -273,7 +315,8 @@ class Diagnoser:
         linear = effects.linear_hypotheses(fitted, base_free, has_force=campaign.has_force,
                                            localisation=loc)
         if self.options.nonlinear and loc.amplitude_dependent:
-            return effects.nonlinear_hypotheses(fitted, base_free, campaign, loc) + linear
+            return effects.nonlinear_hypotheses(fitted, base_free, campaign, loc,
+                                                calibration=self.options.calibration) + linear
         return linear
 
     # -- the job -----------------------------------------------------------------------
@@ -309,23 +352,31 @@ class Diagnoser:
             cands: list[CandidateResult] = []
             t = time.perf_counter()
             for k, h in enumerate(hyps):
+                if h.nonlinear and any(c.hypothesis.nonlinear and c.fit.reduced_chi2 < NONLINEAR_ENOUGH
+                                       for c in cands):
+                    continue  # a nonlinear effect already explains the data: spare the other
                 yield DiagnosisProgress("candidate", 0.2 + 0.6 * k / max(len(hyps), 1),
                                         f"fitting {h.label}")
                 th = time.perf_counter()
-                fit = self._fit(h, campaign)
-                ev = h.evaluator if h.evaluator is not None else self.evaluator
-                curves = model_channels(fit.damper, campaign, ev)
+                g: Generalisation | None = None
+                if h.nonlinear:
+                    fit, curves, g = self._fit_nonlinear(h, campaign, baseline)
+                else:
+                    fit = self._fit(h, campaign)
+                    ev = h.evaluator if h.evaluator is not None else self.evaluator
+                    curves = model_channels(fit.damper, campaign, ev)
                 blocks = channel_blocks(curves, campaign)
                 gain = float("nan")
                 if flag_n and chi2_flag_b > flag_n:
                     gain = (chi2_flag_b - _chi2(blocks, loc.flagged_rows)) / (chi2_flag_b - flag_n)
                 cands.append(CandidateResult(h, fit, fit.bic - baseline.bic,
-                                             fit_error(curves, campaign), gain))
+                                             fit_error(curves, campaign), gain, g))
                 timings[f"candidate {h.label}"] = time.perf_counter() - th
             timings["candidates"] = time.perf_counter() - t
             t = time.perf_counter()
             order = ranking(cands)
-            if order and cands[order[0]].delta_bic < -10:
+            if order and cands[order[0]].delta_bic < -10 and \
+                    cands[order[0]].generalisation is None:
                 yield DiagnosisProgress("holdout", 0.85,
                                         f"checking that {cands[order[0]].hypothesis.label} "
                                         f"predicts held-out data")
@@ -337,7 +388,7 @@ class Diagnoser:
             decision = decide(baseline, cands)
             best = cands[decision.best] if decision.best is not None else None
             if best is not None:
-                ev = best.hypothesis.evaluator or self.evaluator
+                ev = best.fit.evaluator or best.hypothesis.evaluator or self.evaluator
                 best_curves = model_channels(best.fit.damper, campaign, ev)
             else:
                 best_curves = bcurves

@@ -43,12 +43,14 @@ def linear_hypotheses(damper: Damper, base_free: tuple[FitParameter, ...], *, ha
 
 
 def nonlinear_hypotheses(damper: Damper, base_free: tuple[FitParameter, ...],
-                         campaign: Campaign, localisation: Localisation) -> list[Hypothesis]:
+                         campaign: Campaign, localisation: Localisation, *,
+                         calibration: bool = True) -> list[Hypothesis]:
     """Candidates of the harmonic-balance effects (friction first when damping drifts)."""
     try:
         from . import cubic_stiffness, friction_hysteresis
     except ImportError:  # the harmonic-balance damper module is not available
         return []
-    fr = list(friction_hysteresis.hypotheses(damper, base_free, campaign))
-    cu = list(cubic_stiffness.hypotheses(damper, base_free, campaign))
+    fr = list(friction_hysteresis.hypotheses(damper, base_free, campaign,
+                                             calibration=calibration))
+    cu = list(cubic_stiffness.hypotheses(damper, base_free, campaign, calibration=calibration))
     return fr + cu if localisation.damping_amplitude_dependent else cu + fr

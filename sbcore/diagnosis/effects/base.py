@@ -9,18 +9,44 @@ parameters the fit may vary, their bounds and start points, and the model evalua
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+
+import numpy as np
 
 from ...fitting.objective import ModelEvaluator
 from ...fitting.spec import FitParameter
 from ...model import Damper
 
-__all__ = ["EFFECT_IDS", "Hypothesis"]
+__all__ = ["EFFECT_IDS", "ExtraParameter", "Hypothesis"]
 
 #: the catalogue of spec/formats.md section 3, in the order they are described
 EFFECT_IDS = ("friction_hysteresis", "cubic_stiffness", "damping_law", "sensor_mass",
               "clamp_compliance", "missing_arm")
+
+
+@dataclass(frozen=True)
+class ExtraParameter:
+    """A parameter of a nonlinear element (not a field of the damper model).
+
+    Attributes
+    ----------
+    name : str
+        Report name, e.g. ``"large.slip_fraction"``.
+    lower, upper : float
+        Search bounds (positive: searched in log coordinates).
+    start : float
+        Start value.
+    """
+
+    name: str
+    lower: float
+    upper: float
+    start: float
+
+    @property
+    def log(self) -> bool:
+        return self.lower > 0
 
 
 @dataclass(frozen=True, eq=False)
@@ -51,6 +77,12 @@ class Hypothesis:
         Model evaluator; ``None`` is the linear model.
     nonlinear : bool
         Needs the harmonic-balance model (expensive).
+    extra : tuple of ExtraParameter
+        Parameters of the nonlinear elements, fitted with the damper's.
+    make_evaluator : callable or None
+        ``make_evaluator(E, rows)`` with ``E`` (P, len(extra)) physical values and ``rows``
+        (per recording, the steps to compute, or None to skip it) -> the evaluator of
+        that population.
     """
 
     effect: str
@@ -64,3 +96,6 @@ class Hypothesis:
     extra_p: int = 0
     evaluator: ModelEvaluator | None = None
     nonlinear: bool = False
+    extra: tuple[ExtraParameter, ...] = ()
+    make_evaluator: Callable[[np.ndarray, tuple[np.ndarray | None, ...]], ModelEvaluator] | None \
+        = None
