@@ -82,7 +82,7 @@ class MainWindow(QMainWindow):
             dock = QDockWidget("Recordings", self)
             dock.setObjectName("recordings_dock")
             self.addDockWidget(Qt.DockWidgetArea.BottomDockWidgetArea, dock)
-            self.resizeDocks([dock], [170], Qt.Orientation.Vertical)
+            self.resizeDocks([dock], [150], Qt.Orientation.Vertical)
             self.recordings_dock = dock
         previous = dock.widget()
         dock.setWidget(self.recordings_panel)

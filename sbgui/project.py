@@ -16,9 +16,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from sbcore.atomic import write_json_atomic
 from sbcore.errors import InputError, RecordingError
 from sbcore.model import Damper
-from sbcore.modelfile import damper_from_dict, damper_to_dict, load_damper, write_json_atomic
+from sbcore.modelfile import damper_from_dict, damper_to_dict, load_damper
 
 from .components.events import Event
 from .components.fit_setup import FitSetup
@@ -348,7 +349,7 @@ class Project:
         """Write the project file atomically, without changing :attr:`path` (autosave)."""
         p = Path(path)
         data = self.to_dict(relative_to=p.parent)
-        write_json_atomic(_finite(data), p)
+        write_json_atomic(p, _finite(data))
 
     def save(self, path: str | os.PathLike[str] | None = None) -> None:
         """Save (to ``path`` or the current path) and mark clean."""

@@ -26,4 +26,4 @@ class ModelTab(QSplitter):
         self.addWidget(self.editor)
         self.addWidget(right)
         self.setStretchFactor(1, 1)
-        self.setSizes([380, 900])
+        self.setSizes([470, 900])

@@ -129,7 +129,15 @@ class ResponsePlots(QWidget):
         self._stale = False
         if self._structure() != self._built:
             self._rebuild()
-        self._update_curves()
+            self._update_curves()
+            grid = self._grid()
+            lo, hi = float(grid[0]), float(grid[-1])
+            if self.log_frequency.isChecked():
+                lo, hi = math.log10(lo), math.log10(hi)
+            for plot in self.plots.values():
+                plot.setXRange(lo, hi, padding=0.02)
+        else:
+            self._update_curves()
 
     def showEvent(self, event) -> None:  # noqa: N802
         super().showEvent(event)
@@ -181,6 +189,12 @@ class ResponsePlots(QWidget):
         for key, item in self._items.items():
             x, y = series.get(key, (np.empty(0), np.empty(0)))
             item.setData(x, y)
+            if key.endswith("/preview"):  # in the legend only while a fit runs
+                legend = self.plots[key.split("/")[0]].legend
+                if legend is not None:
+                    legend.removeItem(item)
+                    if len(x):
+                        legend.addItem(item, "fit (best so far)")
 
     def _curve(self, plot: pg.PlotItem, key: str, pen: object, name: str | None = None,
                **style: object) -> None:
@@ -212,7 +226,7 @@ class ResponsePlots(QWidget):
                              symbol="o", symbolSize=5, symbolBrush=recording_color(k),
                              symbolPen=None, name=lab)
             self._curve(mag, f"{name}.magnitude/model", MODEL_PEN, "model")
-            self._curve(mag, f"{name}.magnitude/preview", PREVIEW_PEN, "fit (best so far)")
+            self._curve(mag, f"{name}.magnitude/preview", PREVIEW_PEN)
             if self.show_phase.isChecked() and not self._compact:
                 ph = _new_plot(self.transmissibility_view, 1, col, f"{name}: phase",
                                "phase", "°")
@@ -259,7 +273,7 @@ class ResponsePlots(QWidget):
             if key != "power" or not have_recordings:
                 self._curve(plot, f"{key}/model", MODEL_PEN, "model")
             if key != "power":
-                self._curve(plot, f"{key}/preview", PREVIEW_PEN, "fit (best so far)")
+                self._curve(plot, f"{key}/preview", PREVIEW_PEN)
 
     def _build_residuals(self, measured: Sequence[Curves], labels: Sequence[str],
                          sensors: Sequence[str], log_x: bool) -> None:

@@ -75,8 +75,9 @@ def test_cancel_keeps_best_and_ui_stays_responsive(make_window, fit_project, qtb
     qtbot.wait(500)
     assert panel.running
     assert fit_project.preview is not None  # live model curves
-    live = [c.name() for c in panel.live.plots["acc2.magnitude"].listDataItems()]
-    assert "fit (best so far)" in live
+    legend = panel.live.plots["acc2.magnitude"].legend
+    assert "fit (best so far)" in [label.text for _, label in legend.items]
+    assert len(panel.live._items["acc2.magnitude/preview"].getData()[0]) > 0  # noqa: SLF001
     t0 = time.perf_counter()
     panel.cancel_button.click()
     qtbot.waitUntil(lambda: not panel.running, timeout=20_000)
