@@ -1,0 +1,196 @@
+"""Parts of the diagnosis: noise estimate, BIC, model transformations, report, CLI, jobs."""
+
+from __future__ import annotations
+
+import csv
+import json
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from sbcore.cli import main
+from sbcore.diagnosis import Diagnoser, Diagnosis, DiagnosisProgress, diagnose, diagnose_iter
+from sbcore.diagnosis.campaign import CalibratedEvaluator, make_campaign
+from sbcore.diagnosis.effects import clamp_compliance, damping_law, missing_arm, sensor_mass
+from sbcore.diagnosis.estimate import bic
+from sbcore.diagnosis.noise import estimate_noise, robust_sigma
+from sbcore.diagnosis.report import CURVE_COLUMNS
+from sbcore.errors import InputError
+from sbcore.recordings import save_steppedsine
+from sbcore.response import frequency_response, natural_frequencies
+from sbcore.synthetic import CamTest, Noise, Truth, simulate_campaign
+
+from .suite import half, sample_damper
+
+
+@pytest.fixture(scope="module")
+def paper_campaign():
+    full = sample_damper()
+    recs = simulate_campaign(Truth(full), [CamTest(0.5), CamTest(1.5)], rng=5)
+    return full, half(full), recs
+
+
+# -- noise --------------------------------------------------------------------------
+@pytest.mark.parametrize("sigma", [0.005, 0.02, 0.05])
+def test_noise_of_white_sequence(sigma: float) -> None:
+    rng = np.random.default_rng(3)
+    x = np.linspace(0, 1, 400) ** 2 + sigma * rng.standard_normal(400)
+    assert robust_sigma(x) == pytest.approx(sigma, rel=0.15)
+
+
+def test_noise_ignores_a_resonance() -> None:
+    full = sample_damper()
+    f = np.arange(5, 17.001, 0.05)
+    t = frequency_response(full, f).acceleration["acc2"]
+    rng = np.random.default_rng(4)
+    noisy = t * (1 + 0.02 * rng.standard_normal(f.size)) * np.exp(
+        1j * np.deg2rad(1.0) * rng.standard_normal(f.size))
+    n = estimate_noise(f, noisy)
+    assert n.magnitude_rel == pytest.approx(0.02, rel=0.25)
+    assert n.phase_deg == pytest.approx(1.0, rel=0.25)
+
+
+def test_noise_is_floored_for_exact_data() -> None:
+    full = sample_damper()
+    f = np.arange(5, 17.001, 0.25)
+    n = estimate_noise(f, frequency_response(full, f).acceleration["acc1"])
+    assert n.magnitude_rel > 0 and n.phase_rad > 0
+
+
+def test_bic_penalises_parameters() -> None:
+    assert bic(100.0, 100, 3) - bic(100.0, 100, 2) == pytest.approx(np.log(100))
+    assert bic(50.0, 100, 2) < bic(100.0, 100, 2)
+
+
+# -- model transformations -------------------------------------------------------------
+def test_sensor_mass_lowers_modes() -> None:
+    hm = half(sample_damper())
+    heavy = sensor_mass.extend(hm, "acc2", 0.05)
+    assert heavy.sensor("acc2").mass_kg == 0.05
+    assert natural_frequencies(heavy)[0] < natural_frequencies(hm)[0]
+
+
+def test_clamp_spring_couples_and_softens() -> None:
+    full = sample_damper()
+    soft = clamp_compliance.extend(full, 200.0)
+    assert soft.clamp.pitching
+    assert np.all(natural_frequencies(soft)[:2] < natural_frequencies(full)[:2])
+
+
+def test_damping_law_swap_keeps_loss_at_reference() -> None:
+    hm = half(sample_damper())
+    w = 2 * np.pi * 8.0
+    new = damping_law.extend(hm, "constant", w)
+    assert new.arms[0].cable.damping.law == "constant"
+    assert new.arms[0].cable.damping.loss_factor(w) == pytest.approx(
+        hm.arms[0].cable.damping.loss_factor(w))
+
+
+def test_missing_arm_adds_the_other_side() -> None:
+    hm = half(sample_damper())
+    two = missing_arm.extend(hm, 0.55, 0.07)
+    assert len(two.arms) == 2 and two.arms[1].side == "left"
+    assert two.arms[1].cable.bending_stiffness_Nm2 == hm.arms[0].cable.bending_stiffness_Nm2
+    assert two.total_mass_kg == pytest.approx(hm.total_mass_kg + 0.55 + 0.07 * 0.42)
+
+
+def test_calibration_is_bounded(paper_campaign) -> None:
+    full, _hm, recs = paper_campaign
+    camp = make_campaign(full, recs)
+    ev = CalibratedEvaluator()
+    raw = CalibratedEvaluator(enabled=False)([[full]] * 2, recs)
+    cal = ev([[full]] * 2, recs)
+    ratio = np.abs(cal[0]["acc1"] / raw[0]["acc1"])
+    assert np.all(np.abs(ratio - 1) <= 0.0301)
+    assert camp.n_residuals == 2 * sum(c.size for c in camp.channels)
+
+
+# -- the paper's situation through the command line --------------------------------------
+def test_cli_report_and_curves(tmp_path, paper_campaign) -> None:
+    _full, hm, recs = paper_campaign
+    from sbcore.modelfile import save_damper
+
+    model = tmp_path / "half.json"
+    save_damper(hm, model)
+    files = []
+    for r, name in zip(recs, ("cam_0p5mm.csv", "cam_1p5mm.csv"), strict=True):
+        save_steppedsine(r, tmp_path / name)
+        files.append(str(tmp_path / name))
+    report, curves = tmp_path / "REPORT.json", tmp_path / "CURVES.csv"
+    rc = main(["diagnose", str(model), *files, "--report", str(report), "--curves", str(curves),
+               "--seed", "3", "--quiet"])
+    assert rc == 0
+    rep = json.loads(report.read_text())
+    assert rep["format"] == "sbcore-diagnosis/1"
+    assert rep["verdict"] == "missing_arm"
+    assert {"mass_kg", "length_m"} <= set(rep["best"]["parameters"])
+    assert set(rep["baseline"]) >= {"parameters", "error", "bic"}
+    assert rep["best"]["error"] < rep["baseline"]["error"]
+    assert all(set(c) >= {"effect", "parameters", "error", "bic", "delta_bic"}
+               for c in rep["candidates"])
+    assert all(set(m) >= {"dataset", "channel", "f_low_hz", "f_high_hz", "description"}
+               for m in rep["mismatch"])
+    assert rep["mismatch"] and rep["explanation"]
+    with open(curves, newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert tuple(rows[0]) == CURVE_COLUMNS
+    n_points = sum(r.frequency_hz.size * (len(r.channels) + 1) for r in recs)
+    assert len(rows) == n_points
+    assert {r["dataset"] for r in rows} == {"cam_0p5mm.csv", "cam_1p5mm.csv"}
+    assert {r["channel"] for r in rows} == {"acc1", "acc2", "force"}
+
+
+def test_cli_bad_input_exits_2(tmp_path, capsys) -> None:
+    model = tmp_path / "m.json"
+    model.write_text("{}")
+    data = tmp_path / "d.csv"
+    data.write_text("# format: sbcore-steppedsine/1\n")
+    assert main(["diagnose", str(model), str(data), "--report", str(tmp_path / "r.json")]) == 2
+    assert "Traceback" not in capsys.readouterr().err
+    assert not (tmp_path / "r.json").exists()
+
+
+def test_unknown_sensor_is_input_error(paper_campaign) -> None:
+    full, hm, recs = paper_campaign
+    renamed = replace(hm, sensors=(replace(hm.sensors[0], name="other"),))
+    with pytest.raises(InputError):
+        diagnose(renamed, recs)
+
+
+# -- the job -------------------------------------------------------------------------
+def test_progress_then_result(paper_campaign) -> None:
+    full, _hm, recs = paper_campaign
+    items = list(diagnose_iter(full, recs, seed=2))
+    assert all(isinstance(i, DiagnosisProgress) for i in items[:-1])
+    assert isinstance(items[-1], Diagnosis)
+    fractions = [i.fraction for i in items[:-1]]
+    assert fractions == sorted(fractions) and fractions[-1] == 1.0
+    assert items[-1].verdict == "none"  # the full model explains the full damper
+
+
+def test_cancel_gives_no_result(paper_campaign) -> None:
+    _full, hm, recs = paper_campaign
+    job = Diagnoser(hm, recs, seed=1)
+    for p in job:
+        if p.stage == "baseline":
+            job.stop()
+    assert job._result is None
+    with pytest.raises(RuntimeError):
+        _ = job.result
+
+
+def test_same_seed_same_diagnosis(paper_campaign) -> None:
+    _full, hm, recs = paper_campaign
+    a, b = diagnose(hm, recs, seed=4), diagnose(hm, recs, seed=4)
+    assert a.verdict == b.verdict
+    assert a.best is not None and b.best is not None
+    assert a.best.fit.values == b.best.fit.values
+
+
+def test_noise_level_does_not_fake_an_effect() -> None:
+    # a loud null campaign: larger noise must not turn into missing physics
+    full = sample_damper()
+    recs = simulate_campaign(Truth(full), [CamTest(0.5), CamTest(1.0), CamTest(1.5)], rng=9,
+                             noise=Noise(0.05, 2.5, 0.02, 1.0))
+    assert diagnose(full, recs, seed=1).verdict == "none"
