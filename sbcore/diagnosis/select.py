@@ -13,7 +13,10 @@ otherwise the verdict is ``none``:
    the same way, in total by more than :data:`HELDOUT_MARGIN` and in at least half of the
    folds;
 4. it removes a real part of the baseline's excess chi-square (chi2 - N) in the flagged
-   regions: at least :data:`REGION_GAIN`.
+   regions: at least :data:`REGION_GAIN`;
+5. it explains most of the baseline's excess misfit overall: the reduced chi-square's
+   excess over 1 falls by at least :data:`EXCESS_GAIN` (a model that only nibbles at a
+   misfit of another origin, e.g. correlated noise, is not the missing physics).
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ from .estimate import FitOutcome
 __all__ = [
     "CHI2_EXPLAINED",
     "DELTA_BIC",
+    "EXCESS_GAIN",
     "HELDOUT_MARGIN",
     "REGION_GAIN",
     "CandidateResult",
@@ -41,6 +45,7 @@ CHI2_EXPLAINED = 1.25
 DELTA_BIC = -10.0
 HELDOUT_MARGIN = 10.0
 REGION_GAIN = 0.3
+EXCESS_GAIN = 0.5
 
 
 @dataclass(frozen=True)
@@ -162,5 +167,11 @@ def decide(baseline: FitOutcome, candidates: Sequence[CandidateResult]) -> Decis
         return Decision("none", None, leader, runner,
                         f"{c.hypothesis.label} removes only {100 * c.region_gain:.0f} % of the "
                         f"excess misfit where the model disagrees with the data")
+    gain = (chi2 - c.fit.reduced_chi2) / (chi2 - 1.0)
+    if gain < EXCESS_GAIN:
+        return Decision("none", None, leader, runner,
+                        f"{c.hypothesis.label} explains only {100 * gain:.0f} % of the misfit "
+                        f"beyond the noise (reduced chi-square {chi2:.2f} -> "
+                        f"{c.fit.reduced_chi2:.2f})")
     return Decision(c.effect, leader, leader, runner,
                     f"{c.hypothesis.label} wins by delta BIC {c.delta_bic:.1f}")

@@ -1,0 +1,58 @@
+"""Time one diagnosis per campaign of the synthetic suite (tests/diagnosis/suite.py).
+
+Usage::
+
+    python benchmarks/bench_diagnosis.py [NAME-FILTER ...]
+
+Prints, per campaign, the number of recordings and points, the verdict, the expected
+verdict, the time of each stage and the total wall time of :func:`sbcore.diagnose`
+(the recordings are simulated beforehand and not timed).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+import time
+from pathlib import Path
+
+SUITE = Path(__file__).resolve().parents[1] / "tests" / "diagnosis" / "suite.py"
+
+
+def _suite():
+    """The suite module, loaded from its file (the test tree is not an installed package)."""
+    spec = importlib.util.spec_from_file_location("diagnosis_suite", SUITE)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def main(argv: list[str]) -> int:
+    from sbcore.diagnosis import diagnose
+
+    CASES = _suite().CASES  # noqa: N806
+
+    print(f"{'campaign':32s} {'recs':>4s} {'points':>6s} {'verdict':20s} {'ok':3s} "
+          f"{'baseline':>8s} {'cands':>7s} {'total_s':>7s}")
+    worst = 0.0
+    for case in CASES:
+        if argv and not any(a in case.name for a in argv):
+            continue
+        recs = case.recordings()
+        t0 = time.perf_counter()
+        d = diagnose(case.model, recs, seed=1)
+        total = time.perf_counter() - t0
+        worst = max(worst, total)
+        points = sum(r.frequency_hz.size for r in recs)
+        print(f"{case.name:32s} {len(recs):4d} {points:6d} {d.verdict:20s} "
+              f"{'yes' if d.verdict == case.expected else 'NO':3s} "
+              f"{d.timings_s.get('baseline', 0.0):8.2f} {d.timings_s.get('candidates', 0.0):7.2f} "
+              f"{total:7.2f}", flush=True)
+    print(f"slowest campaign: {worst:.1f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
