@@ -55,6 +55,8 @@ _EXPORTS: dict[str, str] = {
     "SteppedSine": "sbcore.recordings",
     "load_steppedsine": "sbcore.recordings",
     "save_steppedsine": "sbcore.recordings",
+    "load_recording": "sbcore.recordings",
+    "estimate_resonances": "sbcore.recordings",
     # fitting and diagnosis
     "fit": "sbcore.fitting",
     "fit_iter": "sbcore.fitting",

@@ -9,11 +9,11 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from .atomic import write_json_atomic
 from .errors import ModelError
 from .model import (
     DEFAULT_CLAMP_INERTIA_KG_M2,
@@ -35,7 +35,6 @@ __all__ = [
     "damper_from_dict",
     "damper_to_dict",
     "validate_damper",
-    "write_json_atomic",
 ]
 
 FORMAT = "sbcore-damper/1"
@@ -332,26 +331,7 @@ def damper_to_dict(damper: Damper) -> dict[str, Any]:
     }
 
 
-def write_json_atomic(data: Any, path: str | os.PathLike[str]) -> None:
-    """Write ``data`` as indented JSON through a temporary file and a rename."""
-    p = Path(path)
-    text = json.dumps(data, indent=2, allow_nan=False) + "\n"
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent or ".")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, p)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
-
-
 def save_damper(damper: Damper, path: str | os.PathLike[str]) -> None:
     """Write ``damper`` to ``path`` as ``sbcore-damper/1`` JSON, atomically."""
     validate_damper(damper, source=str(path))
-    write_json_atomic(damper_to_dict(damper), path)
+    write_json_atomic(path, damper_to_dict(damper))

@@ -15,15 +15,22 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
+from .atomic import write_text_atomic
 from .model import Damper
 from .recordings import SteppedSine
 from .response import frequency_response
 
-__all__ = ["Truth", "CamTest", "ShakerTest", "Noise", "simulate", "simulate_campaign", "base_excitation"]
+if TYPE_CHECKING:
+    from .recordings.timehistory import StepRecord
+
+__all__ = [
+    "Truth", "CamTest", "ShakerTest", "Noise", "simulate", "simulate_campaign", "base_excitation",
+    "time_histories", "write_timehistory_csv",
+]
 
 
 @dataclass(frozen=True)
@@ -232,3 +239,104 @@ def simulate_campaign(
     """:func:`simulate` for each test in turn, drawing errors from one random stream."""
     rng = np.random.default_rng(rng)
     return [simulate(truth, t, sensors, rng=rng, noise=noise, force=force) for t in tests]
+
+
+def time_histories(
+    rec: SteppedSine,
+    *,
+    rng: np.random.Generator | int | None = None,
+    sample_rate_hz: float = 500.0,
+    cycles: float = 12.0,
+    distortion: tuple[float, ...] = (0.03, 0.01),
+    snr_db: float = 40.0,
+    settle_s: float = 0.0,
+) -> list[StepRecord]:
+    """Raw time histories of a stepped-sine recording, as the acquisition would sample them.
+
+    Each step holds ``cycles`` periods of every signal: the recorded fundamental
+    ``A cos(w t + phi)`` (phase 0 for the reference), harmonics 2, 3, ... of relative
+    amplitudes ``distortion`` with random phases (the cam rig's profile errors), a slow
+    drift and white noise at ``snr_db`` below the fundamental's RMS.
+
+    Parameters
+    ----------
+    rec : SteppedSine
+    rng : Generator or int, optional
+    sample_rate_hz : float
+        Sampling rate [Hz]; must exceed twice the highest harmonic.
+    cycles : float
+        Periods per step.
+    distortion : tuple of float
+        Relative amplitudes of harmonics 2, 3, ...
+    snr_db : float
+        Signal-to-noise ratio of every channel [dB].
+    settle_s : float
+        Start time of each step's record [s].
+
+    Returns
+    -------
+    list of StepRecord
+        In the sweep's order; reducing them gives back ``rec`` within the noise.
+    """
+    from .recordings.timehistory import StepRecord
+
+    rng = np.random.default_rng(rng)
+    steps = []
+    noise_rel = 10 ** (-snr_db / 20) / np.sqrt(2)  # noise std relative to the amplitude
+    for k, f in enumerate(rec.frequency_hz):
+        n = int(np.ceil(cycles * sample_rate_hz / f))
+        t = settle_s + np.arange(n) / sample_rate_hz
+        w = 2 * np.pi * f
+
+        def signal(value: complex, t=t, w=w) -> np.ndarray:
+            return _sampled(value, t, w, distortion, noise_rel, rng)
+
+        steps.append(
+            StepRecord(
+                time_s=t,
+                reference_m_s2=signal(complex(rec.base_acc_amp_m_s2[k])),
+                channels={name: signal(v[k]) for name, v in rec.channels.items()},
+                force_N=None if rec.force is None else signal(rec.force[k]),
+                frequency_hz=float(f),
+                label=f"step {k + 1}",
+            )
+        )
+    return steps
+
+
+def _sampled(
+    value: complex,
+    t: np.ndarray,
+    w: float,
+    distortion: tuple[float, ...],
+    noise_rel: float,
+    rng: np.random.Generator,
+) -> np.ndarray:
+    amp, phi = abs(value), np.angle(value)
+    y = amp * np.cos(w * t + phi)
+    for h, d in enumerate(distortion, start=2):
+        y += d * amp * np.cos(h * w * t + rng.uniform(0, 2 * np.pi))
+    y += 0.002 * amp * (t - t[0]) / (t[-1] - t[0])  # slow drift
+    return y + noise_rel * amp * rng.standard_normal(t.size)
+
+
+def write_timehistory_csv(
+    steps: Sequence[StepRecord], path: str, *, test: str, eccentricity_mm: float | None = None
+) -> None:
+    """Write steps as one ``sbcore-timehistory/1`` CSV (a ``step`` column), atomically."""
+    names = list(steps[0].channels)
+    header = ["step", "frequency_hz", "time_s", "reference_m_s2", *[f"{n}_m_s2" for n in names]]
+    with_force = steps[0].force_N is not None
+    if with_force:
+        header.append("force_N")
+    lines = ["# format: sbcore-timehistory/1", f"# test: {test}"]
+    if eccentricity_mm is not None:
+        lines.append(f"# eccentricity_mm: {eccentricity_mm:g}")
+    lines.append(",".join(header))
+    for k, s in enumerate(steps, start=1):
+        cols = [s.time_s, s.reference_m_s2, *[s.channels[n] for n in names]]
+        if with_force:
+            cols.append(s.force_N)
+        block = np.column_stack(cols)
+        lines += [f"{k},{s.frequency_hz:.6g}," + ",".join(f"{v:.6g}" for v in row) for row in block]
+    write_text_atomic(path, "\n".join(lines) + "\n")

@@ -16,11 +16,11 @@ from typing import TextIO
 import numpy as np
 
 from ..errors import InputError
-from ..recordings import SteppedSine, load_steppedsine
+from ..recordings import SteppedSine, load_recording_with_quality
 from ..recordings.resonance import ResonanceEstimate, estimate_resonances
 from ..recordings.timehistory import StepQuality
 
-__all__ = ["amplitude_table", "load_any", "quality_table", "register", "run", "summary"]
+__all__ = ["amplitude_table", "quality_table", "register", "run", "summary"]
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -51,7 +51,7 @@ def run(args: argparse.Namespace, out: TextIO | None = None) -> int:
     """Load every file (all must be valid) and print their summaries."""
     out = out or sys.stdout
     damper = _load_model(args.model)
-    loaded = [load_any(Path(f), damper) for f in args.files]
+    loaded = [load_recording_with_quality(Path(f), damper) for f in args.files]
     recordings = [rec for rec, _ in loaded]
     for k, (rec, quality) in enumerate(loaded):
         if k:
@@ -63,48 +63,6 @@ def run(args: argparse.Namespace, out: TextIO | None = None) -> int:
         print(file=out)
         print(amplitude_table(recordings), file=out)
     return 0
-
-
-def _is_timehistory_csv(path: Path) -> bool:
-    from ..recordings._table import read_text
-
-    text, _ = read_text(path)
-    for line in text.split("\n"):
-        stripped = line.strip()
-        if stripped.startswith("#"):
-            if "sbcore-timehistory" in stripped:
-                return True
-            continue
-        if stripped:
-            return "time_s" in stripped and "base_acc_amp_m_s2" not in stripped
-    return False
-
-
-def load_any(path: Path, damper: object | None = None
-             ) -> tuple[SteppedSine, tuple[StepQuality, ...]]:
-    """Load a stepped-sine CSV or UFF file, or reduce a time-history file/folder.
-
-    Returns the recording and, for time histories, the quality of each step.
-    """
-    from ..recordings.csvfile import check_against
-    from ..recordings.timefiles import load_timehistory
-    from ..recordings.uff import load_steppedsine_uff, read_uff_sets
-
-    suffix = path.suffix.lower()
-    quality: tuple[StepQuality, ...] = ()
-    if path.is_dir() or suffix == ".tdms" or (
-            suffix in (".csv", ".txt") and path.is_file() and _is_timehistory_csv(path)):
-        rec, quality = load_timehistory(path).reduce()
-    elif suffix in (".uff", ".unv"):
-        if any(s.get("func_type") == 1 for s in read_uff_sets(path)):
-            rec, quality = load_timehistory(path).reduce()
-        else:
-            rec = load_steppedsine_uff(path)
-    else:
-        return load_steppedsine(path, damper), ()
-    if damper is not None:
-        check_against(rec, damper)
-    return rec, quality
 
 
 def quality_table(quality: tuple[StepQuality, ...]) -> str:

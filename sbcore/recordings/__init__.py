@@ -7,6 +7,7 @@ reduction and UFF 58 exchange.
 
 from __future__ import annotations
 
+from .anyfile import load_recording, load_recording_with_quality
 from .csvfile import (
     check_against,
     format_steppedsine,
@@ -32,6 +33,8 @@ from .uff import (
 )
 
 __all__ = [
+    "load_recording",
+    "load_recording_with_quality",
     "FORMAT",
     "ResonanceEstimate",
     "StepQuality",

@@ -9,15 +9,14 @@ same float (``repr``), so save -> load is bit-exact, and is atomic.
 
 from __future__ import annotations
 
-import os
 import re
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..atomic import write_text_atomic
 from ..errors import RecordingError
 from ._table import Table, read_table, split_table
 from .steppedsine import FORMAT, RESERVED_METADATA, SteppedSine, polar_to_complex
@@ -304,20 +303,6 @@ def save_steppedsine(rec: SteppedSine, path: str | Path) -> None:
     path : str or Path
         Destination; written to a temporary file in the same folder, then renamed.
     """
-    atomic_write_text(Path(path), format_steppedsine(rec))
+    write_text_atomic(path, format_steppedsine(rec))
 
 
-def atomic_write_text(path: Path, text: str) -> None:
-    """Write ``text`` (UTF-8) to ``path`` through a temporary file and ``os.replace``."""
-    folder = path.parent if str(path.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as handle:
-            handle.write(text)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise

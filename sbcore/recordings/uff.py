@@ -14,13 +14,13 @@ response name ``reference``, so a recording round-trips completely.
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from ..atomic import atomic_path
 from ..errors import RecordingError
 from .steppedsine import SteppedSine
 
@@ -58,16 +58,9 @@ def write_uff_sets(path: str | Path, sets: list[dict]) -> None:
     """Write pyuff data sets to ``path`` atomically (temporary file, then ``os.replace``)."""
     import pyuff
 
-    p = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".uff", dir=p.parent or Path("."))
-    os.close(fd)
-    os.unlink(tmp)
-    try:
-        pyuff.UFF(tmp).write_sets(sets, mode="overwrite")
-        os.replace(tmp, p)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    with atomic_path(path) as tmp:
+        os.unlink(tmp)  # pyuff appends to an existing file
+        pyuff.UFF(str(tmp)).write_sets(sets, mode="overwrite")
 
 
 def read_uff_sets(path: str | Path) -> list[dict]:
