@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["ChannelNoise", "MAGNITUDE_FLOOR", "PHASE_FLOOR_RAD", "estimate_noise", "pooled_noise",
-           "robust_sigma", "second_differences"]
+           "clipped_sigma", "residual_noise", "robust_sigma", "second_differences"]
 
 #: lowest relative magnitude noise accepted (0.2 %)
 MAGNITUDE_FLOOR = 2e-3
@@ -133,13 +133,48 @@ def estimate_noise(frequency_hz: np.ndarray, values: np.ndarray) -> ChannelNoise
     return pooled_noise([(frequency_hz, values)])
 
 
+def clipped_sigma(d2: np.ndarray, *, clip: float = 3.0, iterations: int = 6) -> float:
+    """Noise standard deviation from second differences by iterative 3-sigma clipping.
+
+    More efficient than the quantile of :func:`robust_sigma` for nearly Gaussian second
+    differences (a smooth model's residuals), still robust to a few outliers.
+
+    Parameters
+    ----------
+    d2 : ndarray
+        Second differences (pooled).
+    clip : float
+        Clipping threshold in standard deviations.
+    iterations : int
+        Clipping passes.
+    """
+    d2 = np.asarray(d2, dtype=float)
+    if d2.size < 4:
+        return float("nan")
+    centre = float(np.median(d2))
+    s = 1.4826 * float(np.median(np.abs(d2 - centre)))
+    if s == 0:
+        return 0.0
+    # std of a standard normal truncated at +/- clip, to undo the clipping bias
+    from scipy.stats import truncnorm
+
+    shrink = float(truncnorm.std(-clip, clip))
+    for _ in range(iterations):
+        keep = np.abs(d2 - centre) < clip * s
+        if np.count_nonzero(keep) < 4:
+            break
+        centre = float(np.mean(d2[keep]))
+        s = float(np.std(d2[keep])) / shrink
+    return s / np.sqrt(6.0)
+
+
 def residual_noise(frequency_hz_list: list[np.ndarray], log_ratios: list[np.ndarray]
                    ) -> ChannelNoise:
     """Noise of a channel from the second differences of a smooth model's residuals.
 
     The model removes the resonances' curvature, and any remaining misfit of the model
     is smooth over frequency, so its second differences are small: what is left is the
-    measurement noise.
+    measurement noise, estimated efficiently by :func:`clipped_sigma`.
 
     Parameters
     ----------
@@ -159,7 +194,7 @@ def residual_noise(frequency_hz_list: list[np.ndarray], log_ratios: list[np.ndar
         dp.append(second_differences(np.unwrap(z.imag)))
     if not dm:
         return ChannelNoise(MAGNITUDE_FLOOR, PHASE_FLOOR_RAD, 0)
-    sm = robust_sigma(np.concatenate(dm), differenced=True)
-    sp = robust_sigma(np.concatenate(dp), differenced=True)
+    sm = clipped_sigma(np.concatenate(dm))
+    sp = clipped_sigma(np.concatenate(dp))
     return ChannelNoise(max(float(sm), MAGNITUDE_FLOOR), max(float(sp), PHASE_FLOOR_RAD),
                         int(sum(d.size + 2 for d in dm)))

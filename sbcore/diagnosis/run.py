@@ -173,16 +173,22 @@ def _chi2(blocks: Sequence[np.ndarray], masks: Sequence[np.ndarray] | None = Non
 
 
 def _refined_noise(campaign: Campaign, raw: Sequence[np.ndarray]) -> list[ChannelNoise]:
-    """Noise re-estimated from the baseline residuals' second differences (per group)."""
+    """Noise re-estimated from the baseline residuals' second differences (per group).
+
+    The baseline removes the resonances' curvature that biases the raw estimate upward;
+    where the baseline misfits, its residuals are not smooth and the raw estimate is kept.
+    """
     out: list[ChannelNoise] = list(campaign.noise)
     for members in campaign.groups().values():
         est = residual_noise([campaign.channels[i].frequency_hz for i in members],
                              [raw[i] for i in members])
         for i in members:
             first = campaign.noise[i]
-            # never below half the raw estimate: a safety against a degenerate residual
-            out[i] = ChannelNoise(max(est.magnitude_rel, 0.5 * first.magnitude_rel),
-                                  max(est.phase_rad, 0.5 * first.phase_rad), est.points)
+            # the smaller of the two (a misfitting baseline inflates the residual estimate),
+            # never below half the raw estimate (a safety against a degenerate residual)
+            out[i] = ChannelNoise(
+                float(np.clip(est.magnitude_rel, 0.5 * first.magnitude_rel, first.magnitude_rel)),
+                float(np.clip(est.phase_rad, 0.5 * first.phase_rad, first.phase_rad)), est.points)
     return out
 
 

@@ -106,6 +106,13 @@ def _detuned(d: Damper, factor: float = 1.12) -> Damper:
     return with_parameters(d, values)
 
 
+def _small_half(damper: Damper) -> Damper:
+    """The second (small) arm alone, with one sensor moved onto it."""
+    arm = damper.arms[1]
+    return replace(damper, name="small half", arms=(arm,),
+                   sensors=(Sensor("acc1", arm.name, 0.035), Sensor("acc2", arm.name, 0.07)))
+
+
 def _cams(levels: Sequence[float] = CAM_LEVELS, direction: str = "up") -> tuple[CamTest, ...]:
     return tuple(CamTest(e, direction=direction) for e in levels)  # type: ignore[arg-type]
 
@@ -124,6 +131,8 @@ def _cases() -> tuple[Case, ...]:
         Case("null_compact_cam", "none", Truth(cpt), _detuned(cpt), _cams((0.4, 0.8, 1.2)),
              loud, seed=13),
         Case("null_compact_shaker", "none", Truth(chalf), _detuned(chalf), shaker, seed=14),
+        Case("null_full_shaker_down", "none", Truth(full), _detuned(full, 0.93),
+             (ShakerTest(direction="down"),), loud, seed=15),
         # -- sensor mass --
         Case("sensor_mass_half_cam", "sensor_mass",
              Truth(with_parameters(hm, {"acc2.mass_kg": 0.04})), _detuned(hm), _cams(),
@@ -131,6 +140,9 @@ def _cases() -> tuple[Case, ...]:
         Case("sensor_mass_compact_shaker", "sensor_mass",
              Truth(with_parameters(chalf, {"tip.mass_kg": 0.03})), _detuned(chalf), shaker,
              quiet, seed=22, recover=(("mass_kg", 0.03),)),
+        Case("sensor_mass_on_weight_cam", "sensor_mass",
+             Truth(with_parameters(chalf, {"bob.mass_kg": 0.06})), _detuned(chalf), _cams(),
+             seed=23, recover=(("mass_kg", 0.06),)),
         # -- clamp compliance --
         Case("clamp_full_cam", "clamp_compliance",
              Truth(with_parameters(full, {"clamp.rotational_stiffness_Nm_per_rad": 300.0})),
@@ -140,6 +152,10 @@ def _cases() -> tuple[Case, ...]:
              Truth(with_parameters(cpt, {"clamp.rotational_stiffness_Nm_per_rad": 900.0})),
              _detuned(cpt), shaker, loud, seed=32,
              recover=(("rotational_stiffness_Nm_per_rad", 900.0),)),
+        Case("clamp_half_cam", "clamp_compliance",
+             Truth(with_parameters(hm, {"clamp.rotational_stiffness_Nm_per_rad": 150.0})),
+             _detuned(hm), _cams(), quiet, seed=33,
+             recover=(("rotational_stiffness_Nm_per_rad", 150.0),)),
         # -- damping law --
         Case("damping_law_half_shaker", "damping_law",
              Truth(hm.replace_arm("large", cable=replace(hm.arms[0].cable,
@@ -153,6 +169,8 @@ def _cases() -> tuple[Case, ...]:
         Case("missing_arm_paper", "missing_arm", Truth(full), hm, _cams(), seed=51),
         Case("missing_arm_compact_shaker", "missing_arm", Truth(cpt), _detuned(chalf), shaker,
              seed=52),
+        Case("missing_large_arm_cam", "missing_arm", Truth(full), _small_half(full), _cams(),
+             seed=53),
         # -- strand friction --
         Case("friction_half_cam", "friction_hysteresis",
              Truth(hm, (StrandFriction("large", 0.4, (0.05, 0.1, 0.2)),)), hm, _cams(), seed=61),

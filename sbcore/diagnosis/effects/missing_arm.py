@@ -76,6 +76,8 @@ def hypotheses(damper: Damper, base_free: tuple[FitParameter, ...], *, has_force
     free = base_free + (
         FitParameter(f"{name}.mass_kg", 0.15 * m0, 2.0 * m0),
         FitParameter(f"{name}.length_m", 0.3 * L0, 1.6 * L0),
+        FitParameter(f"{name}.cg_offset_m", 0.3 * t.weight.cg_offset_m,
+                     2.5 * t.weight.cg_offset_m),
         FitParameter(f"{name}.bending_stiffness_Nm2", tied_to=f"{t.name}.bending_stiffness_Nm2"),
         FitParameter(f"{name}.{coef}", tied_to=f"{t.name}.{coef}"),
         FitParameter(f"{name}.inertia_cg_kg_m2", tied_to=f"{name}.mass_kg", ratio=k2),
@@ -84,7 +86,7 @@ def hypotheses(damper: Damper, base_free: tuple[FitParameter, ...], *, has_force
                    for a in _MASS_FACTORS for b in _LENGTH_FACTORS)
     return (Hypothesis(
         effect=EFFECT, label="the other arm", damper=new, free=free,
-        own=(f"{name}.mass_kg", f"{name}.length_m"),
+        own=(f"{name}.mass_kg", f"{name}.length_m", f"{name}.cg_offset_m"),
         report_keys={"mass_kg": f"{name}.mass_kg", "length_m": f"{name}.length_m"},
         starts=starts, extra_p=0,
     ),)
