@@ -19,7 +19,7 @@ import numpy as np
 import scipy.linalg
 
 from .fe import ArmBlock, Assembly, arm_block, assemble
-from .model import Damper
+from .model import ConstantDamping, Damper, InverseFrequencyDamping
 
 __all__ = [
     "FrequencyResponse",
@@ -29,6 +29,8 @@ __all__ = [
     "modes",
     "frequency_response",
     "population_response",
+    "population_response_for",
+    "fast_parameter_names",
     "acceleration_ratio",
     "impedance",
     "dissipated_power",
@@ -161,16 +163,36 @@ def _stack_rows(blocks: list[ArmBlock], attr: str, name: str) -> np.ndarray:
 
 def _modal_population(dampers: Sequence[Damper], f: np.ndarray) -> PopulationResponse:
     first = dampers[0]
-    P = len(dampers)
-    omega = 2 * np.pi * f  # (nf,)
-    w2 = omega**2
-    pitching = first.clamp.pitching
-
-    per_arm = []
+    omega = 2 * np.pi * f
+    arms = []
     for i in range(len(first.arms)):
         blocks = [arm_block(d, i) for d in dampers]
         EI = np.array([d.arms[i].cable.bending_stiffness_Nm2 for d in dampers])  # (P,)
         eta = np.stack([d.arms[i].cable.damping.loss_factor(omega) for d in dampers])  # (P, nf)
+        arms.append((blocks, EI, eta))
+    clamp = None
+    if first.clamp.pitching:
+        clamp = (np.array([d.clamp.rotational_stiffness_Nm_per_rad for d in dampers]),
+                 np.array([d.clamp.rotational_inertia_kg_m2 for d in dampers]))
+    masses = np.array([d.clamp.mass_kg for d in dampers], dtype=float)
+    return _modal_solve(first, arms, clamp, masses, f)
+
+
+def _modal_solve(
+    first: Damper,
+    arms: list[tuple[list[ArmBlock], np.ndarray, np.ndarray]],
+    clamp: tuple[np.ndarray, np.ndarray] | None,
+    clamp_mass_kg: np.ndarray,
+    f: np.ndarray,
+) -> PopulationResponse:
+    """Modal solution of P members given per arm (blocks, EI (P,), eta (P, nf))."""
+    P = clamp_mass_kg.size
+    omega = 2 * np.pi * f  # (nf,)
+    w2 = omega**2
+    pitching = clamp is not None
+
+    per_arm = []
+    for i, (blocks, EI, eta) in enumerate(arms):
         kappa = EI[:, None] * (1 + 1j * eta)  # (P, nf)
         lam = _stack(blocks, "eig_unit")  # (P|1, k)
         d_modal = 1.0 / (kappa[..., None] * lam[:, None, :] - w2[None, :, None])  # (P, nf, k)
@@ -178,9 +200,9 @@ def _modal_population(dampers: Sequence[Damper], f: np.ndarray) -> PopulationRes
         per_arm.append((i, blocks, kappa, d_modal, g))
 
     theta = np.zeros((P, f.size), dtype=complex)
-    if pitching:
-        k_c = np.array([d.clamp.rotational_stiffness_Nm_per_rad for d in dampers])[:, None]
-        J_c = np.array([d.clamp.rotational_inertia_kg_m2 for d in dampers])[:, None]
+    if clamp is not None:
+        k_c = clamp[0][:, None]
+        J_c = clamp[1][:, None]
         z_cc = k_c - w2[None] * J_c + 0j
         rhs = np.zeros((P, f.size), dtype=complex)
         hs = []
@@ -197,7 +219,7 @@ def _modal_population(dampers: Sequence[Damper], f: np.ndarray) -> PopulationRes
 
     acc: dict[str, np.ndarray] = {}
     generalised = np.zeros((P, f.size), dtype=complex)  # (M r)^T q
-    rigid = np.array([d.clamp.mass_kg for d in dampers], dtype=float)[:, None] + 0j
+    rigid = clamp_mass_kg[:, None] + 0j
     for a_idx, (i, blocks, _kappa, d_modal, g) in enumerate(per_arm):
         rhs_modal = g - hs[a_idx] * theta[..., None] if pitching else g
         q_modal = d_modal * rhs_modal  # (P, nf, k)
@@ -275,6 +297,103 @@ def population_response(
         raise ValueError("empty population")
     _check_same_structure(dampers)
     return _modal_population(list(dampers), _as_frequencies(freqs_hz))
+
+
+def fast_parameter_names(damper: Damper) -> tuple[str, ...]:
+    """Parameter names :func:`population_response_for` handles without building dampers.
+
+    Every arm's ``bending_stiffness_Nm2`` and damping coefficient (``eta`` or
+    ``eta_i_rad_s``, whichever its law has), ``clamp.mass_kg`` and, for a pitching clamp,
+    ``clamp.rotational_stiffness_Nm_per_rad`` and ``clamp.rotational_inertia_kg_m2``.
+    """
+    names: list[str] = []
+    for a in damper.arms:
+        names += [f"{a.name}.bending_stiffness_Nm2", f"{a.name}.{a.cable.damping.coefficient_name}"]
+    names.append("clamp.mass_kg")
+    if damper.clamp.pitching:
+        names += ["clamp.rotational_stiffness_Nm_per_rad", "clamp.rotational_inertia_kg_m2"]
+    return tuple(names)
+
+
+def population_response_for(
+    damper: Damper,
+    names: Sequence[str],
+    values: np.ndarray,
+    freqs_hz: np.ndarray | Sequence[float],
+) -> PopulationResponse:
+    """:func:`population_response` of the P variants of ``damper`` with ``names`` set.
+
+    Member ``p`` is ``sbcore.parameters.with_parameters(damper, dict(zip(names,
+    values[p])))``.  When every name is one of :func:`fast_parameter_names` (bending
+    stiffness, damping coefficient, clamp values) no variant is built: the members share
+    the arm blocks of ``damper`` and only the stiffness and loss-factor arrays differ,
+    with the same arithmetic as :func:`population_response` (identical results).  Any
+    other name falls back to building the dampers.
+
+    Parameters
+    ----------
+    damper : Damper
+        The base model.
+    names : sequence of str
+        k parameter names (``spec/formats.md`` section 3).
+    values : array_like (P, k)
+        Their values per member, in the units of the names.
+    freqs_hz : array_like (n,)
+        Excitation frequencies [Hz].
+
+    Returns
+    -------
+    PopulationResponse
+        Arrays of shape (P, n), per unit base acceleration.
+    """
+    V = np.asarray(values, dtype=float)
+    if V.ndim != 2 or V.shape[1] != len(names):
+        raise ValueError(f"values must have shape (P, {len(names)}), got {V.shape}")
+    if V.shape[0] == 0:
+        raise ValueError("empty population")
+    names = list(names)
+    f = _as_frequencies(freqs_hz)
+    if len(set(names)) != len(names) or not set(names) <= set(fast_parameter_names(damper)):
+        from .parameters import with_parameters
+
+        return population_response(
+            [with_parameters(damper, dict(zip(names, row, strict=True))) for row in V], f)
+    P = V.shape[0]
+    col = {n: V[:, j] for j, n in enumerate(names)}
+    omega = 2 * np.pi * f
+    arms = []
+    for i, a in enumerate(damper.arms):
+        blocks = [arm_block(damper, i)] * P
+        EI = col.get(f"{a.name}.bending_stiffness_Nm2",
+                     np.full(P, float(a.cable.bending_stiffness_Nm2)))
+        law = a.cable.damping
+        key = f"{a.name}.{law.coefficient_name}"
+        if key not in col:
+            eta = np.broadcast_to(law.loss_factor(omega), (P, f.size))
+        elif isinstance(law, InverseFrequencyDamping):
+            eta = col[key][:, None] / omega[None]
+        elif isinstance(law, ConstantDamping):
+            eta = col[key][:, None] * np.ones(f.size)
+        else:
+            from dataclasses import replace
+
+            eta = np.stack([replace(law, **{law.coefficient_name: float(v)}).loss_factor(omega)
+                            for v in col[key]])
+        arms.append((blocks, np.ascontiguousarray(EI, dtype=float), eta))
+    clamp = None
+    if damper.clamp.pitching:
+        k_c = col.get("clamp.rotational_stiffness_Nm_per_rad",
+                      np.full(P, float(damper.clamp.rotational_stiffness_Nm_per_rad)))
+        if not np.all(np.isfinite(k_c)):  # inf makes the clamp rigid: another structure
+            from .parameters import with_parameters
+
+            return population_response(
+                [with_parameters(damper, dict(zip(names, row, strict=True))) for row in V], f)
+        J_c = col.get("clamp.rotational_inertia_kg_m2",
+                      np.full(P, float(damper.clamp.rotational_inertia_kg_m2)))
+        clamp = (k_c, J_c)
+    masses = col.get("clamp.mass_kg", np.full(P, float(damper.clamp.mass_kg)))
+    return _modal_solve(damper, arms, clamp, np.asarray(masses, dtype=float), f)
 
 
 def acceleration_ratio(response: FrequencyResponse, sensor: str) -> np.ndarray:
