@@ -23,15 +23,25 @@ Objectives
 
 Model evaluation is pluggable (:class:`ModelEvaluator`): the linear FE model
 (:class:`LinearEvaluator`, one :func:`sbcore.response.population_response` call per
-distinct population) by default; a harmonic-balance evaluator can take its place, as it
+distinct population) by default; the harmonic-balance evaluator
+(:class:`sbcore.fitting.nonlinear.HarmonicBalanceEvaluator`) can take its place, as it
 receives the recordings (and hence the excitation amplitude of every step).
+
+An evaluator may also offer ``evaluate_layout(layout, X, recordings, rows)``
+(:class:`LayoutEvaluator`): it then gets the parameter values themselves instead of
+built dampers, which the linear evaluator uses to skip building P damper variants
+(:func:`sbcore.response.population_response_for`) and the harmonic-balance evaluator
+needs for the nonlinear coefficients.  Model values that are not finite (e.g. a
+harmonic-balance point that did not converge, returned as NaN) are penalised: a weighted
+residual of ``1e6`` (``"log"``) or an error of :data:`PAPER_PENALTY` (``"paper"``).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Literal, Protocol
+from functools import cached_property
+from typing import TYPE_CHECKING, Literal, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -44,7 +54,9 @@ if TYPE_CHECKING:
 
 __all__ = [
     "DEFAULT_NOISE",
+    "PAPER_PENALTY",
     "ChannelData",
+    "LayoutEvaluator",
     "LinearEvaluator",
     "ModelEvaluator",
     "NoiseModel",
@@ -57,6 +69,10 @@ __all__ = [
 
 ObjectiveKind = Literal["log", "paper"]
 FORCE = "force"
+#: error given to a non-finite model value by the paper objective (transmissibility units)
+PAPER_PENALTY = 1e3
+#: weighted residual given to a non-finite model value by the log objective
+LOG_PENALTY = 1e6
 
 
 @dataclass(frozen=True)
@@ -234,15 +250,99 @@ class ModelEvaluator(Protocol):
     ) -> list[dict[str, np.ndarray]]: ...
 
 
+@runtime_checkable
+class LayoutEvaluator(Protocol):
+    """A :class:`ModelEvaluator` that can also evaluate parameter vectors directly.
+
+    ``evaluate_layout(layout, X, recordings, rows)`` gets the physical parameter vectors
+    ``X`` (P, k) of ``layout`` and, per recording, the step indices the objective uses
+    (``None``: all); it returns what :class:`ModelEvaluator` returns, with arrays over
+    every step of each recording (steps not computed may be NaN).
+    """
+
+    name: str
+
+    def __call__(
+        self, dampers: Sequence[Sequence[Damper]], recordings: Sequence[SteppedSine]
+    ) -> list[dict[str, np.ndarray]]: ...
+
+    def evaluate_layout(
+        self,
+        layout: ParameterLayout,
+        X: np.ndarray,
+        recordings: Sequence[SteppedSine],
+        rows: Sequence[np.ndarray | None],
+    ) -> list[dict[str, np.ndarray]]: ...
+
+
+def _channels_of(resp: object) -> dict[str, np.ndarray]:
+    ch = dict(resp.acceleration)  # type: ignore[attr-defined]
+    ch[FORCE] = resp.force  # type: ignore[attr-defined]
+    return ch
+
+
+def _group_by_grid(
+    recordings: Sequence[SteppedSine], members: list[int], compute: object,
+    out: list[dict[str, np.ndarray] | None],
+) -> None:
+    """Compute ``members`` (recordings of one population) on their union of frequencies."""
+    freqs = [np.asarray(recordings[r].frequency_hz, dtype=float) for r in members]
+    if all(np.array_equal(fr, freqs[0]) for fr in freqs[1:]):
+        ch = _channels_of(compute(freqs[0]))  # type: ignore[operator]
+        for r in members:
+            out[r] = ch
+        return
+    union, inverse = np.unique(np.concatenate(freqs), return_inverse=True)
+    full = _channels_of(compute(union))  # type: ignore[operator]
+    start = 0
+    for r, fr in zip(members, freqs, strict=True):
+        idx = inverse[start : start + fr.size]
+        start += fr.size
+        out[r] = {name: a[:, idx] for name, a in full.items()}
+
+
 @dataclass(frozen=True)
 class LinearEvaluator:
     """The linear FE model (:func:`sbcore.response.population_response`).
 
     Recordings that share a population are computed in one call on the union of their
-    frequencies.
+    frequencies.  Through :meth:`evaluate_layout`, parameter sets that only touch bending
+    stiffness, damping coefficients and clamp values are computed without building a
+    damper per member (:func:`sbcore.response.population_response_for`; same results).
     """
 
     name: str = "linear"
+
+    def evaluate_layout(
+        self,
+        layout: ParameterLayout,
+        X: np.ndarray,
+        recordings: Sequence[SteppedSine],
+        rows: Sequence[np.ndarray | None] = (),
+    ) -> list[dict[str, np.ndarray]]:
+        """Per recording, channel -> (P, n) for physical parameter vectors ``X`` (P, k)."""
+        from ..response import fast_parameter_names, population_response_for
+
+        if layout.has_nonlinear:
+            raise InputError("nonlinear parameters need the harmonic-balance model "
+                             "(model='harmonic_balance', sbcore fit --nonlinear)")
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        names0, _ = layout.value_matrix(X[:1], 0)
+        overridden = type(self).__call__ is not LinearEvaluator.__call__  # a subclass's own
+        if overridden or not set(names0) <= set(fast_parameter_names(layout.damper)):
+            return self(layout.population_dampers(X), recordings)
+        out: list[dict[str, np.ndarray] | None] = [None] * len(recordings)
+        n_groups = 1 if not layout.has_per_recording else len(recordings)
+        for g in range(n_groups):
+            members = list(range(len(recordings))) if n_groups == 1 else [g]
+            names, V = layout.value_matrix(X, g)
+
+            def compute(f: np.ndarray, names: tuple[str, ...] = names,
+                        V: np.ndarray = V) -> object:
+                return population_response_for(layout.damper, names, V, f)
+
+            _group_by_grid(recordings, members, compute, out)
+        return [o for o in out if o is not None]
 
     def __call__(
         self, dampers: Sequence[Sequence[Damper]], recordings: Sequence[SteppedSine]
@@ -306,10 +406,24 @@ class Objective:
             raise InputError("the paper objective needs acceleration channels")
 
     # -- model ---------------------------------------------------------------------
+    @cached_property
+    def rows_used(self) -> tuple[np.ndarray | None, ...]:
+        """Per recording, the sorted step indices some channel uses (None: none)."""
+        out: list[np.ndarray | None] = []
+        for r in range(len(self.recordings)):
+            rows = [c.rows for c in self.channels if c.recording == r and c.size]
+            out.append(np.unique(np.concatenate(rows)) if rows else None)
+        return tuple(out)
+
     def model_channels(self, X: np.ndarray) -> list[dict[str, np.ndarray]]:
         """Per recording, channel -> (P, n) model response for physical parameters X (P, k)."""
         X = np.atleast_2d(np.asarray(X, dtype=float))
-        return self.evaluator(self.layout.population_dampers(X), self.recordings)
+        ev = self.evaluator
+        if isinstance(ev, LayoutEvaluator):
+            return ev.evaluate_layout(self.layout, X, self.recordings, self.rows_used)
+        if self.layout.has_nonlinear:
+            raise InputError(f"the {ev.name!r} model cannot take nonlinear parameters")
+        return ev(self.layout.population_dampers(X), self.recordings)
 
     def _ratios(self, X: np.ndarray) -> list[np.ndarray]:
         model = self.model_channels(X)
@@ -340,7 +454,7 @@ class Objective:
             parts.append(z.real / c.sigma_magnitude)
             parts.append(z.imag / c.sigma_phase_rad)
         r = np.concatenate(parts, axis=1)
-        return np.where(np.isfinite(r), r, 1e6)
+        return np.where(np.isfinite(r), r, LOG_PENALTY)
 
     def paper_errors(self, X: np.ndarray) -> np.ndarray:
         """(P, N_band) absolute magnitude differences in the resonance bands."""
@@ -351,7 +465,8 @@ class Objective:
                 continue
             m = model[c.recording][c.channel][:, c.rows][:, c.band]
             parts.append(np.abs(np.abs(m) - np.abs(c.data[c.band])[None]))
-        return np.concatenate(parts, axis=1)
+        e = np.concatenate(parts, axis=1)
+        return np.where(np.isfinite(e), e, PAPER_PENALTY)
 
     def residuals(self, X: np.ndarray) -> np.ndarray:
         """(P, N) residuals whose squares sum to ``N * cost`` (least-squares polish)."""

@@ -11,6 +11,13 @@ stiffness per cam eccentricity); the others are shared by all recordings.
 coordinates are ``log(value)`` for parameters whose lower bound is positive and the
 value itself otherwise, so that relative changes of stiffness or damping are searched
 evenly.
+
+Nonlinear parameters of the harmonic-balance model (:mod:`sbcore.fitting.nonlinear`) are
+addressed the same way, per arm: ``<arm>.cubic_k3_N_m3``, ``<arm>.friction_slip_force_N``,
+``<arm>.strand_slip_fraction`` and ``<arm>.strand_slip_curvature_per_m``
+(:data:`NONLINEAR_KEYS`).  They are not fields of a :class:`~sbcore.model.Damper`: the
+layout keeps them apart (:meth:`ParameterLayout.nonlinear_values`) and their model value
+is 0 (no nonlinearity) unless fixed.
 """
 
 from __future__ import annotations
@@ -25,10 +32,13 @@ from ..errors import InputError
 from ..model import Damper
 
 __all__ = [
+    "NONLINEAR_KEYS",
     "FitParameter",
     "ParameterError",
     "ParameterLayout",
     "default_bounds",
+    "is_nonlinear_name",
+    "nonlinear_parameter_names",
     "parse_free_option",
     "resolve_parameters",
 ]
@@ -37,6 +47,35 @@ __all__ = [
 DAMPING_BOUNDS = {"eta": (1e-3, 1.0), "eta_i_rad_s": (0.05, 60.0)}
 #: default bounds of other positive parameters: value / FACTOR .. value * FACTOR
 BOUND_FACTOR = 4.0
+#: per-arm nonlinear parameters of the harmonic-balance model (key -> meaning)
+NONLINEAR_KEYS = (
+    "cubic_k3_N_m3",  # paper's beta (eqs. 15/19): cubic spring on the weight node deflection
+    "friction_slip_force_N",  # paper's gamma (eq. 21): Coulomb slip force, weight node
+    "strand_slip_fraction",  # strand friction: fraction of EI carried by the sliders (0..1)
+    "strand_slip_curvature_per_m",  # strand friction: slip curvature threshold [1/m]
+)
+#: default bounds of the nonlinear parameters (the cubic coefficient has none: its sign
+#: and scale depend on the damper)
+NONLINEAR_BOUNDS = {
+    "friction_slip_force_N": (0.0, 1.0),
+    "strand_slip_fraction": (0.0, 0.95),
+    "strand_slip_curvature_per_m": (0.01, 10.0),
+}
+
+
+def is_nonlinear_name(damper: Damper, name: str) -> bool:
+    """Whether ``name`` is a nonlinear parameter (:data:`NONLINEAR_KEYS`) of an arm."""
+    owner, sep, key = name.rpartition(".")
+    return bool(sep) and key in NONLINEAR_KEYS and any(a.name == owner for a in damper.arms)
+
+
+def nonlinear_parameter_names(damper: Damper) -> tuple[str, ...]:
+    """Every nonlinear parameter name of ``damper`` (4 per arm)."""
+    return tuple(f"{a.name}.{k}" for a in damper.arms for k in NONLINEAR_KEYS)
+
+
+def _known_names(damper: Damper) -> tuple[str, ...]:
+    return tuple(_params.parameter_names(damper)) + nonlinear_parameter_names(damper)
 
 
 class ParameterError(InputError):
@@ -78,12 +117,20 @@ class FitParameter:
 def default_bounds(damper: Damper, name: str) -> tuple[float, float]:
     """Default search bounds of parameter ``name`` of ``damper``.
 
-    Damping coefficients get the wide ranges of :data:`DAMPING_BOUNDS`; other positive
+    Damping coefficients get the wide ranges of :data:`DAMPING_BOUNDS`, nonlinear ones
+    those of :data:`NONLINEAR_BOUNDS` (none for ``cubic_k3_N_m3``); other positive
     parameters ``value / 4 .. value * 4``.  A zero, negative or infinite model value has
     no default: give explicit bounds.
     """
-    value = _params.get_parameter(damper, name)
     key = name.rpartition(".")[2]
+    if is_nonlinear_name(damper, name):
+        if key in NONLINEAR_BOUNDS:
+            return NONLINEAR_BOUNDS[key]
+        raise ParameterError(
+            f"parameter {name!r} has no default bounds (its sign and scale depend on the "
+            "damper); give explicit bounds NAME=LO:HI"
+        )
+    value = _params.get_parameter(damper, name)
     if key in DAMPING_BOUNDS:
         return DAMPING_BOUNDS[key]
     if not np.isfinite(value) or value <= 0:
@@ -157,12 +204,64 @@ class ParameterLayout:
         Free coordinates, in search-vector order.
     ties : tuple of (str, str, float)
         ``(name, tied_to, ratio)``.
+    nonlinear_fixed : tuple of (str, float)
+        Fixed nonlinear parameters (not fields of ``damper``); unlisted ones are 0.
     """
 
     damper: Damper
     recording_labels: tuple[str, ...]
     coordinates: tuple[_Coordinate, ...]
     ties: tuple[tuple[str, str, float], ...]
+    nonlinear_fixed: tuple[tuple[str, float], ...] = ()
+
+    # -- nonlinear parameters -----------------------------------------------------
+    def base_value(self, name: str) -> float:
+        """Value of ``name`` when not searched: the model's (or the fixed nonlinear one)."""
+        if is_nonlinear_name(self.damper, name):
+            return float(dict(self.nonlinear_fixed).get(name, 0.0))
+        return _params.get_parameter(self.damper, name)
+
+    @property
+    def has_nonlinear(self) -> bool:
+        """Whether any searched, tied or fixed parameter is a nonlinear one."""
+        names = [c.name for c in self.coordinates] + [t[0] for t in self.ties]
+        return bool(self.nonlinear_fixed) or any(is_nonlinear_name(self.damper, n) for n in names)
+
+    def nonlinear_values(self, x: np.ndarray, recording: int) -> dict[str, float]:
+        """Nonlinear parameter name -> value (fixed ones included) for one recording."""
+        out = dict(self.nonlinear_fixed)
+        out.update({n: v for n, v in self.values(x, recording).items()
+                    if is_nonlinear_name(self.damper, n)})
+        return out
+
+    def linear_values(self, x: np.ndarray, recording: int) -> dict[str, float]:
+        """The damper parameters of :meth:`values` (nonlinear ones left out)."""
+        return {n: v for n, v in self.values(x, recording).items()
+                if not is_nonlinear_name(self.damper, n)}
+
+    def value_matrix(self, X: np.ndarray, recording: int) -> tuple[tuple[str, ...], np.ndarray]:
+        """Names and (P, m) values of every searched or tied parameter for one recording.
+
+        The vectorised form of :meth:`values` for a population ``X`` (P, k) of physical
+        vectors (same numbers, same order of names).
+        """
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        names: list[str] = []
+        cols: list[np.ndarray] = []
+        for j, c in enumerate(self.coordinates):
+            if c.recording is None or c.recording == recording:
+                if c.name in names:
+                    cols[names.index(c.name)] = X[:, j]
+                else:
+                    names.append(c.name)
+                    cols.append(X[:, j])
+        for name, target, ratio in self.ties:
+            base = cols[names.index(target)] if target in names else \
+                np.full(X.shape[0], self.base_value(target))
+            names.append(name)
+            cols.append(ratio * base)
+        V = np.stack(cols, axis=1) if cols else np.zeros((X.shape[0], 0))
+        return tuple(names), V
 
     # -- shape and bounds ---------------------------------------------------------
     @property
@@ -215,7 +314,7 @@ class ParameterLayout:
             if c.recording is None or c.recording == recording:
                 out[c.name] = float(v)
         for name, target, ratio in self.ties:
-            base = out.get(target, _params.get_parameter(self.damper, target))
+            base = out.get(target, self.base_value(target))
             out[name] = ratio * base
         return out
 
@@ -233,7 +332,7 @@ class ParameterLayout:
 
     def damper_for(self, x: np.ndarray, recording: int) -> Damper:
         """The model for ``recording`` at physical parameters ``x``."""
-        return _params.with_parameters(self.damper, self.values(x, recording))
+        return _params.with_parameters(self.damper, self.linear_values(x, recording))
 
     def population_dampers(self, X: np.ndarray) -> list[list[Damper]]:
         """Per recording, the P dampers of population ``X`` (P, k) of physical values.
@@ -295,7 +394,7 @@ def resolve_parameters(
     params += [FitParameter(n, free=False, value=float(v)) for n, v in (fixed or {}).items()]
     params += [FitParameter(n, tied_to=t) for n, t in (tied or {}).items()]
     per = set(per_recording)
-    known = set(_params.parameter_names(damper))
+    known = set(_known_names(damper))
     seen: set[str] = set()
     for p in params:
         if p.name not in known:
@@ -317,8 +416,17 @@ def resolve_parameters(
     base = damper
     fixed_values = {p.name: p.value for p in params if not p.free and p.tied_to is None}
     fixed_values = {n: v for n, v in fixed_values.items() if v is not None}
+    nl_fixed = tuple((n, float(v)) for n, v in fixed_values.items()
+                     if is_nonlinear_name(damper, n))
+    fixed_values = {n: v for n, v in fixed_values.items() if not is_nonlinear_name(damper, n)}
     if fixed_values:
         base = _params.with_parameters(base, fixed_values)
+    nl_value = dict(nl_fixed)
+
+    def model_value(name: str) -> float:
+        if is_nonlinear_name(damper, name):
+            return float(nl_value.get(name, 0.0))
+        return _params.get_parameter(base, name)
 
     coords: list[_Coordinate] = []
     ties: list[tuple[str, str, float]] = []
@@ -339,7 +447,7 @@ def resolve_parameters(
         else:
             lower, upper = float(p.lower), float(p.upper)
         _check_bounds(p, lower, upper)
-        start = p.value if p.value is not None else _params.get_parameter(base, p.name)
+        start = p.value if p.value is not None else model_value(p.name)
         if not np.isfinite(start):
             start = np.sqrt(lower * upper) if lower > 0 else 0.5 * (lower + upper)
         log = lower > 0
@@ -356,4 +464,9 @@ def resolve_parameters(
             raise ParameterError(f"tie {name!r} -> {target!r}: ties cannot be chained")
     if not coords:
         raise ParameterError("no free parameter to fit")
-    return ParameterLayout(base, labels, tuple(coords), tuple(ties))
+    varied = {c.name for c in coords} | {t[0] for t in ties} | set(nl_value)
+    for a in damper.arms:
+        frac, curv = f"{a.name}.strand_slip_fraction", f"{a.name}.strand_slip_curvature_per_m"
+        if frac in varied and curv not in varied:
+            raise ParameterError(f"{frac!r} needs {curv!r} too (free, fixed or tied)")
+    return ParameterLayout(base, labels, tuple(coords), tuple(ties), nl_fixed)
