@@ -107,6 +107,7 @@ def _screenshot(app: object, window: object, path: str, tab: str, size: str) -> 
         app.processEvents()  # type: ignore[attr-defined]
     ok = window.grab().save(path)  # type: ignore[attr-defined]
     window.autosaver.discard_own()  # type: ignore[attr-defined]
+    window.project.mark_clean()  # type: ignore[attr-defined]
     window.close()  # type: ignore[attr-defined]
     return 0 if ok else 1
 

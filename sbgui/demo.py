@@ -17,14 +17,17 @@ def sample_data_dir() -> Path:
 
 
 def demo_project(folder: Path | None = None) -> tuple[Project, list[InputError]]:
-    """``sample.sbproj`` when present, else the half model plus every CSV that loads.
+    """``sample.sbproj`` (as an untitled copy) when present, else the half model plus every
+    CSV that loads.
 
     Returns the project and the problems of files that were skipped.
     """
     folder = sample_data_dir() if folder is None else folder
     sbproj = folder / "sample.sbproj"
     if sbproj.is_file():
-        return Project.open(sbproj)
+        project, problems = Project.open(sbproj)
+        project.forget_path()  # Save asks for a new name: the sample stays as shipped
+        return project, problems
     model = folder / "sample_half_model.json"
     if not model.is_file():
         model = folder / "sample_damper.json"

@@ -1,7 +1,8 @@
 """Exports: parameter table (CSV, XLSX), plots (PNG, SVG), an HTML report.
 
-Every file is written through a temporary file and a rename, so a failed export never
-leaves half a file.  Errors are :class:`sbcore.errors.InputError` naming the file.
+Every file is written through the engine's one atomic writer (:mod:`sbcore.atomic`), so a
+failed export never leaves half a file.  Errors are :class:`sbcore.errors.InputError`
+naming the file.
 """
 
 from __future__ import annotations
@@ -9,11 +10,9 @@ from __future__ import annotations
 import base64
 import csv
 import html
+import io
 import math
 import os
-import tempfile
-from collections.abc import Iterator
-from contextlib import contextmanager
 from dataclasses import dataclass
 from datetime import datetime
 from pathlib import Path
@@ -22,6 +21,7 @@ import pyqtgraph as pg
 import pyqtgraph.exporters as pg_exporters
 from PySide6.QtCore import QBuffer, QByteArray, QIODevice
 
+from sbcore.atomic import atomic_path, write_bytes_atomic, write_text_atomic
 from sbcore.errors import InputError
 from sbcore.parameters import get_parameter, parameter_names
 
@@ -57,21 +57,6 @@ def parameter_rows(project: Project) -> list[ParameterRow]:
     return rows
 
 
-@contextmanager
-def _atomic(path: str | os.PathLike[str], binary: bool = False) -> Iterator[Path]:
-    """Yield a temporary path next to ``path``; rename it onto ``path`` on success."""
-    target = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix,
-                               dir=target.parent if str(target.parent) else ".")
-    os.close(fd)
-    try:
-        yield Path(tmp)
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def _number(v: float) -> float | str:
     return v if math.isfinite(v) else ""
 
@@ -82,12 +67,13 @@ def export_parameter_table(project: Project, path: str | os.PathLike[str]) -> No
     header = ("parameter", "value", "standard_error", "source")
     suffix = Path(path).suffix.lower()
     if suffix == ".csv":
-        with _atomic(path) as tmp, open(tmp, "w", newline="", encoding="utf-8") as fh:
-            w = csv.writer(fh)
-            w.writerow(header)
-            for r in rows:
-                w.writerow((r.name, repr(r.value), "" if not math.isfinite(r.standard_error)
-                            else repr(r.standard_error), r.source))
+        buffer = io.StringIO(newline="")
+        w = csv.writer(buffer, lineterminator="\n")
+        w.writerow(header)
+        for r in rows:
+            w.writerow((r.name, repr(r.value), "" if not math.isfinite(r.standard_error)
+                        else repr(r.standard_error), r.source))
+        write_text_atomic(path, buffer.getvalue())
     elif suffix == ".xlsx":
         from openpyxl import Workbook
 
@@ -101,7 +87,7 @@ def export_parameter_table(project: Project, path: str | os.PathLike[str]) -> No
         info = book.create_sheet("model")
         info.append(("model", project.damper.name))
         info.append(("recordings", ", ".join(project.recording_labels)))
-        with _atomic(path) as tmp:
+        with atomic_path(path) as tmp:
             book.save(tmp)
     else:
         raise InputError("the parameter table is exported as .csv or .xlsx", file=str(path))
@@ -129,27 +115,25 @@ def export_plots(plots: object, path: str | os.PathLike[str], page: int | None =
     _ready(view)
     suffix = Path(path).suffix.lower()
     if suffix == ".png":
-        exporter = pg_exporters.ImageExporter(view.scene())
-        exporter.parameters()["width"] = max(int(view.width()), 800)
+        write_bytes_atomic(path, _png_bytes(view, max(int(view.width()), 800)))
     elif suffix == ".svg":
         # Qt's own SVG painter: pyqtgraph's SVGExporter fails on the path syntax of Qt >= 6.7
-        with _atomic(path) as tmp:
-            _render_svg(view, tmp)
-        return
+        write_bytes_atomic(path, _svg_bytes(view))
     else:
         raise InputError("plots are exported as .png or .svg", file=str(path))
-    with _atomic(path) as tmp:
-        exporter.export(str(tmp))
 
 
-def _render_svg(view: pg.GraphicsLayoutWidget, path: Path) -> None:
+def _svg_bytes(view: pg.GraphicsLayoutWidget) -> bytes:
     from PySide6.QtCore import QRect, QSize
     from PySide6.QtGui import QPainter
     from PySide6.QtSvg import QSvgGenerator
 
     w, h = int(view.width()), int(view.height())
+    data = QByteArray()
+    buffer = QBuffer(data)
+    buffer.open(QIODevice.OpenModeFlag.WriteOnly)
     generator = QSvgGenerator()
-    generator.setFileName(str(path))
+    generator.setOutputDevice(buffer)
     generator.setSize(QSize(w, h))
     generator.setViewBox(QRect(0, 0, w, h))
     generator.setTitle("sbgui plots")
@@ -158,18 +142,25 @@ def _render_svg(view: pg.GraphicsLayoutWidget, path: Path) -> None:
         view.render(painter)
     finally:
         painter.end()
+    buffer.close()
+    return bytes(data.data())
 
 
-def _png_base64(view: pg.GraphicsLayoutWidget) -> str:
+def _png_bytes(view: pg.GraphicsLayoutWidget, width: int = 1100) -> bytes:
     _ready(view)
     image = pg_exporters.ImageExporter(view.scene())
-    image.parameters()["width"] = 1100
+    image.parameters()["width"] = width
     qimage = image.export(toBytes=True)
     data = QByteArray()
     buffer = QBuffer(data)
     buffer.open(QIODevice.OpenModeFlag.WriteOnly)
     qimage.save(buffer, "PNG")
-    return base64.b64encode(bytes(data.data())).decode("ascii")
+    buffer.close()
+    return bytes(data.data())
+
+
+def _png_base64(view: pg.GraphicsLayoutWidget) -> str:
+    return base64.b64encode(_png_bytes(view)).decode("ascii")
 
 
 def _table(header: tuple[str, ...], rows: list[tuple[object, ...]]) -> str:
@@ -232,7 +223,5 @@ def export_report(project: Project, plots: object, path: str | os.PathLike[str])
                      f"<img alt='{html.escape(title)}' src='data:image/png;base64,"
                      f"{_png_base64(view)}'>")
     parts.append("</body></html>")
-    text = "\n".join(parts)
-    with _atomic(path) as tmp:
-        tmp.write_text(text, encoding="utf-8")
+    write_text_atomic(path, "\n".join(parts) + "\n")
 

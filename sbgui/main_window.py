@@ -120,7 +120,10 @@ class MainWindow(QMainWindow):
         self._action(file_menu, "&Save", self.save, QKeySequence.StandardKey.Save)
         self._action(file_menu, "Save &as…", self.save_as, QKeySequence.StandardKey.SaveAs)
         file_menu.addSeparator()
-        self._action(file_menu, "Open recor&dings…", self._recordings_dialog)
+        self._action(file_menu, "Open recor&dings…", self._recordings_dialog,
+                     QKeySequence("Ctrl+R"))
+        self._action(file_menu, "Open time-history &folder…",
+                     lambda: self.recordings_panel.choose_folder())
         export = file_menu.addMenu("&Export")
         self._action(export, "Parameter table (CSV)…", lambda: self._export("csv"))
         self._action(export, "Parameter table (XLSX)…", lambda: self._export("xlsx"))
@@ -152,7 +155,30 @@ class MainWindow(QMainWindow):
             self.last_error_dialog = input_error_dialog(self, title, errors)
 
     # --- file actions ------------------------------------------------------------------
+    def ask_unsaved(self) -> QMessageBox.StandardButton:
+        """Ask Save / Discard / Cancel about the unsaved changes (a modal box)."""
+        name = Path(self.project.path).name if self.project.path else "the untitled project"
+        box = QMessageBox(QMessageBox.Icon.Question, "Unsaved changes",
+                          f"Save the changes to {name}?",
+                          QMessageBox.StandardButton.Save | QMessageBox.StandardButton.Discard
+                          | QMessageBox.StandardButton.Cancel, self)
+        box.setObjectName("unsaved_changes_dialog")
+        box.setInformativeText("Your changes are lost if you don't save them.")
+        box.setDefaultButton(QMessageBox.StandardButton.Save)
+        return QMessageBox.StandardButton(box.exec())
+
+    def maybe_save(self) -> bool:
+        """True when it is fine to replace or close the project (saved or discarded)."""
+        if not self.project.dirty:
+            return True
+        answer = self.ask_unsaved()
+        if answer == QMessageBox.StandardButton.Save:
+            return self.save()
+        return answer == QMessageBox.StandardButton.Discard
+
     def open_project(self, path: str) -> bool:
+        if not self.maybe_save():
+            return False
         try:
             project, problems = Project.open(path)
         except InputError as err:
@@ -164,6 +190,8 @@ class MainWindow(QMainWindow):
         return True
 
     def open_model(self, path: str) -> bool:
+        if not self.maybe_save():
+            return False
         try:
             project = Project.from_model_file(path)
         except InputError as err:
@@ -202,11 +230,15 @@ class MainWindow(QMainWindow):
         return True
 
     def _open_dialog(self) -> None:
+        if not self.maybe_save():
+            return
         path, _ = QFileDialog.getOpenFileName(self, "Open project", "", PROJECT_FILTER)
         if path:
             self.open_project(path)
 
     def _new_from_model(self) -> None:
+        if not self.maybe_save():
+            return
         path, _ = QFileDialog.getOpenFileName(self, "Damper model", "", MODEL_FILTER)
         if path:
             self.open_model(path)
@@ -253,11 +285,13 @@ class MainWindow(QMainWindow):
         event.acceptProposedAction()
 
     def open_dropped(self, paths: Sequence[str]) -> None:
-        """Projects open, models start a project, everything else is a recording."""
+        """Projects open, models start a project, files and folders of recordings are added."""
         recordings = []
         for p in paths:
             suffix = Path(p).suffix.lower()
-            if suffix == ".sbproj":
+            if Path(p).is_dir():
+                recordings.append(p)  # a folder of time histories
+            elif suffix == ".sbproj":
                 self.open_project(p)
             elif suffix == ".json":
                 self.open_model(p)
@@ -279,6 +313,9 @@ class MainWindow(QMainWindow):
                 self.statusBar().showMessage(f"autosave failed: {err.strerror}", 6000)
 
     def closeEvent(self, event) -> None:  # noqa: N802
+        if not self.maybe_save():
+            event.ignore()
+            return
         self.fit_panel.cancel()
         self.diagnosis_panel.cancel()
         self.autosaver.discard_own()

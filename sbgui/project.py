@@ -43,12 +43,18 @@ class ProjectError(InputError):
     """A project file is invalid."""
 
 
-def load_recording(path: str | os.PathLike[str], damper: Damper | None = None) -> Any:
-    """Read one recording file as a :class:`sbcore.SteppedSine`.
+def load_recording(path: str | os.PathLike[str], damper: Damper | None = None
+                   ) -> tuple[Any, tuple[Any, ...]]:
+    """Read one recording (file or folder) as a :class:`sbcore.SteppedSine`.
 
-    Stepped-sine CSV (``sbcore-steppedsine/1``) is read by
-    :func:`sbcore.recordings.load_steppedsine`; time histories and UFF go through the
-    engine's readers, which reduce them to stepped-sine data.
+    :func:`sbcore.recordings.load_recording_with_quality` picks the reader: stepped-sine
+    CSV, UFF 58 transmissibility, or time histories (sbcore-timehistory CSV, a folder of
+    them, NI TDMS, UFF 58 time data), which are reduced on the way in.
+
+    Returns
+    -------
+    (SteppedSine, tuple of StepQuality)
+        The quality of each reduced step; empty for stepped-sine files.
 
     Raises
     ------
@@ -58,18 +64,16 @@ def load_recording(path: str | os.PathLike[str], damper: Damper | None = None) -
     from sbcore import recordings  # lazy: the recordings package is heavy (pandas)
 
     p = Path(path)
-    suffix = p.suffix.lower()
-    if not p.is_file():
-        raise RecordingError("no such file", file=str(p))
-    reader = getattr(recordings, "load_recording", None)
-    if reader is not None:  # the engine's own dispatcher by file kind
-        return reader(p, damper) if damper is not None else reader(p)
-    if suffix in (".csv", ".txt"):
-        return recordings.load_steppedsine(p, damper)
-    if suffix in (".uff", ".unv"):
-        return recordings.load_uff(p)
-    raise RecordingError(f"unknown recording type {suffix!r} (expected one of "
-                         f"{', '.join(RECORDING_SUFFIXES)})", file=str(p))
+    if not p.exists():
+        raise RecordingError("no such file or folder", file=str(p))
+    if p.is_file() and p.suffix.lower() not in RECORDING_SUFFIXES:
+        raise RecordingError(f"unknown recording type {p.suffix!r} (expected one of "
+                             f"{', '.join(RECORDING_SUFFIXES)} or a folder of time "
+                             "histories)", file=str(p))
+    try:
+        return recordings.load_recording_with_quality(p, damper)
+    except UnicodeDecodeError as err:
+        raise RecordingError(f"not a text file ({err.reason})", file=str(p)) from err
 
 
 @dataclass(frozen=True)
@@ -78,6 +82,22 @@ class RecordingEntry:
 
     path: str
     recording: Any  # sbcore.SteppedSine
+    step_quality: tuple[Any, ...] = ()  # sbcore.recordings.StepQuality of reduced steps
+    noise: tuple[Any, ...] = ()  # sbcore.quality.NoiseEstimate per channel
+
+    @classmethod
+    def read(cls, path: str | os.PathLike[str], damper: Damper | None = None
+             ) -> RecordingEntry:
+        """Load ``path`` and estimate its quality (see :func:`load_recording`)."""
+        from sbcore.quality import noise_level
+
+        rec, steps = load_recording(path, damper)
+        return cls(str(Path(path).resolve()), rec, tuple(steps), noise_level(rec))
+
+    @property
+    def kind(self) -> str:
+        """``"time history"`` when reduced from time data, else ``"stepped sine"``."""
+        return "time history" if self.step_quality else "stepped sine"
 
     @property
     def name(self) -> str:
@@ -106,14 +126,43 @@ class RecordingEntry:
 
     @property
     def quality(self) -> str:
-        """Plain-words quality: steps, sweep direction and what the reader assumed."""
-        notes = tuple(getattr(self.recording, "notes", ()))
-        text = f"{self.n_steps} steps, sweep {self.recording.sweep_direction}"
-        if self.recording.force is None:
-            text += ", no force"
-        if notes:
-            text += f", {len(notes)} note{'s' if len(notes) > 1 else ''}"
+        """Plain-words quality.
+
+        Reduced time histories: worst SNR, worst harmonic distortion and flagged steps of
+        the reduction.  Stepped-sine files: the reading noise estimated from the data
+        (:func:`sbcore.quality.noise_level`), worst channel.
+        """
+        if self.step_quality:
+            steps = self.step_quality
+            snr = min(q.snr_db for q in steps)
+            thd = max((max(q.thd.values()) for q in steps if q.thd), default=math.nan)
+            flagged = sum(1 for q in steps if q.flags)
+            text = f"SNR ≥ {snr:.0f} dB, distortion ≤ {100 * thd:.1f} %, "
+            text += f"{flagged} of {len(steps)} steps flagged"
+        else:
+            mags = [n.magnitude_rel for n in self.noise if math.isfinite(n.magnitude_rel)]
+            phases = [n.phase_deg for n in self.noise if math.isfinite(n.phase_deg)]
+            if mags:
+                text = f"noise ≈ {100 * max(mags):.1f} % magnitude, {max(phases):.1f}° phase"
+            else:
+                text = "too few steps for a noise estimate"
+        if self.notes:
+            text += f"; {len(self.notes)} note{'s' if len(self.notes) > 1 else ''}"
         return text
+
+    @property
+    def quality_details(self) -> str:
+        """Per-channel noise and flagged steps, for a tooltip."""
+        lines = [f"{self.n_steps} steps, sweep {self.recording.sweep_direction}"
+                 + ("" if self.recording.force is not None else ", no force channel")]
+        for n in self.noise:
+            lines.append(f"{n.channel}: noise {100 * n.magnitude_rel:.2f} % magnitude, "
+                         f"{n.phase_deg:.2f}° phase (from second differences)")
+        for q in self.step_quality:
+            if q.flags:
+                lines.append(f"{q.label} ({q.frequency_hz:g} Hz): {'; '.join(q.flags)}")
+        lines.extend(self.notes)
+        return "\n".join(lines)
 
     @property
     def notes(self) -> tuple[str, ...]:
@@ -212,8 +261,7 @@ class Project:
 
     def add_recording(self, path: str | os.PathLike[str]) -> RecordingEntry:
         """Read and add a recording; raises :class:`InputError` and leaves the project as is."""
-        rec = load_recording(path, self.damper)
-        entry = RecordingEntry(str(Path(path).resolve()), rec)
+        entry = RecordingEntry.read(path, self.damper)
         self._recordings.append(entry)
         self._set_dirty(True)
         self.recordings_changed.emit()
@@ -225,11 +273,11 @@ class Project:
         added = False
         for p in paths:
             try:
-                rec = load_recording(p, self.damper)
+                entry = RecordingEntry.read(p, self.damper)
             except InputError as err:
                 problems.append(err)
                 continue
-            self._recordings.append(RecordingEntry(str(Path(p).resolve()), rec))
+            self._recordings.append(entry)
             added = True
         if added:
             self._set_dirty(True)
@@ -314,6 +362,11 @@ class Project:
         self._path = path
         self.path_changed.emit()
         self._set_dirty(True)
+
+    def forget_path(self) -> None:
+        """No file name any more (a template): the next Save asks for one."""
+        self._path = None
+        self.path_changed.emit()
 
     def mark_clean(self) -> None:
         """The project equals its file (just opened or built)."""

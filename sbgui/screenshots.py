@@ -60,6 +60,7 @@ def render_all(folder: Path) -> list[Path]:
         window.grab().save(str(path))
         shots.append(path)
     window.autosaver.discard_own()
+    window.project.mark_clean()  # type: ignore[attr-defined]
     window.close()
     return shots
 

@@ -35,7 +35,7 @@ MODEL_BAND_HZ = 100.0
 class Quantity(Enum):
     """What a plot shows; the value is the axis title."""
 
-    TRANSMISSIBILITY = "transmissibility (sensor / reference)"
+    TRANSMISSIBILITY = "|T| = sensor / reference acceleration"
     FORCE = "clamp force / base acceleration [N s²/m]"
     IMPEDANCE = "impedance |Z| [N s/m]"
     POWER = "dissipated power [W]"
@@ -117,8 +117,3 @@ def model_at_recording(damper: Damper, recording: object) -> Curves:
     """Model curves at the steps of ``recording``, power at its base motion."""
     return model_curves(damper, np.asarray(recording.frequency_hz),  # type: ignore[attr-defined]
                         np.asarray(recording.base_acc_amp_m_s2))  # type: ignore[attr-defined]
-
-
-def magnitude_residual_db(measured: np.ndarray, model: np.ndarray) -> np.ndarray:
-    """Level difference measured / model [dB] for the residual plot."""
-    return 20.0 * np.log10(np.abs(measured) / np.abs(model))

@@ -34,7 +34,10 @@ from sbcore.parameters import get_parameter, with_parameters
 
 from ..project import Project
 
-__all__ = ["DamperEditor", "FieldSpec"]
+__all__ = ["DamperEditor", "FieldSpec", "MAX_ARMS"]
+
+#: a Stockbridge damper has one arm each side of the clamp
+MAX_ARMS = 2
 
 
 @dataclass(frozen=True)
@@ -160,6 +163,11 @@ class DamperEditor(QScrollArea):
         for arm in d.arms:
             box = QGroupBox(f"Arm “{arm.name}” ({arm.side})")
             form = QFormLayout(box)
+            if len(d.arms) > 1:
+                remove_arm = QPushButton(f"Remove arm “{arm.name}” and its sensors")
+                remove_arm.setObjectName(f"remove_arm_{arm.name}")
+                remove_arm.clicked.connect(lambda _c=False, a=arm.name: self.remove_arm(a))
+                form.addRow(remove_arm)
             for spec in CABLE_FIELDS:
                 self._field(f"{arm.name}.{spec.key}", spec, form)
             elements = QSpinBox()
@@ -182,6 +190,14 @@ class DamperEditor(QScrollArea):
             for spec in WEIGHT_FIELDS:
                 self._field(f"{arm.name}.{spec.key}", spec, form)
             layout.addWidget(box)
+        if len(d.arms) < MAX_ARMS:
+            free = "left" if d.arms and d.arms[0].side == "right" else "right"
+            add_arm = QPushButton(f"Add an arm on the {free} side")
+            add_arm.setObjectName("add_arm")
+            add_arm.setToolTip("A copy of the existing arm (cable and weight) on the free side "
+                               "of the clamp; edit it below")
+            add_arm.clicked.connect(self.add_arm)
+            layout.addWidget(add_arm)
 
         sensors_box = QGroupBox("Sensors (accelerometers)")
         sensors_layout = QVBoxLayout(sensors_box)
@@ -299,6 +315,27 @@ class DamperEditor(QScrollArea):
         arm = d.arms[0]
         sensor = Sensor(f"acc{k}", arm.name, arm.cable.length_m / 2)
         self._propose(replace(d, sensors=(*d.sensors, sensor)), f"add acc{k}")
+
+    def add_arm(self) -> None:
+        """A second arm on the free side: a copy of the first (one undo step)."""
+        d = self._project.damper
+        if len(d.arms) >= MAX_ARMS or not d.arms:
+            return
+        first = d.arms[0]
+        side = "left" if first.side == "right" else "right"
+        names = {a.name for a in d.arms} | set(d.sensor_names)
+        name = side if side not in names else f"{side}_arm"
+        self._propose(replace(d, arms=(*d.arms, replace(first, name=name, side=side))),
+                      f"add arm {name}")
+
+    def remove_arm(self, name: str) -> None:
+        """Remove arm ``name`` and the sensors on it (one undo step); one arm stays."""
+        d = self._project.damper
+        if len(d.arms) < 2:
+            return
+        self._propose(replace(d, arms=tuple(a for a in d.arms if a.name != name),
+                              sensors=tuple(s for s in d.sensors if s.arm != name)),
+                      f"remove arm {name}")
 
     def _remove_sensor(self, name: str) -> None:
         d = self._project.damper

@@ -3,7 +3,9 @@ power, and the residuals of every recording against the model.
 
 Measured points and model curves are overlaid with one colour per recording; the model
 alone is black, a live preview (the fit's best so far) dashed red.  All frequency axes
-are linked; a crosshair reads frequency and value; log/linear toggles act on every plot.
+share one range (zoom or pan one, all follow, also across the pages); a crosshair reads
+frequency and value; log/linear toggles act on every plot.  Residuals come from
+:func:`sbcore.compare.model_residuals`; this module only draws.
 """
 
 from __future__ import annotations
@@ -14,13 +16,22 @@ from collections.abc import Sequence
 import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import Qt
-from PySide6.QtWidgets import QCheckBox, QHBoxLayout, QLabel, QTabWidget, QVBoxLayout, QWidget
+from PySide6.QtWidgets import (
+    QCheckBox,
+    QHBoxLayout,
+    QLabel,
+    QSizePolicy,
+    QTabWidget,
+    QVBoxLayout,
+    QWidget,
+)
+
+from sbcore.compare import model_residuals
 
 from ..components.curves import (
     Curves,
     Quantity,
     frequency_grid,
-    magnitude_residual_db,
     measured_curves,
     model_at_recording,
     model_curves,
@@ -34,19 +45,58 @@ PALETTE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e
 MODEL_PEN = pg.mkPen("k", width=2)
 PREVIEW_PEN = pg.mkPen("#c62828", width=2, style=Qt.PenStyle.DashLine)
 BAND_BRUSH = pg.mkBrush(255, 80, 80, 50)
+TEXT_COLOR = "#202020"
+LEGEND_BRUSH = pg.mkBrush(255, 255, 255, 210)
 
 
 def recording_color(index: int) -> str:
     return PALETTE[index % len(PALETTE)]
 
 
+class FrequencyAxis(pg.AxisItem):
+    """Bottom axis that labels a log frequency axis with plain numbers (20, not 2·10¹)."""
+
+    def logTickStrings(self, values, scale, spacing):  # noqa: N802 (pyqtgraph API)
+        return [f"{10.0 ** v * scale:g}" for v in values]
+
+
 def _new_plot(layout: pg.GraphicsLayoutWidget, row: int, col: int, title: str,
               left: str, units: str | None = None) -> pg.PlotItem:
-    plot = layout.addPlot(row=row, col=col, title=title)
+    plot = layout.addPlot(row=row, col=col,
+                          axisItems={"bottom": FrequencyAxis("bottom"),
+                                     "left": FrequencyAxis("left")})
+    plot.setTitle(title, color=TEXT_COLOR, size="10pt")
     plot.showGrid(x=True, y=True, alpha=0.25)
-    plot.setLabel("left", left, units=units)
-    plot.setLabel("bottom", "frequency", units="Hz")
+    for side in ("left", "bottom"):
+        axis = plot.getAxis(side)
+        axis.setTextPen(TEXT_COLOR)
+        axis.setPen("#606060")
+    plot.setLabel("left", left, units=units, color=TEXT_COLOR)
+    plot.setLabel("bottom", "frequency", units="Hz", color=TEXT_COLOR)
+    # SI prefixes would turn a transmissibility of 0.1 into "100 m": plain numbers
+    plot.getAxis("left").enableAutoSIPrefix(False)
+    plot.getAxis("bottom").enableAutoSIPrefix(False)
     return plot
+
+
+def _side_legend(view: pg.GraphicsLayoutWidget, plot: pg.PlotItem, column: int
+                 ) -> pg.LegendItem:
+    """One legend per page, in its own column right of the plots, so it hides no data.
+
+    The recordings' colours are the same in every plot (and in the Recordings list); the
+    legend lists the named curves of ``plot`` and becomes ``plot.legend``.
+    """
+    legend = pg.LegendItem(brush=LEGEND_BRUSH, pen=pg.mkPen("#b0b0b0"),
+                           labelTextColor=TEXT_COLOR, verSpacing=-6)
+    for item in plot.listDataItems():
+        if item.name():
+            legend.addItem(item, item.name())
+    legend.setSizePolicy(QSizePolicy.Policy.Fixed, QSizePolicy.Policy.Fixed)
+    view.ci.addItem(legend, row=0, col=column)
+    view.ci.layout.setAlignment(legend, Qt.AlignmentFlag.AlignTop | Qt.AlignmentFlag.AlignLeft)
+    view.ci.layout.setColumnStretchFactor(column, 0)
+    plot.legend = legend
+    return legend
 
 
 class ResponsePlots(QWidget):
@@ -65,6 +115,7 @@ class ResponsePlots(QWidget):
         self._project = project
         self._compact = compact
         self.log_frequency = QCheckBox("log frequency")
+        self.log_frequency.setChecked(True)
         self.log_magnitude = QCheckBox("log magnitude")
         self.log_magnitude.setChecked(True)
         self.show_phase = QCheckBox("phase")
@@ -101,6 +152,7 @@ class ResponsePlots(QWidget):
         self._stale = True
         self._crosshairs: list[pg.InfiniteLine] = []
         self._proxies: list[pg.SignalProxy] = []
+        self._syncing = False
         for event in (project.model_changed, project.recordings_changed,
                       project.preview_changed, project.diagnosis_changed):
             event.connect(self.redraw)
@@ -173,15 +225,10 @@ class ResponsePlots(QWidget):
                 (grid, np.abs(pick(preview)))
         for k, e in enumerate(project.recordings):
             m = model_at_recording(damper, e.recording)
-            c = measured_curves(e.recording)
             out[f"power/rec{k}"] = (m.frequency_hz, np.abs(m.power_W))
-            for name in c.transmissibility:
-                if name in m.transmissibility:
-                    out[f"{name}.residual/rec{k}"] = (c.frequency_hz, magnitude_residual_db(
-                        c.transmissibility[name], m.transmissibility[name]))
-            if c.force_per_base_acc is not None:
-                out[f"force.residual/rec{k}"] = (c.frequency_hz, magnitude_residual_db(
-                    c.force_per_base_acc, m.force_per_base_acc))
+            for r in model_residuals(e.recording, damper):
+                out[f"{r.channel}.residual/rec{k}"] = (r.frequency_hz, r.magnitude_db)
+                out[f"{r.channel}.phase_residual/rec{k}"] = (r.frequency_hz, r.phase_deg)
         return out
 
     def _update_curves(self) -> None:
@@ -215,10 +262,9 @@ class ResponsePlots(QWidget):
         log_x = self.log_frequency.isChecked()
         log_y = self.log_magnitude.isChecked()
         for col, name in enumerate(damper.sensor_names):
-            mag = _new_plot(self.transmissibility_view, 0, col, f"{name}: |a / a₀|",
-                            "transmissibility")
+            mag = _new_plot(self.transmissibility_view, 0, col,
+                            f"{name}: |T| = |a_{name} / a_reference|", "|T|")
             mag.setLogMode(x=log_x, y=log_y)
-            mag.addLegend(offset=(-5, 5))
             self.plots[f"{name}.magnitude"] = mag
             for k, (c, lab) in enumerate(zip(measured, labels, strict=True)):
                 if name in c.transmissibility:
@@ -228,8 +274,8 @@ class ResponsePlots(QWidget):
             self._curve(mag, f"{name}.magnitude/model", MODEL_PEN, "model")
             self._curve(mag, f"{name}.magnitude/preview", PREVIEW_PEN)
             if self.show_phase.isChecked() and not self._compact:
-                ph = _new_plot(self.transmissibility_view, 1, col, f"{name}: phase",
-                               "phase", "°")
+                ph = _new_plot(self.transmissibility_view, 1, col,
+                               f"{name}: phase of T (sensor − reference)", "phase", "°")
                 ph.setLogMode(x=log_x, y=False)
                 self.plots[f"{name}.phase"] = ph
                 for k, c in enumerate(measured):
@@ -239,9 +285,16 @@ class ResponsePlots(QWidget):
                                 symbolBrush=recording_color(k), symbolPen=None)
                 self._curve(ph, f"{name}.phase/model", MODEL_PEN)
                 self._curve(ph, f"{name}.phase/preview", PREVIEW_PEN)
+        sensors = damper.sensor_names
+        if sensors:
+            _side_legend(self.transmissibility_view, self.plots[f"{sensors[0]}.magnitude"],
+                         len(sensors))
         if not self._compact:
             self._build_exciter(measured, labels, log_x, log_y)
-            self._build_residuals(measured, labels, damper.sensor_names, log_x)
+            self._build_residuals(measured, labels, sensors, log_x)
+            _side_legend(self.exciter_view, self.plots["force"], 1)
+            _side_legend(self.residual_view, self.plots[f"{[*sensors, 'force'][0]}.residual"],
+                         len(sensors) + 1)
         self._link_and_crosshair()
         self._built = self._structure()
 
@@ -260,7 +313,6 @@ class ResponsePlots(QWidget):
                           if have_recordings else " at 0.1 m/s clamp velocity")
             plot = _new_plot(self.exciter_view, row, 0, title, left, units)
             plot.setLogMode(x=log_x, y=log_y)
-            plot.addLegend(offset=(-5, 5))
             self.plots[key] = plot
             for k, (c, lab) in enumerate(zip(measured, labels, strict=True)):
                 values = pick(c)
@@ -278,21 +330,26 @@ class ResponsePlots(QWidget):
     def _build_residuals(self, measured: Sequence[Curves], labels: Sequence[str],
                          sensors: Sequence[str], log_x: bool) -> None:
         diagnosis = self._project.diagnosis
+        rows = (("residual", "level difference", "dB",
+                 "{name}: 20 log10(|measured| / |model|)"),
+                ("phase_residual", "phase difference", "°", "{name}: phase measured − model"))
         for col, name in enumerate([*sensors, "force"]):
-            plot = _new_plot(self.residual_view, 0, col, f"{name}: measured / model",
-                             "level difference", "dB")
-            plot.setLogMode(x=log_x, y=False)
-            plot.addLegend(offset=(-5, 5))
-            plot.addItem(pg.InfiniteLine(0, angle=0, pen=pg.mkPen("k", width=1)))
-            self.plots[f"{name}.residual"] = plot
-            for k, (c, lab) in enumerate(zip(measured, labels, strict=True)):
-                has = c.force_per_base_acc is not None if name == "force" else \
-                    name in c.transmissibility
-                if has:
-                    color = recording_color(k)
-                    self._curve(plot, f"{name}.residual/rec{k}", pg.mkPen(color, width=1), lab,
-                                symbol="o", symbolSize=4, symbolBrush=color, symbolPen=None)
-            if diagnosis is not None:
+            for row, (kind, left, units, title) in enumerate(rows):
+                plot = _new_plot(self.residual_view, row, col, title.format(name=name),
+                                 left, units)
+                plot.setLogMode(x=log_x, y=False)
+                plot.addItem(pg.InfiniteLine(0, angle=0, pen=pg.mkPen("k", width=1)))
+                self.plots[f"{name}.{kind}"] = plot
+                for k, (c, lab) in enumerate(zip(measured, labels, strict=True)):
+                    has = c.force_per_base_acc is not None if name == "force" else \
+                        name in c.transmissibility
+                    if has:
+                        color = recording_color(k)
+                        self._curve(plot, f"{name}.{kind}/rec{k}", pg.mkPen(color, width=1),
+                                    lab if row == 0 else None, symbol="o", symbolSize=4,
+                                    symbolBrush=color, symbolPen=None)
+                if diagnosis is None:
+                    continue
                 for band in diagnosis.mismatch:
                     if band.channel != name:
                         continue
@@ -308,9 +365,10 @@ class ResponsePlots(QWidget):
         plots = list(self.plots.values())
         if not plots:
             return
-        master = plots[0]
-        for p in plots[1:]:
-            p.setXLink(master)
+        # pyqtgraph's setXLink aligns views by their screen geometry, which is wrong for
+        # plots on other (hidden) pages: share the range by value instead
+        for p in plots:
+            p.vb.sigXRangeChanged.connect(self._x_range_changed)
         for p in plots:
             line = pg.InfiniteLine(angle=90, movable=False, pen=pg.mkPen("#607d8b", width=1))
             line.setVisible(False)
@@ -320,6 +378,17 @@ class ResponsePlots(QWidget):
             proxy = pg.SignalProxy(view.scene().sigMouseMoved, rateLimit=30,
                                    slot=self._mouse_moved)
             self._proxies.append(proxy)
+
+    def _x_range_changed(self, view: pg.ViewBox, x_range: tuple[float, float]) -> None:
+        if self._syncing:
+            return
+        self._syncing = True
+        try:
+            for plot in self.plots.values():
+                if plot.vb is not view:
+                    plot.vb.setXRange(*x_range, padding=0)
+        finally:
+            self._syncing = False
 
     def _mouse_moved(self, event: tuple) -> None:
         pos = event[0]

@@ -1,7 +1,10 @@
 """The list of recordings: test kind, eccentricity, frequency range and quality.
 
-Files are opened with the button or dropped onto the list (or the main window); a file
-that cannot be read gives a dialog naming the problem and the rest are still added.
+Files (stepped-sine CSV, UFF, time histories as CSV, TDMS or UFF) and folders of
+time-history files are opened with the buttons, the File menu, or dropped onto the main
+window; a file that cannot be read gives a dialog naming the problem and the rest are
+still added.  The quality column summarises the reduction of time histories (SNR,
+distortion, flagged steps) or the noise estimated from stepped-sine data.
 """
 
 from __future__ import annotations
@@ -27,8 +30,13 @@ from .plots import recording_color
 
 __all__ = ["RecordingsPanel", "COLUMNS"]
 
-COLUMNS = ("recording", "test", "eccentricity [mm]", "range [Hz]", "channels", "quality")
-FILE_FILTER = "Recordings (*.csv *.txt *.uff *.unv *.tdms);;All files (*)"
+COLUMNS = ("recording", "test", "data", "eccentricity [mm]", "range [Hz]", "channels",
+           "quality")
+QUALITY_COLUMN = COLUMNS.index("quality")
+FILE_FILTER = ("Recordings (*.csv *.txt *.uff *.unv *.tdms);;"
+               "Stepped-sine or time-history CSV (*.csv *.txt);;"
+               "Universal file format 58 (*.uff *.unv);;NI TDMS time histories (*.tdms);;"
+               "All files (*)")
 
 
 class RecordingsPanel(QWidget):
@@ -49,11 +57,18 @@ class RecordingsPanel(QWidget):
         self.table.verticalHeader().setVisible(False)
         open_button = QPushButton("Open recordings…")
         open_button.setObjectName("open_recordings")
+        open_button.setToolTip("Stepped-sine CSV, UFF 58, or time histories (CSV, TDMS, UFF), "
+                               "which are reduced to stepped-sine data")
         open_button.clicked.connect(self._choose)
+        folder_button = QPushButton("Open time-history folder…")
+        folder_button.setObjectName("open_folder")
+        folder_button.setToolTip("A folder of sbcore-timehistory CSV files, one per step")
+        folder_button.clicked.connect(self.choose_folder)
         remove = QPushButton("Remove")
         remove.clicked.connect(self._remove)
         buttons = QHBoxLayout()
         buttons.addWidget(open_button)
+        buttons.addWidget(folder_button)
         buttons.addWidget(remove)
         buttons.addStretch(1)
         layout = QVBoxLayout(self)
@@ -69,7 +84,7 @@ class RecordingsPanel(QWidget):
         for row, (e, label) in enumerate(zip(entries, labels, strict=True)):
             lo, hi = e.frequency_range_hz
             ecc = "—" if e.eccentricity_mm is None else f"{e.eccentricity_mm:g}"
-            cells = (label, e.test, ecc, f"{lo:g} – {hi:g}",
+            cells = (label, e.test, e.kind, ecc, f"{lo:g} – {hi:g}",
                      ", ".join(e.channel_names) + (", force" if e.recording.force is not None
                                                    else ""), e.quality)
             for col, text in enumerate(cells):
@@ -77,14 +92,21 @@ class RecordingsPanel(QWidget):
                 if col == 0:
                     item.setForeground(QColor(recording_color(row)))
                     item.setToolTip(e.path)
-                if col == 5 and e.notes:
-                    item.setToolTip("\n".join(e.notes))
+                if col == QUALITY_COLUMN:
+                    item.setToolTip(e.quality_details)
+                    if any(q.flags for q in e.step_quality):
+                        item.setForeground(QColor("#b00020"))
                 self.table.setItem(row, col, item)
 
     def _choose(self) -> None:
         paths, _ = QFileDialog.getOpenFileNames(self, "Open recordings", "", FILE_FILTER)
         if paths:
             self.files_requested.emit(list(paths))
+
+    def choose_folder(self) -> None:
+        path = QFileDialog.getExistingDirectory(self, "Open a folder of time histories")
+        if path:
+            self.files_requested.emit([path])
 
     def _remove(self) -> None:
         rows = sorted({i.row() for i in self.table.selectedIndexes()}, reverse=True)

@@ -54,11 +54,16 @@ def recent(tmp_path: Path):
 @pytest.fixture
 def make_window(qtbot, tmp_path: Path, recent):
     """Build a main window around a project (closed by qtbot at the end)."""
+    from PySide6.QtWidgets import QMessageBox
+
     from sbgui.autosave import Autosaver
     from sbgui.main_window import MainWindow
 
-    def make(project):
+    def make(project, unsaved_answer=QMessageBox.StandardButton.Discard):
+        """``unsaved_answer``: what the save-changes question answers (``None``: ask)."""
         window = MainWindow(project, autosaver=Autosaver(tmp_path / "recovery"), recent=recent)
+        if unsaved_answer is not None:  # no modal box may block the suite
+            window.ask_unsaved = lambda: unsaved_answer
         qtbot.addWidget(window)
         window.resize(1300, 820)
         window.show()

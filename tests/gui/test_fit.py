@@ -75,7 +75,7 @@ def test_cancel_keeps_best_and_ui_stays_responsive(make_window, fit_project, qtb
     qtbot.wait(500)
     assert panel.running
     assert fit_project.preview is not None  # live model curves
-    legend = panel.live.plots["acc2.magnitude"].legend
+    legend = panel.live.plots["acc1.magnitude"].legend  # one legend per page
     assert "fit (best so far)" in [label.text for _, label in legend.items]
     assert len(panel.live._items["acc2.magnitude/preview"].getData()[0]) > 0  # noqa: SLF001
     t0 = time.perf_counter()

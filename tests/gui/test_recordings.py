@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from sbgui.project import Project
 
@@ -17,9 +18,10 @@ def test_open_recordings_lists_and_overlays(make_window, half_model, campaign) -
     assert table.rowCount() == 2
     assert table.item(0, 0).text() == "cam_0p5mm"
     assert table.item(0, 1).text() == "cam"
-    assert table.item(1, 2).text() == "1.5"
-    assert table.item(0, 3).text() == "5 – 17"
-    assert "steps" in table.item(0, 5).text()
+    assert table.item(0, 2).text() == "stepped sine"
+    assert table.item(1, 3).text() == "1.5"
+    assert table.item(0, 4).text() == "5 – 17"
+    assert "noise" in table.item(0, 6).text() and "%" in table.item(0, 6).text()
     plot = window.plots.plots["acc2.magnitude"]
     names = [c.name() for c in plot.listDataItems()]
     assert names.count("cam_0p5mm") == 1 and "model" in names
@@ -70,4 +72,10 @@ def test_residuals_and_mismatch_bands(make_window, half_model, campaign) -> None
     window.plots.refresh_now()
     regions = [i for i in window.plots.plots["acc2.residual"].items
                if isinstance(i, pg.LinearRegionItem)]
-    assert len(regions) == 1 and regions[0].getRegion() == (7.5, 9.25)
+    assert len(regions) == 1  # log frequency axis: the band in log10 Hz
+    assert regions[0].getRegion() == pytest.approx((np.log10(7.5), np.log10(9.25)))
+    window.plots.log_frequency.setChecked(False)
+    window.plots.refresh_now()
+    regions = [i for i in window.plots.plots["acc2.residual"].items
+               if isinstance(i, pg.LinearRegionItem)]
+    assert regions[0].getRegion() == (7.5, 9.25)

@@ -1,0 +1,5 @@
+"""``python -m sbgui``: the same as the ``sbgui`` command."""
+
+from .app import main
+
+raise SystemExit(main())
