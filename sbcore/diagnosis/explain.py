@@ -7,7 +7,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from .estimate import FitOutcome
-from .localise import Localisation
+from .localise import Localisation, Mismatch
 from .select import CandidateResult, Decision
 
 __all__ = ["explain", "describe_parameters"]
@@ -40,6 +40,22 @@ def describe_parameters(c: CandidateResult) -> str:
     return ", ".join(parts)
 
 
+def _summaries(regions: Sequence[Mismatch]) -> list[str]:
+    """One sentence per kind of finding and channel, naming every recording it occurs in."""
+    groups: dict[tuple[str, str], list[Mismatch]] = {}
+    for m in regions:
+        groups.setdefault((m.kind, m.channel), []).append(m)
+    out = []
+    for ms in groups.values():
+        first = ms[0]
+        if len(ms) == 1:
+            out.append(first.description)
+            continue
+        others = ", ".join(m.dataset for m in ms[1:])
+        out.append(f"{first.description} (likewise in {others})")
+    return out
+
+
 def explain(baseline: FitOutcome, baseline_error: float, candidates: Sequence[CandidateResult],
             decision: Decision, loc: Localisation) -> str:
     """A paragraph for the engineer."""
@@ -50,8 +66,8 @@ def explain(baseline: FitOutcome, baseline_error: float, candidates: Sequence[Ca
                f"error), a reduced chi-square of {baseline.reduced_chi2:.2f} against the noise "
                f"estimated from the recordings themselves.")
     if regions:
-        out.append(f"The mismatch is located in {len(regions)} region(s); the largest: "
-                   + "; ".join(m.description for m in regions[:3]) + ".")
+        out.append(f"The mismatch is located in {len(regions)} region(s); the main ones: "
+                   + "; ".join(_summaries(regions)[:3]) + ".")
     else:
         out.append("No band of any channel departs from the model by more than the noise.")
     if decision.verdict == "none":
