@@ -128,12 +128,17 @@ class GroupForces:
     dF_dOmega: np.ndarray | None
 
 
+def _weighted_projection(basis: FourierBasis, weights: np.ndarray) -> np.ndarray:
+    """P diag(weights[:, e]) E for every element e: (m, 2H+1, 2H+1) from weights (N, m)."""
+    return (basis.P[None, :, :] * weights.T[:, None, :]) @ basis.E
+
+
 def cubic_forces(basis: FourierBasis, a: np.ndarray, k3: np.ndarray) -> GroupForces:
     """Cubic springs f = k3 x^3; ``a`` (2H+1, m) coefficients of x, ``k3`` (m,)."""
     x = basis.E @ a
     f = k3 * x**3
     dfdx = 3.0 * k3 * x**2
-    dF = np.einsum("kj,je,jl->ekl", basis.P, dfdx, basis.E, optimize=True)
+    dF = _weighted_projection(basis, dfdx)
     return GroupForces(basis.P @ f, dF, None, None)
 
 
@@ -146,8 +151,8 @@ def tanh_friction_forces(
     t = np.tanh(v / v_eps)
     f = slip * t
     dfdv = slip * (1.0 - t * t) / v_eps
-    dF_dv = np.einsum("kj,je,jl->ekl", basis.P, dfdv, basis.E, optimize=True)
-    dF_da = omega * np.einsum("ekl,lm->ekm", dF_dv, basis.nabla)
+    dF_dv = _weighted_projection(basis, dfdv)
+    dF_da = omega * (dF_dv @ basis.nabla)
     dF_dOmega = basis.P @ (dfdv * xd_tau)
     return GroupForces(basis.P @ f, dF_da, dF_dv, dF_dOmega)
 
@@ -195,5 +200,5 @@ def jenkins_forces(
                 fs[j] = f
                 gs[j] = g
     F = basis.P @ fs
-    dF = np.einsum("kj,jel->ekl", basis.P, gs, optimize=True)
+    dF = np.tensordot(basis.P, gs, axes=(1, 0)).transpose(1, 0, 2)
     return GroupForces(F, dF, None, None)

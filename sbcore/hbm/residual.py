@@ -160,7 +160,10 @@ class HarmonicProblem:
         return out
 
     def _scatter(self, W: np.ndarray, d: np.ndarray) -> np.ndarray:
-        J = np.einsum("ejl,ei,ep->jilp", d, W, W, optimize=True)
+        # J[j, i, l, p] = sum_e d[e, j, l] W[e, i] W[e, p], as one small matrix product
+        m, n, nc = W.shape[0], self.n, self.nc
+        WW = (W[:, :, None] * W[:, None, :]).reshape(m, n * n)
+        J = (d.reshape(m, nc * nc).T @ WW).reshape(nc, nc, n, n).transpose(0, 2, 1, 3)
         return J.reshape(self.size, self.size)
 
     def nonlinear(self, X: np.ndarray, omega: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
