@@ -46,8 +46,11 @@ def main() -> None:
         case = cases[name]
         d = diagnose(case.model, case.recordings(), seed=1)
         rows = curve_rows(d)
-        fig, axes = plt.subplots(1, len(channels), figsize=(5.2 * len(channels), 3.6),
+        fig, axes = plt.subplots(1, len(channels), figsize=(max(5.2 * len(channels), 7.5), 3.8),
                                  squeeze=False)
+        names = {}
+        for lab, rec in zip(d.campaign.labels, d.campaign.recordings, strict=True):
+            names[lab] = f"{rec.eccentricity_mm:g} mm" if rec.eccentricity_mm else rec.test
         datasets = sorted({r[0] for r in rows})
         colours = plt.cm.viridis(np.linspace(0, 0.85, len(datasets)))
         for ax, ch in zip(axes[0], channels, strict=True):
@@ -55,7 +58,7 @@ def main() -> None:
                 sel = [r for r in rows if r[0] == ds and r[1] == ch]
                 sel.sort(key=lambda r: r[2])
                 f = np.array([r[2] for r in sel])
-                ax.plot(f, [r[3] for r in sel], "o", ms=2.5, color=col, label=f"data {ds}")
+                ax.plot(f, [r[3] for r in sel], "o", ms=2.5, color=col, label=f"data {names[ds]}")
                 ax.plot(f, [r[5] for r in sel], "--", lw=1, color=col)
                 ax.plot(f, [r[7] for r in sel], "-", lw=1.2, color=col)
             unit = "N" if ch == "force" else "m/s²"
@@ -67,7 +70,7 @@ def main() -> None:
             ax.grid(alpha=0.3)
         axes[0][0].legend(fontsize=6, loc="best")
         be = d.best.error if d.best else d.baseline_error
-        fig.suptitle(f"{name}: verdict {d.verdict} — error {100 * d.baseline_error:.1f} % "
+        fig.suptitle(f"{name}: verdict {d.verdict}\nerror {100 * d.baseline_error:.1f} % "
                      f"(dashed, baseline) → {100 * be:.1f} % (solid, best)", fontsize=9)
         fig.tight_layout()
         out = HERE / f"diagnosis_{name}.png"

@@ -106,11 +106,17 @@ def _detuned(d: Damper, factor: float = 1.12) -> Damper:
     return with_parameters(d, values)
 
 
-def _small_half(damper: Damper) -> Damper:
-    """The second (small) arm alone, with one sensor moved onto it."""
+def _sensors_on_small(damper: Damper) -> Damper:
+    """``damper`` with its accelerometers on the second (small) arm instead."""
     arm = damper.arms[1]
-    return replace(damper, name="small half", arms=(arm,),
-                   sensors=(Sensor("acc1", arm.name, 0.035), Sensor("acc2", arm.name, 0.07)))
+    return replace(damper, sensors=(Sensor("acc1", arm.name, 0.035),
+                                    Sensor("acc2", arm.name, arm.cable.length_m)))
+
+
+def _small_half(damper: Damper) -> Damper:
+    """The second (small) arm alone with its sensors: the larger arm is the missing one."""
+    d = _sensors_on_small(damper)
+    return replace(d, name="small half", arms=(d.arms[1],))
 
 
 def _cams(levels: Sequence[float] = CAM_LEVELS, direction: str = "up") -> tuple[CamTest, ...]:
@@ -169,7 +175,8 @@ def _cases() -> tuple[Case, ...]:
         Case("missing_arm_paper", "missing_arm", Truth(full), hm, _cams(), seed=51),
         Case("missing_arm_compact_shaker", "missing_arm", Truth(cpt), _detuned(chalf), shaker,
              seed=52),
-        Case("missing_large_arm_cam", "missing_arm", Truth(full), _small_half(full), _cams(),
+        Case("missing_large_arm_cam", "missing_arm", Truth(_sensors_on_small(full)),
+             _small_half(full), _cams(),
              seed=53),
         # -- strand friction --
         Case("friction_half_cam", "friction_hysteresis",

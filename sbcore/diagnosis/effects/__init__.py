@@ -30,7 +30,13 @@ def linear_hypotheses(damper: Damper, base_free: tuple[FitParameter, ...], *, ha
     at the clamp's compliance (the other arm showing through); otherwise the order is
     sensor masses, clamp, damping law, missing arm.
     """
-    arm = list(missing_arm.hypotheses(damper, base_free, has_force=has_force))
+    extra: tuple[float, ...] = ()
+    if localisation is not None:
+        extra = tuple(sorted({round(r.data.frequency_hz, 1) for r in localisation.resonances
+                              if r.channel == "force" and r.model is None
+                              and r.data is not None}))
+    arm = list(missing_arm.hypotheses(damper, base_free, has_force=has_force,
+                                      extra_resonances_hz=extra))
     clamp = list(clamp_compliance.hypotheses(damper, base_free))
     mass = list(sensor_mass.hypotheses(damper, base_free))
     law = list(damping_law.hypotheses(damper, base_free))

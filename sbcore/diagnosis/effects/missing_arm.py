@@ -13,15 +13,18 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import numpy as np
+
 from ...fitting.spec import FitParameter
 from ...model import Arm, Damper, Weight
+from ...response import natural_frequencies
 from .base import Hypothesis
 
 __all__ = ["EFFECT", "extend", "hypotheses", "new_arm_name"]
 
 EFFECT = "missing_arm"
-_MASS_FACTORS = (0.25, 0.45, 0.7, 1.0, 1.4)
-_LENGTH_FACTORS = (0.45, 0.6, 0.75, 0.95, 1.2)
+_MASS_FACTORS = (0.25, 0.45, 0.7, 1.1, 1.7)
+_LENGTH_FACTORS = (0.45, 0.6, 0.8, 1.05, 1.4)
 
 
 def new_arm_name(damper: Damper) -> str:
@@ -61,8 +64,41 @@ def extend(damper: Damper, mass_kg: float, length_m: float, *, template: str | N
     return replace(damper, arms=damper.arms + (arm,))
 
 
-def hypotheses(damper: Damper, base_free: tuple[FitParameter, ...], *, has_force: bool
-               ) -> tuple[Hypothesis, ...]:
+def _arm_alone_hz(damper: Damper, mass_kg: float, length_m: float) -> float:
+    """First natural frequency of the added arm on a rigid clamp [Hz]."""
+    two = extend(damper, mass_kg, length_m)
+    alone = replace(two, arms=(two.arms[-1],), sensors=())
+    return float(natural_frequencies(alone)[0])
+
+
+def resonance_starts(damper: Damper, target_hz: float, name: str) -> list[dict[str, float]]:
+    """Start points (mass, length) whose added arm resonates at ``target_hz``.
+
+    For each weight mass of the grid the cable length is found by bisection (the first
+    frequency falls monotonically with the length); unreachable masses are skipped.
+    """
+    t = damper.arms[0]
+    m0, L0 = t.weight.mass_kg, t.cable.length_m
+    k2 = t.weight.inertia_cg_kg_m2 / m0
+    out = []
+    for a in _MASS_FACTORS:
+        m = a * m0
+        lo, hi = 0.3 * L0, 2.0 * L0
+        if not _arm_alone_hz(damper, m, hi) <= target_hz <= _arm_alone_hz(damper, m, lo):
+            continue
+        for _ in range(25):
+            mid = np.sqrt(lo * hi)
+            if _arm_alone_hz(damper, m, mid) > target_hz:
+                lo = mid
+            else:
+                hi = mid
+        out.append({f"{name}.mass_kg": m, f"{name}.length_m": float(np.sqrt(lo * hi)),
+                    f"{name}.inertia_cg_kg_m2": k2 * m})
+    return out
+
+
+def hypotheses(damper: Damper, base_free: tuple[FitParameter, ...], *, has_force: bool,
+               extra_resonances_hz: tuple[float, ...] = ()) -> tuple[Hypothesis, ...]:
     """One hypothesis for a one-arm model (visible only when the force is recorded or
     the clamp pitches)."""
     if len(damper.arms) != 1 or not (has_force or damper.clamp.pitching):
@@ -74,19 +110,23 @@ def hypotheses(damper: Damper, base_free: tuple[FitParameter, ...], *, has_force
     coef = t.cable.damping.coefficient_name
     k2 = t.weight.inertia_cg_kg_m2 / m0
     free = base_free + (
-        FitParameter(f"{name}.mass_kg", 0.15 * m0, 2.0 * m0),
-        FitParameter(f"{name}.length_m", 0.3 * L0, 1.6 * L0),
+        FitParameter(f"{name}.mass_kg", 0.15 * m0, 3.0 * m0),
+        FitParameter(f"{name}.length_m", 0.3 * L0, 2.0 * L0),
         FitParameter(f"{name}.cg_offset_m", 0.3 * t.weight.cg_offset_m,
                      2.5 * t.weight.cg_offset_m),
         FitParameter(f"{name}.bending_stiffness_Nm2", tied_to=f"{t.name}.bending_stiffness_Nm2"),
         FitParameter(f"{name}.{coef}", tied_to=f"{t.name}.{coef}"),
-        FitParameter(f"{name}.inertia_cg_kg_m2", tied_to=f"{name}.mass_kg", ratio=k2),
+        FitParameter(f"{name}.inertia_cg_kg_m2", 0.15 * t.weight.inertia_cg_kg_m2,
+                     3.0 * t.weight.inertia_cg_kg_m2),
     )
-    starts = tuple({f"{name}.mass_kg": m0 * a, f"{name}.length_m": L0 * b}
-                   for a in _MASS_FACTORS for b in _LENGTH_FACTORS)
+    starts = [{f"{name}.mass_kg": m0 * a, f"{name}.length_m": L0 * b,
+               f"{name}.inertia_cg_kg_m2": k2 * m0 * a}
+              for a in _MASS_FACTORS for b in _LENGTH_FACTORS]
+    for f in extra_resonances_hz[:2]:  # the force's unexplained peaks: the arm's resonance
+        starts += resonance_starts(damper, f, name)
     return (Hypothesis(
         effect=EFFECT, label="the other arm", damper=new, free=free,
         own=(f"{name}.mass_kg", f"{name}.length_m", f"{name}.cg_offset_m"),
         report_keys={"mass_kg": f"{name}.mass_kg", "length_m": f"{name}.length_m"},
-        starts=starts, extra_p=0,
+        starts=tuple(starts), extra_p=0,
     ),)
