@@ -264,7 +264,7 @@ class _Integrator:
                 t = np.tanh(vf / self.vf)
                 R += self.Wf.T @ (self.ff * t)
                 J += (self.Wf.T * (self.a2 * self.ff * (1 - t * t) / self.vf)) @ self.Wf
-            if np.max(np.abs(R)) <= tol * self.scale:
+            if np.max(np.abs(R)) <= tol * (self.scale + np.max(np.abs(r))):
                 return d, fj
             self.factorisations += 1
             d = d - np.linalg.solve(J, R)
