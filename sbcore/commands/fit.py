@@ -41,7 +41,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="log: weighted log-magnitude + phase least squares (default); "
                         "paper: mean absolute transmissibility error around resonance")
     p.add_argument("--nonlinear", action="store_true",
-                   help="use the harmonic-balance model (when available)")
+                   help="use the harmonic-balance model (describing function); nonlinear "
+                        "parameters <arm>.cubic_k3_N_m3, <arm>.friction_slip_force_N, "
+                        "<arm>.strand_slip_fraction, <arm>.strand_slip_curvature_per_m; without "
+                        "any in --free, every arm's cubic_k3_N_m3 and friction_slip_force_N "
+                        "are added")
     p.add_argument("--no-force", action="store_true", help="ignore recorded force channels")
     p.add_argument("--band", metavar="LO:HI", help="fit only steps in this frequency band [Hz]")
     p.add_argument("--population", type=int, default=None, help="GA population size")
@@ -81,7 +85,7 @@ def _band(text: str | None) -> tuple[float, float] | None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..fitting import FitOptions, FitProgress, Fitter, parse_free_option
+    from ..fitting import FitOptions, FitParameter, FitProgress, Fitter, parse_free_option
     from ..fitting.workflow import paper_table, result_table, write_curves_csv
     from ..modelfile import load_damper
     from ..recordings import load_steppedsine
@@ -89,6 +93,16 @@ def run(args: argparse.Namespace) -> int:
     damper = load_damper(args.model)
     recordings = [load_steppedsine(Path(f), damper) for f in args.data]
     free = [parse_free_option(t) for t in args.free] or None
+    if args.nonlinear:
+        from ..fitting.nonlinear import default_nonlinear_free
+        from ..fitting.spec import is_nonlinear_name
+        from ..parameters import default_free_parameters
+
+        base = free if free is not None else [FitParameter(n)
+                                              for n in default_free_parameters(damper)]
+        if not any(is_nonlinear_name(damper, p.name) for p in base):
+            base = base + default_nonlinear_free(damper)
+        free = base
     fixed = {}
     for name, value in _pairs(args.fix, "--fix").items():
         try:
@@ -130,6 +144,9 @@ def run(args: argparse.Namespace) -> int:
     if not args.quiet:
         print(f"fit: wrote {args.out} (cost {result.cost:.6g}, {result.evaluations} "
               f"evaluations, {result.time_s:.2f} s, seed {result.seed})", file=sys.stderr)
+    if result.nonconverged_points:
+        print(f"fit: warning: {result.nonconverged_points} step(s) of the harmonic balance did "
+              "not converge at the result (penalised in the fit)", file=sys.stderr)
     if args.per_eccentricity:
         if not args.quiet:
             print("fit: fitting each eccentricity separately", file=sys.stderr)

@@ -135,8 +135,11 @@ class Fitter:
             self.layout.damper, recordings, channels=channels, use_force=use_force,
             frequency_range_hz=frequency_range_hz, noise=noise,
         )
-        self.objective = Objective(self.layout, recordings, chans, objective,
-                                   make_evaluator(model))
+        evaluator = make_evaluator(model)
+        if self.layout.has_nonlinear and isinstance(evaluator, LinearEvaluator):
+            raise InputError("nonlinear parameters need the harmonic-balance model "
+                             "(model='harmonic_balance', sbcore fit --nonlinear)")
+        self.objective = Objective(self.layout, recordings, chans, objective, evaluator)
         self.options = options
         self.seed = _seed(seed)
         self._callback = callback
@@ -249,6 +252,8 @@ class Fitter:
         cov = covariance(J, float(r0 @ r0))
         se_phys = np.where(layout.log_mask, x * cov.standard_errors, cov.standard_errors)
         cost = float(self.objective.cost(x[None])[0])
+        bad = getattr(self.objective.evaluator, "last_nonconverged", None)
+        nonconverged = int(np.sum(bad)) if bad is not None and np.size(bad) else 0
         try:
             paper = float(Objective(layout, obj.recordings, obj.channels, "paper",
                                     obj.evaluator).cost(x[None])[0])
@@ -276,6 +281,7 @@ class Fitter:
             n_residuals=int(r0.size),
             residual_variance=cov.residual_variance,
             history=tuple(self._history),
+            nonconverged_points=nonconverged,
         )
 
 

@@ -89,6 +89,11 @@ class FitResult:
         Real residuals used for the standard errors.
     residual_variance : float
         ``s^2`` of the weighted log residuals (about 1 when the noise model is right).
+    history : tuple of float
+        Best cost per GA generation.
+    nonconverged_points : int
+        Harmonic-balance model: steps at the result where Newton did not converge
+        (penalised in the objective; 0 for the linear model).
     """
 
     parameters: Mapping[str, float]
@@ -110,6 +115,7 @@ class FitResult:
     n_residuals: int = 0
     residual_variance: float = float("nan")
     history: tuple[float, ...] = field(default=(), repr=False)
+    nonconverged_points: int = 0
 
     def fitted_damper(self, recording: int | str | None = None) -> Damper:
         """The fitted model, or that of one recording (index or label)."""
@@ -151,6 +157,7 @@ class FitResult:
             "cancelled": bool(self.cancelled),
             "residual_variance": num(self.residual_variance),
             "recordings": list(self.recording_labels),
+            "nonconverged_points": int(self.nonconverged_points),
         }
 
     def to_json(self, path: str | os.PathLike[str]) -> None:

@@ -6,9 +6,11 @@ tabulate the values with the paper's error, and describe how they fall with the 
 displacement by a power law ``p(e) = A e^b`` (Fig. 7).  A table of the same form is
 made from any :class:`~sbcore.fitting.FitResult` (one row per recording).
 
-Nonlinear rows (the paper's cubic-stiffness and friction coefficients) need a
-harmonic-balance model evaluator; :func:`paper_table` adds them when
-``nonlinear=True`` and one is available.
+With ``nonlinear=True`` :func:`paper_table` adds per level a nonlinear row: the
+harmonic-balance model (:mod:`sbcore.fitting.nonlinear`) with the bending stiffness,
+the damping coefficient and the paper's cubic-stiffness (beta, ``<arm>.cubic_k3_N_m3``)
+and friction (gamma, ``<arm>.friction_slip_force_N``) coefficients, started from the
+level's linear fit.
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ from ..model import Damper
 from .driver import fit
 from .objective import paper_error, recording_labels
 from .result import FitResult
-from .spec import FreeSpec
+from .spec import FitParameter, FreeSpec, _as_parameters, is_nonlinear_name
 
 if TYPE_CHECKING:
     from ..recordings import SteppedSine
@@ -178,8 +180,15 @@ def result_table(result: FitResult, recordings: Sequence[SteppedSine]) -> Parame
                 if key in result.standard_errors:
                     ses[n] = result.standard_errors[key]
         d = result.fitted_damper(i) if result.recording_dampers else result.damper
+        ev = None
+        nl = {n: v for n, v in vals.items() if is_nonlinear_name(d, n)}
+        if result.model != "linear":
+            from .nonlinear import HarmonicBalanceEvaluator
+
+            ev = HarmonicBalanceEvaluator(nonlinear=nl)
         rows.append(TableRow(lab, rec.test, _ecc(rec), "linear" if result.model == "linear"
-                             else "nonlinear", paper_error(d, rec), vals, ses, result.cost))
+                             else "nonlinear", paper_error(d, rec, evaluator=ev), vals, ses,
+                             result.cost))
     return ParameterTable(tuple(rows), tuple(names))
 
 
@@ -204,6 +213,8 @@ def paper_table(
     *,
     seed: int = 0,
     nonlinear: bool = False,
+    nonlinear_free: Sequence[FitParameter | str] | None = None,
+    nonlinear_options: Mapping[str, object] | None = None,
     **fit_options: object,
 ) -> ParameterTable:
     """Fit ``free`` (default: bending stiffness and damping coefficient of every cable)
@@ -216,12 +227,21 @@ def paper_table(
     recordings : sequence of SteppedSine
         Cam recordings; those with the same eccentricity are fitted together.
     free : optional
-        As for :func:`sbcore.fitting.fit`.
+        As for :func:`sbcore.fitting.fit`; nonlinear names in it are used by the
+        nonlinear rows only.
     seed : int
         Seed of the first level; level ``i`` uses ``seed + i``.
     nonlinear : bool
-        Also fit the harmonic-balance model per level (needs ``sbcore.hbm`` damper
-        support); raises :class:`~sbcore.errors.InputError` when unavailable.
+        Also fit the harmonic-balance model per level (a ``"nonlinear"`` row after each
+        ``"linear"`` one), started from that level's linear values.
+    nonlinear_free : sequence of FitParameter or str, optional
+        The nonlinear parameters of those rows; default: those in ``free``, else
+        :func:`sbcore.fitting.nonlinear.default_nonlinear_free` (the paper's beta and
+        gamma of every arm).
+    nonlinear_options : mapping, optional
+        Extra :func:`~sbcore.fitting.fit` keywords for the nonlinear fits only (e.g.
+        ``population``, ``generations``, ``model`` as a configured
+        :class:`~sbcore.fitting.nonlinear.HarmonicBalanceEvaluator`).
     **fit_options
         Passed to :func:`sbcore.fitting.fit`.
 
@@ -232,21 +252,39 @@ def paper_table(
     """
     if fit_options.pop("model", "linear") not in ("linear", None):
         nonlinear = True
+    params = _as_parameters(damper, free)
+    lin_free = [p for p in params if not is_nonlinear_name(damper, p.name)]
+    nl_given = [p for p in params if is_nonlinear_name(damper, p.name)]
+    if nonlinear:
+        from .nonlinear import default_nonlinear_free
+
+        if nonlinear_free is not None:
+            nl_given = [p if isinstance(p, FitParameter) else FitParameter(p)
+                        for p in nonlinear_free]
+        elif not nl_given:
+            nl_given = default_nonlinear_free(damper)
+    nl_opts = {"model": "harmonic_balance", **dict(nonlinear_options or {})}
     rows: list[TableRow] = []
     names: list[str] = []
-    kinds = ["linear"] + (["harmonic_balance"] if nonlinear else [])
     labels = recording_labels(recordings)
     for i, (ecc, members) in enumerate(_levels(recordings)):
         recs = [recordings[j] for j in members]
-        for kind in kinds:
-            r = fit(damper, recs, free, seed=seed + i, model=kind, **fit_options)  # type: ignore[arg-type]
-            for n in r.parameters:
+        label = "+".join(labels[j] for j in members)
+        r = fit(damper, recs, lin_free, seed=seed + i, **fit_options)  # type: ignore[arg-type]
+        fits = [("linear", r, float(np.mean([paper_error(r.damper, rec) for rec in recs])))]
+        if nonlinear:
+            start = [FitParameter(p.name, p.lower, p.upper, p.free, p.tied_to, p.per_recording,
+                                  r.parameters.get(p.name, p.value), p.ratio)
+                     for p in lin_free]
+            opts = {**fit_options, **nl_opts}
+            rn = fit(damper, recs, start + nl_given, seed=seed + i, **opts)  # type: ignore[arg-type]
+            fits.append(("nonlinear", rn, float(rn.paper_error)))
+        for kind, res, err in fits:
+            for n in res.parameters:
                 if n not in names:
                     names.append(n)
-            err = float(np.mean([paper_error(r.damper, rec) for rec in recs]))
-            rows.append(TableRow("+".join(labels[j] for j in members), "cam", ecc,
-                                 "linear" if kind == "linear" else "nonlinear", err,
-                                 dict(r.parameters), dict(r.standard_errors), r.cost))
+            rows.append(TableRow(label, "cam", ecc, kind, err, dict(res.parameters),
+                                 dict(res.standard_errors), res.cost))
     return ParameterTable(tuple(rows), tuple(names))
 
 
