@@ -1,0 +1,163 @@
+"""Fits with the harmonic-balance model: nonlinear coefficients from synthetic cam campaigns.
+
+The campaigns come from :mod:`sbcore.synthetic` with nonlinear truths (one harmonic, as the
+fitted model) and seeded measurement noise; the bands are cut around the first resonance
+and the GA kept small so that the file runs in well under a minute.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sbcore.errors import InputError
+from sbcore.fitting import FitOptions, FitParameter, fit
+from sbcore.fitting.nonlinear import HarmonicBalanceEvaluator, nonlinear_elements
+from sbcore.fitting.workflow import paper_table
+from sbcore.hbm.damper import CubicStiffness, FrictionDamping, StrandFriction
+from sbcore.synthetic import CamTest, Noise, Truth, simulate_campaign
+
+from .synthetic import half_model
+
+EI, ETA = "large.bending_stiffness_Nm2", "large.eta_i_rad_s"
+K3, FS = "large.cubic_k3_N_m3", "large.friction_slip_force_N"
+ALPHA, KAPPA = "large.strand_slip_fraction", "large.strand_slip_curvature_per_m"
+NOISE = Noise(magnitude_rel=0.01, phase_deg=0.5, calibration_rel=0.0, calibration_phase_deg=0.0)
+TRUE_EI, TRUE_ETA = 1.62, 4.4
+
+
+def _campaign(nl, eccentricities=(0.25, 0.75, 1.5), seed=3, f_stop=12.0):
+    truth = Truth(half_model(TRUE_EI, TRUE_ETA, elements=4), tuple(nl), harmonics=1)
+    tests = [CamTest(e, 5.0, f_stop, 0.25) for e in eccentricities]
+    recs = simulate_campaign(truth, tests, rng=seed, noise=NOISE, force=False)
+    for rec, e in zip(recs, eccentricities, strict=True):
+        object.__setattr__(rec, "source", f"cam_{e}mm.csv")
+    return recs
+
+
+def _start():
+    return half_model(1.9, 6.0, elements=4)
+
+
+LIN = [FitParameter(EI), FitParameter(ETA, 1.0, 20.0)]
+SMALL = FitOptions(population=12, generations=5)
+
+
+def test_recover_cubic_stiffness():
+    recs = _campaign([CubicStiffness("large", -5e6)])
+    r = fit(_start(), recs, LIN + [FitParameter(K3, -3e7, 3e7)], seed=1,
+            model="harmonic_balance", options=SMALL)
+    assert r.model == "harmonic_balance" and r.nonconverged_points == 0
+    assert r.parameters[K3] == pytest.approx(-5e6, rel=0.03)
+    assert r.parameters[EI] == pytest.approx(TRUE_EI, rel=0.005)
+    assert r.parameters[ETA] == pytest.approx(TRUE_ETA, rel=0.02)
+    assert abs(r.parameters[K3] + 5e6) < 4 * r.standard_errors[K3]
+    # the linear model cannot explain the amplitude dependence
+    lin = fit(_start(), recs, LIN, seed=1)
+    assert lin.cost > 3 * r.cost
+
+
+def test_recover_friction_damping():
+    recs = _campaign([FrictionDamping("large", 0.05)])
+    r = fit(_start(), recs, LIN + [FitParameter(FS, 0.0, 0.3)], seed=2,
+            model="harmonic_balance", options=SMALL)
+    assert r.parameters[FS] == pytest.approx(0.05, rel=0.03)
+    assert r.parameters[EI] == pytest.approx(TRUE_EI, rel=0.005)
+    assert r.parameters[ETA] == pytest.approx(TRUE_ETA, rel=0.02)
+
+
+def test_recover_strand_friction():
+    recs = _campaign([StrandFriction("large", 0.5, 0.3)], eccentricities=(0.25, 1.5),
+                     f_stop=11.0)
+    ev = HarmonicBalanceEvaluator(samples=32)  # faster time march, ~0.1 % model change
+    r = fit(_start(), recs, LIN + [FitParameter(ALPHA, 0.1, 0.9), FitParameter(KAPPA, 0.03, 3.0)],
+            seed=3, model=ev, options=FitOptions(population=10, generations=3, reweight=False,
+                                                 max_polish_evaluations=120))
+    assert r.parameters[ALPHA] == pytest.approx(0.5, rel=0.05)
+    assert r.parameters[KAPPA] == pytest.approx(0.3, rel=0.05)
+    assert r.parameters[EI] == pytest.approx(TRUE_EI, rel=0.01)
+    assert r.parameters[ETA] == pytest.approx(TRUE_ETA, rel=0.03)
+
+
+def test_zero_coefficients_equal_the_linear_fit():
+    recs = _campaign([CubicStiffness("large", -5e6)], eccentricities=(0.5, 1.25))
+    lin = fit(_start(), recs, LIN, seed=4, options=SMALL)
+    hb = fit(_start(), recs, LIN, fixed={K3: 0.0, FS: 0.0}, seed=4, model="harmonic_balance",
+             options=SMALL)
+    assert hb.model == "harmonic_balance"
+    for k in (EI, ETA):
+        assert hb.parameters[k] == pytest.approx(lin.parameters[k], rel=1e-9)
+    assert hb.cost == pytest.approx(lin.cost, rel=1e-9)
+
+
+def test_same_seed_same_result():
+    recs = _campaign([FrictionDamping("large", 0.05)], eccentricities=(0.5,))
+    free = LIN + [FitParameter(FS, 0.0, 0.3)]
+    opts = FitOptions(population=6, generations=2, polish=False)
+    a = fit(_start(), recs, free, seed=7, model="harmonic_balance", options=opts)
+    b = fit(_start(), recs, free, seed=7, model="harmonic_balance", options=opts)
+    c = fit(_start(), recs, free, seed=8, model="harmonic_balance", options=opts)
+    assert a.parameters == b.parameters and a.cost == b.cost
+    assert a.parameters != c.parameters
+
+
+def test_nonconverged_points_are_penalised_and_reported():
+    recs = _campaign([CubicStiffness("large", -5e6)], eccentricities=(1.5,))
+    from sbcore.fitting.objective import Objective, build_channels
+    from sbcore.fitting.spec import resolve_parameters
+
+    layout = resolve_parameters(_start(), [FitParameter(K3, -3e7, 3e7)], ("a",))
+    chans = build_channels(layout.damper, recs)
+    X = np.array([[-5e6], [0.0]])
+    good = Objective(layout, tuple(recs), chans, "log", HarmonicBalanceEvaluator())
+    bad = Objective(layout, tuple(recs), chans, "log", HarmonicBalanceEvaluator(max_iter=1,
+                                                                                tol=1e-14))
+    cg, cb = good.cost(X), bad.cost(X)
+    assert good.evaluator.last_nonconverged.tolist() == [0, 0]
+    assert bad.evaluator.last_nonconverged[0] > 0  # the nonlinear member failed
+    assert bad.evaluator.last_nonconverged[1] == 0  # zero coefficient: the linear engine
+    assert cb[0] > 1e6 * cg[0] and cb[1] == cg[1]
+    model = bad.model_channels(X[:1])[0]["acc2"]
+    assert np.isnan(model).any()
+
+
+def test_nonlinear_names_need_the_harmonic_balance_model():
+    recs = _campaign([CubicStiffness("large", -5e6)], eccentricities=(1.5,))
+    with pytest.raises(InputError, match="harmonic-balance"):
+        fit(_start(), recs, LIN + [FitParameter(K3, -3e7, 3e7)], seed=1)
+    with pytest.raises(InputError, match="explicit bounds"):
+        fit(_start(), recs, [K3], seed=1, model="harmonic_balance")
+    with pytest.raises(InputError, match="curvature"):
+        fit(_start(), recs, [ALPHA], seed=1, model="harmonic_balance")
+
+
+def test_elements_from_values():
+    d = _start()
+    assert nonlinear_elements(d, {}) == ()
+    els = nonlinear_elements(d, {K3: -1.0, FS: 0.1, ALPHA: 0.4, KAPPA: 0.2})
+    assert els == (CubicStiffness("large", -1.0), FrictionDamping("large", 0.1),
+                   StrandFriction("large", 0.4, 0.2))
+    with pytest.raises(InputError):
+        nonlinear_elements(d, {"large.mass_kg": 1.0})
+
+
+def test_paper_table_nonlinear_rows(tmp_path):
+    recs = _campaign([CubicStiffness("large", -5e6)], eccentricities=(0.5, 1.5), seed=5)
+    table = paper_table(_start(), recs, LIN, seed=1, nonlinear=True,
+                        nonlinear_free=[FitParameter(K3, -3e7, 3e7)],
+                        options=FitOptions(population=8, generations=3),
+                        nonlinear_options={"options": FitOptions(population=8, generations=2,
+                                                                 reweight=False)})
+    assert [(r.eccentricity_mm, r.model) for r in table.rows] == [
+        (0.5, "linear"), (0.5, "nonlinear"), (1.5, "linear"), (1.5, "nonlinear")]
+    for lin, nl in zip(table.rows[::2], table.rows[1::2], strict=True):
+        assert K3 not in lin.parameters and K3 in nl.parameters
+        assert nl.cost < lin.cost and nl.absolute_error <= lin.absolute_error * 1.01
+    # the linear rows soften with amplitude (the cubic truth softens); nonlinear rows don't
+    assert table.rows[2].parameters[EI] < table.rows[0].parameters[EI]
+    assert table.rows[3].parameters[EI] == pytest.approx(TRUE_EI, rel=0.01)
+    path = tmp_path / "t.csv"
+    table.to_csv(path)
+    text = path.read_text()
+    assert text.splitlines()[0].endswith(f"{K3},{K3}_se")
+    assert text.count("nonlinear") == 2
