@@ -104,7 +104,7 @@ def test_multi_harmonic_against_time_integration_in_jump_region():
             sol = hbm.solve(s, w, harmonics=7, initial=b.coefficients[j])
             assert sol.converged
             ref = steady_state(s, w, harmonics=7, initial=sol.coefficients * 1.002,
-                               rtol_steady=1e-6, rtol=1e-8)
+                               rtol_steady=1e-6, rtol=1e-8, method="DOP853")  # smooth: 8th order
             assert ref.settled
             err = abs(sol.harmonic(1)[0] - ref.harmonic(1)[0]) / abs(ref.harmonic(1)[0])
             assert err < 1e-4

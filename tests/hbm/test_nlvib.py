@@ -31,7 +31,7 @@ def test_two_dof_cubic_chain_has_turning_points_and_matches_time_integration(cha
     for j in picks:
         assert b.stable[j]
         ref = steady_state(s, b.omega[j], harmonics=7, initial=b.coefficients[j] * 1.001,
-                           rtol_steady=1e-6, rtol=1e-8)
+                           rtol_steady=1e-6, rtol=1e-8, method="DOP853")  # smooth: 8th order
         assert ref.settled
         assert abs(abs(ref.harmonic(1)[1]) - a[j]) < 0.01 * span
         assert abs(abs(ref.harmonic(1)[1]) - a[j]) < 1e-5 * a[j]
