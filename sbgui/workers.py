@@ -8,10 +8,12 @@ stop flag (thread-safe); the generator then ends soon and returns the best resul
 
 from __future__ import annotations
 
+import gc
 from collections.abc import Generator, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from pyqtgraph.util.garbage_collector import GarbageCollector
 from superqt.utils import GeneratorWorker, create_worker
 
 from sbcore.model import Damper
@@ -108,8 +110,26 @@ def diagnosis_view(result: Any) -> DiagnosisView:
     return view
 
 
+_collector: GarbageCollector | None = None
+
+
+def collect_garbage_in_gui_thread() -> None:
+    """Move Python's cyclic garbage collection to the GUI thread (idempotent).
+
+    A collection triggered on a worker thread may destroy Qt objects that live in the GUI
+    thread (a discarded plot's context menu, a closed dialog) and deadlock on Qt's
+    connection lock against the GUI thread.  pyqtgraph's collector disables automatic
+    collection and collects on a GUI-thread timer instead.  Call from the GUI thread.
+    """
+    global _collector
+    if _collector is None:
+        gc.collect()  # what is garbage now goes here, in the GUI thread
+        _collector = GarbageCollector(interval=1.0)
+
+
 def start(job: FitJob | DiagnosisJob, **connect: Any) -> GeneratorWorker:
     """Run ``job.run`` on a worker thread; ``connect`` maps signal names to slots."""
+    collect_garbage_in_gui_thread()
     worker = create_worker(job.run, _start_thread=False, _connect=connect or None)
     assert isinstance(worker, GeneratorWorker)
     worker.start()
