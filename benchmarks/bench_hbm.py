@@ -19,7 +19,10 @@ extrapolated per point to 49 -- the output says so.
 
 Accuracy: fundamental of both tip deflections, relative to the converged time integration.
 "Equal accuracy": the coarsest N whose largest error over the subset is no larger than the
-harmonic balance's largest error; the speed ratio is time integration at that N over HB.
+harmonic balance's largest error, rerun with a steady-state tolerance matched to that error
+(rtol_steady = error / 20; kept only if the error still holds); the speed ratio is that time
+integration over HB.  The ratio against the converged integration (N = 512,
+rtol_steady = 1e-7) is printed as well.
 
 Run:  OPENBLAS_NUM_THREADS=1 python benchmarks/bench_hbm.py [--ti-points N] [--repeat R]
 (small dense matrices: a threaded BLAS only adds overhead, and on a loaded machine a lot).
