@@ -13,7 +13,8 @@ from pathlib import Path
 __all__ = ["render_all"]
 
 
-def render_all(folder: Path) -> list[Path]:
+def render_all(folder: Path, size: tuple[int, int] = (1280, 800)) -> list[Path]:
+    """Every page at ``size`` (the smallest lab laptop screen by default) to ``folder``."""
     os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
     from PySide6.QtWidgets import QApplication
 
@@ -41,7 +42,7 @@ def render_all(folder: Path) -> list[Path]:
         if stop.value is not None:
             project.set_diagnosis(stop.value)
     window = MainWindow(project, autosaver=Autosaver(folder / ".recovery"))
-    window.resize(1400, 860)
+    window.resize(*size)
     window.show()
     window.fit_panel.show_latest_result()
     shots = []
@@ -66,5 +67,7 @@ def render_all(folder: Path) -> list[Path]:
 
 
 if __name__ == "__main__":
-    for p in render_all(Path(sys.argv[1] if len(sys.argv) > 1 else "docs/screenshots")):
+    args = sys.argv[1:]
+    w, _, h = (args[1] if len(args) > 1 else "1280x800").partition("x")
+    for p in render_all(Path(args[0] if args else "docs/screenshots"), (int(w), int(h))):
         print(p)

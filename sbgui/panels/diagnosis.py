@@ -36,7 +36,7 @@ from ..components.curves import frequency_grid, model_curves
 from ..components.results import DiagnosisView
 from ..project import Project, ProjectError
 from ..workers import DiagnosisJob, DiagnosisUpdate, start
-from .plots import recording_color
+from .plots import LEGEND_BRUSH, TEXT_COLOR, frequency_axes, recording_color, style_plot
 
 __all__ = ["DiagnosisPanel"]
 
@@ -144,11 +144,13 @@ class DiagnosisPanel(QWidget):
         b = model_curves(before, grid)
         a = None if after is None else model_curves(after, grid)
         for col, name in enumerate(before.sensor_names):
-            plot = self.before_after.addPlot(row=col, col=0, title=f"{name}: before / after")
-            plot.setLogMode(y=True)
+            plot = self.before_after.addPlot(row=col, col=0, axisItems=frequency_axes())
+            style_plot(plot, f"{name}: |T| = |a_{name} / a_reference|, before / after")
+            plot.setLogMode(x=True, y=True)
             plot.showGrid(x=True, y=True, alpha=0.25)
-            plot.setLabel("bottom", "frequency", units="Hz")
-            plot.addLegend(offset=(-5, 5))
+            plot.setLabel("bottom", "frequency", units="Hz", color=TEXT_COLOR)
+            plot.setLabel("left", "|T|", color=TEXT_COLOR)
+            plot.addLegend(offset=(-5, 5), brush=LEGEND_BRUSH, labelTextColor=TEXT_COLOR)
             for k, e in enumerate(project.recordings):
                 if name in e.recording.channel_names:
                     plot.plot(e.recording.frequency_hz, np.abs(e.recording.transmissibility(name)),

@@ -36,7 +36,7 @@ from ..components.fit_setup import FitParameterRow, GASettings
 from ..components.results import FitRecord
 from ..project import Project
 from ..workers import FitJob, FitUpdate, start
-from .plots import ResponsePlots
+from .plots import TEXT_COLOR, ResponsePlots, style_plot
 
 __all__ = ["FitPanel", "PARAMETER_COLUMNS"]
 
@@ -125,10 +125,11 @@ class FitPanel(QWidget):
         lv.addWidget(self.results, 2)
         lv.addWidget(self.apply_button)
 
-        self.convergence = pg.PlotWidget(title="Convergence")
+        self.convergence = pg.PlotWidget()
         self.convergence.setBackground("w")
-        self.convergence.setLabel("bottom", "generation")
-        self.convergence.setLabel("left", "best cost")
+        style_plot(self.convergence.getPlotItem(), "Convergence: best cost per generation")
+        self.convergence.setLabel("bottom", "generation", color=TEXT_COLOR)
+        self.convergence.setLabel("left", "best cost (objective)", color=TEXT_COLOR)
         self.convergence.setLogMode(y=True)
         self.convergence.showGrid(x=True, y=True, alpha=0.3)
         self.convergence_curve = self.convergence.plot(pen=pg.mkPen("#1565c0", width=2),
@@ -141,7 +142,7 @@ class FitPanel(QWidget):
         split = QSplitter(Qt.Orientation.Horizontal)
         split.addWidget(left)
         split.addWidget(right)
-        split.setSizes([520, 800])
+        split.setSizes([610, 670])
         layout = QHBoxLayout(self)
         layout.addWidget(split)
 

@@ -38,13 +38,14 @@ from ..components.curves import (
 )
 from ..project import Project
 
-__all__ = ["ResponsePlots", "recording_color"]
+__all__ = ["ResponsePlots", "recording_color", "style_plot", "frequency_axes",
+           "LEGEND_BRUSH", "TEXT_COLOR"]
 
 PALETTE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2",
            "#17becf", "#bcbd22", "#7f7f7f")
 MODEL_PEN = pg.mkPen("k", width=2)
 PREVIEW_PEN = pg.mkPen("#c62828", width=2, style=Qt.PenStyle.DashLine)
-BAND_BRUSH = pg.mkBrush(255, 80, 80, 50)
+BAND_BRUSH = pg.mkBrush(255, 80, 80, 30)
 TEXT_COLOR = "#202020"
 LEGEND_BRUSH = pg.mkBrush(255, 255, 255, 210)
 
@@ -57,14 +58,33 @@ class FrequencyAxis(pg.AxisItem):
     """Bottom axis that labels a log frequency axis with plain numbers (20, not 2·10¹)."""
 
     def logTickStrings(self, values, scale, spacing):  # noqa: N802 (pyqtgraph API)
-        return [f"{10.0 ** v * scale:g}" for v in values]
+        numbers = [10.0 ** v * scale for v in values]
+        if len(numbers) <= 6:
+            return [f"{x:g}" for x in numbers]
+        # many ticks (more than a decade): label 1, 2, 3, 5 x 10^k, the rest stay marks
+        return [f"{x:g}" if round(x / 10 ** math.floor(math.log10(x)), 6) in (1, 2, 3, 5)
+                else "" for x in numbers]
+
+
+def style_plot(plot: pg.PlotItem, title: str | None = None) -> None:
+    """Dark, legible title and axes (pyqtgraph's default grey is hard to read)."""
+    if title is not None:
+        plot.setTitle(title, color=TEXT_COLOR, size="10pt")
+    for side in ("left", "bottom"):
+        axis = plot.getAxis(side)
+        axis.setTextPen(TEXT_COLOR)
+        axis.setPen("#606060")
+        axis.label.setDefaultTextColor(pg.mkColor(TEXT_COLOR))
+
+
+def frequency_axes() -> dict[str, pg.AxisItem]:
+    """Axis items for ``addPlot(axisItems=...)`` with readable log labels."""
+    return {"bottom": FrequencyAxis("bottom"), "left": FrequencyAxis("left")}
 
 
 def _new_plot(layout: pg.GraphicsLayoutWidget, row: int, col: int, title: str,
               left: str, units: str | None = None) -> pg.PlotItem:
-    plot = layout.addPlot(row=row, col=col,
-                          axisItems={"bottom": FrequencyAxis("bottom"),
-                                     "left": FrequencyAxis("left")})
+    plot = layout.addPlot(row=row, col=col, axisItems=frequency_axes())
     plot.setTitle(title, color=TEXT_COLOR, size="10pt")
     plot.showGrid(x=True, y=True, alpha=0.25)
     for side in ("left", "bottom"):
@@ -95,6 +115,9 @@ def _side_legend(view: pg.GraphicsLayoutWidget, plot: pg.PlotItem, column: int
     view.ci.addItem(legend, row=0, col=column)
     view.ci.layout.setAlignment(legend, Qt.AlignmentFlag.AlignTop | Qt.AlignmentFlag.AlignLeft)
     view.ci.layout.setColumnStretchFactor(column, 0)
+    # a hidden page has no font metrics yet: reserve room for names like "shaker_0p1ms"
+    longest = max((len(item.name()) for item in plot.listDataItems() if item.name()), default=5)
+    view.ci.layout.setColumnMinimumWidth(column, 40 + 8 * longest)
     plot.legend = legend
     return legend
 
@@ -286,7 +309,14 @@ class ResponsePlots(QWidget):
                 self._curve(ph, f"{name}.phase/model", MODEL_PEN)
                 self._curve(ph, f"{name}.phase/preview", PREVIEW_PEN)
         sensors = damper.sensor_names
-        if sensors:
+        if sensors and self._compact:
+            # the fit's live view is narrow: a small legend (model, fit) in the empty lower
+            # left of the first plot; the recordings' colours are those of the list
+            first = self.plots[f"{sensors[0]}.magnitude"]
+            legend = first.addLegend(offset=(5, -5), brush=LEGEND_BRUSH,
+                                     labelTextColor=TEXT_COLOR, verSpacing=-6)
+            legend.addItem(self._items[f"{sensors[0]}.magnitude/model"], "model")
+        elif sensors:
             _side_legend(self.transmissibility_view, self.plots[f"{sensors[0]}.magnitude"],
                          len(sensors))
         if not self._compact:
