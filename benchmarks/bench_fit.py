@@ -10,6 +10,10 @@ Reference: :func:`scipy.optimize.differential_evolution` with its defaults (one
 individual per cost call, ``updating="immediate"``, L-BFGS-B polish), stopped as soon as
 it reaches the cost of sbcore's fit (or at its own convergence).
 
+The linear evaluator computes populations with
+:func:`sbcore.response.population_response_for` (no damper variant built); the script
+also times that path against building the P dampers.
+
 Run: ``python benchmarks/bench_fit.py``.  Prints figures and ratios measured in this
 process; nothing is asserted.
 """
@@ -118,6 +122,25 @@ def main() -> None:
     print("objective throughput")
     print(f"  population of 30 per call  {vec:10,.0f} evaluations/s")
     print(f"  one per call               {one:10,.0f} evaluations/s   (ratio {vec / one:.1f})")
+    # --- the fast population path against building P damper variants --------------
+    from sbcore.response import population_response, population_response_for
+
+    X = layout.to_physical(Z)
+    names, V = layout.value_matrix(X, 0)
+    reps = 50
+    t0 = time.perf_counter()
+    for _ in range(reps):
+        slow = population_response(layout.population_dampers(X)[0], FREQS_HZ)
+    t_slow = (time.perf_counter() - t0) / reps
+    t0 = time.perf_counter()
+    for _ in range(reps):
+        fast = population_response_for(layout.damper, names, V, FREQS_HZ)
+    t_fast = (time.perf_counter() - t0) / reps
+    same = all(np.array_equal(fast.acceleration[k], slow.acceleration[k]) for k in slow.acceleration)
+    print("linear population of 30 (one recording grid)")
+    print(f"  building dampers + population_response   {t_slow * 1e3:8.3f} ms")
+    print(f"  population_response_for (shared blocks)  {t_fast * 1e3:8.3f} ms   "
+          f"(speed-up {t_slow / t_fast:.1f} x, identical results: {same})")
     print("ratios (sbcore / differential_evolution)")
     print(f"  evaluations/s  {evals_sb / t_sb / (count[0] / t_de):6.1f} x")
     print(f"  wall time      {t_sb / t_de:6.3f}   (speed-up {t_de / t_sb:.1f} x)")
