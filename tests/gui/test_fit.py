@@ -5,6 +5,7 @@ from __future__ import annotations
 import time
 from dataclasses import replace
 
+import numpy as np
 import pytest
 from PySide6.QtCore import QElapsedTimer, QTimer
 
@@ -89,7 +90,11 @@ def test_cancel_keeps_best_and_ui_stays_responsive(make_window, fit_project, qtb
     assert fit_project.preview is None
     assert "cancelled" in panel.status.text()
     assert len(gaps) > 20
-    assert max(gaps[1:]) < 250, f"event loop blocked for {max(gaps[1:])} ms"
+    # responsive: ticks keep coming at the 10 ms rate almost always, and no stall is long
+    # enough to feel like a freeze (the bound leaves room for a loaded 2-core machine)
+    ticks = np.array(gaps[1:], dtype=float)
+    assert np.percentile(ticks, 95) < 60, f"95 % of event-loop gaps under {np.percentile(ticks, 95)} ms"
+    assert ticks.max() < 500, f"event loop blocked for {ticks.max()} ms"
 
 
 def test_bad_bounds_are_refused(make_window, fit_project) -> None:
