@@ -161,3 +161,20 @@ def test_paper_table_nonlinear_rows(tmp_path):
     text = path.read_text()
     assert text.splitlines()[0].endswith(f"{K3},{K3}_se")
     assert text.count("nonlinear") == 2
+
+
+def test_cli_nonlinear(tmp_path):
+    import json
+    from pathlib import Path
+
+    from sbcore.cli import main
+
+    root = Path(__file__).resolve().parents[2] / "sample_data"
+    out = tmp_path / "fit.json"
+    rc = main(["fit", str(root / "sample_half_model.json"), str(root / "cam_1p5mm.csv"),
+               "--out", str(out), "--nonlinear", "--seed", "1", "--population", "4",
+               "--generations", "1", "--band", "7:10", "--quiet"])
+    assert rc == 0
+    d = json.loads(out.read_text())
+    assert d["model_kind"] == "harmonic_balance" and d["nonconverged_points"] == 0
+    assert {K3, FS} <= set(d["parameters"]) and d["parameters"][K3] < 0
