@@ -227,6 +227,11 @@ class Diagnoser:
         self._stop = True
 
     @property
+    def outcome(self) -> Diagnosis | None:
+        """The diagnosis once finished, ``None`` while running or after a cancel."""
+        return self._result
+
+    @property
     def result(self) -> Diagnosis:
         if self._result is None:
             raise RuntimeError("the diagnosis has not finished; iterate it first")
