@@ -94,7 +94,7 @@ class DiagnosisJob:
     def run(self) -> Generator[DiagnosisUpdate, None, DiagnosisView | None]:
         for p in self.diagnoser:
             yield DiagnosisUpdate(str(p.stage), float(p.fraction), str(p.message))
-        result = self.diagnoser._result  # noqa: SLF001 (None when cancelled)
+        result = self.diagnoser.outcome  # None when cancelled
         return None if result is None or result.cancelled else diagnosis_view(result)
 
 
