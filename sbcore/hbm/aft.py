@@ -27,6 +27,7 @@ __all__ = [
     "cubic_forces",
     "tanh_friction_forces",
     "jenkins_forces",
+    "jenkins_forces_sequential",
     "to_complex",
     "from_complex",
 ]
@@ -157,10 +158,66 @@ def tanh_friction_forces(
     return GroupForces(basis.P @ f, dF_da, dF_dv, dF_dOmega)
 
 
+def _clamp(v, vi, lo, loi, hi, hii):
+    """clamp(v, lo, hi) and the index of the value it returns (bounds win ties)."""
+    below = v <= lo
+    above = ~below & (v >= hi)
+    out = np.where(below, lo, np.where(above, hi, v))
+    idx = np.where(below, loi, np.where(above, hii, vi))
+    return out, idx
+
+
 def jenkins_forces(
     basis: FourierBasis, a: np.ndarray, stiffness: np.ndarray, slip: np.ndarray
 ) -> GroupForces:
-    """Jenkins elements (spring k in series with a slider of force F_s), marched over time.
+    """Jenkins elements (spring k in series with a slider of force F_s) over one period.
+
+    In terms of the slider position z = x - f / k the element is the play operator
+    z_j = clamp(z_{j-1}, x_j - X_s, x_j + X_s), X_s = F_s / k.  The slider starts at the mean
+    of x (z = a0, clamped at the first sample) and the march runs over two periods, of which
+    the second is kept: the periodic state once the element has slipped, the centred stuck
+    state otherwise.  A composition of clamps is a clamp, so the march is evaluated as a
+    prefix scan of clamp intervals (log2 N vectorised steps instead of 2N sequential ones)
+    with, for every sample, the sample r(j) whose bound the slider last sat on: the force is
+    k (x_j - z_j) and its derivative k (E_j - E_r(j)) (k (E_j - e_0) while stuck since the
+    start).  Identical to the sequential march (:func:`jenkins_forces_sequential`) to
+    round-off.
+    """
+    E = basis.E
+    N, nc = E.shape
+    m = a.shape[1]
+    k = np.asarray(stiffness, float)
+    Xs = np.asarray(slip, float) / k
+    x = E @ a  # (N, m)
+    lo, hi = x - Xs, x + Xs
+    loi = np.broadcast_to(np.arange(N)[:, None], (N, m)).copy()
+    hii = loi.copy()
+    shift = 1
+    while shift < N:  # inclusive Hillis--Steele scan: P_j = S_j o P_{j - shift}
+        Al, Au, Ali, Aui = lo[:-shift], hi[:-shift], loi[:-shift], hii[:-shift]
+        Bl, Bu, Bli, Bui = lo[shift:], hi[shift:], loi[shift:], hii[shift:]
+        nl, nli = _clamp(Al, Ali, Bl, Bli, Bu, Bui)
+        nu, nui = _clamp(Au, Aui, Bl, Bli, Bu, Bui)
+        lo = np.concatenate([lo[:shift], nl])
+        hi = np.concatenate([hi[:shift], nu])
+        loi = np.concatenate([loi[:shift], nli])
+        hii = np.concatenate([hii[:shift], nui])
+        shift *= 2
+    mean_idx = np.full(m, -1)
+    z0, i0 = _clamp(a[0], mean_idx, lo[-1], loi[-1], hi[-1], hii[-1])  # after the first period
+    z, idx = _clamp(z0[None, :], i0[None, :], lo, loi, hi, hii)
+    fs = k * (x - z)
+    Eext = np.vstack([E, np.eye(nc)[:1]])  # row -1: the mean (slider still at a0)
+    gs = k[None, :, None] * (E[:, None, :] - Eext[idx])  # (N, m, nc)
+    F = basis.P @ fs
+    dF = np.tensordot(basis.P, gs, axes=(1, 0)).transpose(1, 0, 2)
+    return GroupForces(F, dF, None, None)
+
+
+def jenkins_forces_sequential(
+    basis: FourierBasis, a: np.ndarray, stiffness: np.ndarray, slip: np.ndarray
+) -> GroupForces:
+    """Jenkins elements marched sample by sample (reference for :func:`jenkins_forces`).
 
     The slider starts at the mean of x (force k (x(0) - a0), clipped to +-F_s); the march runs
     over two periods and the second is kept, which is the periodic state once the element has

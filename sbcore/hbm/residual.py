@@ -23,6 +23,7 @@ from .aft import (
     jenkins_forces,
     tanh_friction_forces,
 )
+from .describing import describing_group_forces
 from .system import (
     DEFAULT_FRICTION_REGULARISATION,
     CoulombFriction,
@@ -96,12 +97,25 @@ class HarmonicProblem:
         Number of harmonics H (>= 1).
     samples : int or None
         Time samples per period of the AFT; default :func:`sbcore.hbm.aft.default_time_samples`.
+        Unused by the closed-form describing functions.
+    exact_describing_function : bool
+        With ``harmonics=1`` (the default ``True``) evaluate every element from its closed-form
+        describing function (:mod:`sbcore.hbm.describing`): the exact single-harmonic
+        Galerkin forces and Jacobian, without AFT sampling error and much faster.  ``False``
+        keeps the AFT at H = 1 too.  Ignored for H > 1 (always AFT).
+
+    Attributes
+    ----------
+    closed_form : bool
+        True when the closed-form describing functions are in use.
     """
 
-    def __init__(self, system: System, harmonics: int, samples: int | None = None) -> None:
+    def __init__(self, system: System, harmonics: int, samples: int | None = None, *,
+                 exact_describing_function: bool = True) -> None:
         self.system = system
         self.basis = FourierBasis.create(harmonics, samples)
         self.H = self.basis.harmonics
+        self.closed_form = bool(exact_describing_function) and self.H == 1
         self.n = system.n
         self.nc = 2 * self.H + 1
         self.size = self.nc * self.n
@@ -150,7 +164,9 @@ class HarmonicProblem:
         out = []
         for g in self.groups:
             a = Q @ g.W.T
-            if g.kind == "cubic":
+            if self.closed_form:
+                gf = describing_group_forces(g.kind, a, omega, g.p1, g.p2)
+            elif g.kind == "cubic":
                 gf = cubic_forces(self.basis, a, g.p1)
             elif g.kind == "friction":
                 gf = tanh_friction_forces(self.basis, a, omega, g.p1, g.p2)
