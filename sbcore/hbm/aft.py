@@ -34,8 +34,13 @@ __all__ = [
 
 
 def default_time_samples(harmonics: int) -> int:
-    """Default number of time samples per period: a power of two >= max(64, 8 H)."""
-    return int(2 ** np.ceil(np.log2(max(64, 8 * harmonics))))
+    """Default number of time samples per period: a power of two >= max(256, 32 H).
+
+    The Jenkins sliders' force has kinks at the slip onsets, so its sampled Fourier
+    coefficients converge only as 1/N^2 (two-arm damper benchmark, H = 5: 2e-3 relative at
+    N = 64, 1.2e-4 at 256); the vectorised march makes 256 samples cheap.
+    """
+    return int(2 ** np.ceil(np.log2(max(256, 32 * harmonics))))
 
 
 @dataclass(frozen=True)

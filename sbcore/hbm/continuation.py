@@ -40,7 +40,8 @@ def iter_continuation(system: System, omega_start: float, omega_end: float, harm
                       samples: int | None = None, step: float = 0.02, max_step: float = 0.1,
                       min_step: float = 1e-5, max_points: int = 2000, tol: float = DEFAULT_TOLERANCE,
                       stability: bool = True, initial: np.ndarray | None = None,
-                      x_scale: float | None = None) -> Iterator[Solution]:
+                      x_scale: float | None = None,
+                      exact_describing_function: bool = True) -> Iterator[Solution]:
     """Yield solution points along the forced-response path from omega_start to omega_end.
 
     Parameters
@@ -66,6 +67,9 @@ def iter_continuation(system: System, omega_start: float, omega_end: float, harm
         Initial guess at omega_start (default: linear response).
     x_scale : float or None
         Scale of the coefficients; default the peak linear response amplitude over the sweep.
+    exact_describing_function : bool
+        With ``harmonics=1`` use the closed-form describing functions (default) instead of
+        the AFT (see :class:`sbcore.hbm.HarmonicProblem`).
 
     Yields
     ------
@@ -74,7 +78,8 @@ def iter_continuation(system: System, omega_start: float, omega_end: float, harm
         or ``max_points`` was reached.
     """
     system = resolve_system(system, omega_start)
-    problem = HarmonicProblem(system, harmonics, samples)
+    problem = HarmonicProblem(system, harmonics, samples,
+                              exact_describing_function=exact_describing_function)
     direction = 1.0 if omega_end >= omega_start else -1.0
     xs = _x_scale(system, problem, omega_start, omega_end) if x_scale is None else float(x_scale)
     ws = abs(omega_end - omega_start) or abs(omega_start) or 1.0

@@ -272,6 +272,7 @@ def nonlinear_frequency_response(
     tol: float = DEFAULT_TOLERANCE,
     max_iter: int = 30,
     keep_coefficients: bool = False,
+    exact_describing_function: bool = True,
 ) -> NonlinearResponse:
     """Nonlinear steady-state response of ``damper`` at ``freqs_hz`` in the sweep's order.
 
@@ -290,13 +291,16 @@ def nonlinear_frequency_response(
     nonlinearity : Nonlinearity or sequence
         :class:`StrandFriction`, :class:`CubicStiffness`, :class:`FrictionDamping`.
     harmonics : int
-        1 = describing function (fast); more harmonics by AFT.
+        1 = describing function (fast, closed form); more harmonics by AFT.
     samples : int or None
-        AFT time samples per period (default: 64 or 8 H).
+        AFT time samples per period (default :func:`sbcore.hbm.aft.default_time_samples`);
+        unused at H = 1 with the closed form.
     tol, max_iter : float, int
         Newton tolerance on ||R|| / ||F|| and iteration limit per frequency.
     keep_coefficients : bool
         Also return the harmonic coefficients (n, 2H+1, dofs).
+    exact_describing_function : bool
+        At H = 1, the closed-form describing functions (default) rather than the AFT.
 
     Returns
     -------
@@ -313,7 +317,8 @@ def nonlinear_frequency_response(
     scaled = System(system.M, system.K, system.C, system.D, system.force * acc[0], system.elements)
     system = resolve_system(scaled, w[0])
     system = System(system.M, system.K, system.C, system.D, system.force / acc[0], system.elements)
-    problem = HarmonicProblem(system, harmonics, samples)
+    problem = HarmonicProblem(system, harmonics, samples,
+                              exact_describing_function=exact_describing_function)
     unit_fex = problem.fex.copy()
     n, nc = problem.n, problem.nc
     q1 = np.zeros((len(f), n), dtype=complex)

@@ -105,16 +105,17 @@ def jenkins_describing(X: np.ndarray, stiffness: np.ndarray, slip: np.ndarray
     Fs = np.asarray(slip, float)
     Xs = Fs / k
     slipping = (X > Xs) | (Fs <= 0)
-    Xp = np.where(slipping & (X > 0), X, 1.0)
-    u = np.where(slipping, np.clip(Xs / Xp, 0.0, 1.0), 0.0)
+    Xp = np.where(X > 0, X, np.inf)  # X = 0 only matters when stuck, or for F_s = 0 (nu = 0)
+    u = np.minimum(Xs / Xp, 1.0)
+    q = np.sqrt(u * (1.0 - u))  # sin(beta) / 2
     beta = np.arccos(1.0 - 2.0 * u)
-    re = np.where(slipping, k / np.pi * (beta - 0.5 * np.sin(2.0 * beta)), k)
-    im = np.where(slipping, 4.0 * Fs / (np.pi * Xp) * (1.0 - u), 0.0)
-    # d Re/dX = -(8 k X_s / (pi X^2)) sqrt(u (1 - u)),  d Im/dX = (4 F_s / (pi X^2)) (2u - 1)
-    dre = -8.0 * k * Xs / (np.pi * Xp**2) * np.sqrt(u * (1.0 - u))
-    dim = 4.0 * Fs / (np.pi * Xp**2) * (2.0 * u - 1.0)
-    mu = np.where(slipping & (X > 0), (dre + 1j * dim) / Xp, 0.0)
-    return re + 1j * im, mu
+    re = k / np.pi * (beta - 2.0 * q * (1.0 - 2.0 * u))  # sin(2 beta) / 2 = 2 q (1 - 2u)
+    im = 4.0 * Fs / (np.pi * Xp) * (1.0 - u)
+    # d Re/dX = -(8 k X_s / (pi X^2)) q,  d Im/dX = (4 F_s / (pi X^2)) (2u - 1); mu = (..) / X
+    c = 4.0 * Fs / (np.pi * Xp**3)
+    nu = np.where(slipping, re + 1j * im, k)
+    mu = np.where(slipping, c * (-2.0 * q + 1j * (2.0 * u - 1.0)), 0.0)
+    return nu, mu
 
 
 def cubic_describing(a: np.ndarray, k3: np.ndarray) -> GroupForces:

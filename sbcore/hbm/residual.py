@@ -124,7 +124,7 @@ class HarmonicProblem:
         fex[1] = system.force.real
         fex[2] = -system.force.imag
         self.fex = fex.reshape(-1)
-        self._dcache: dict[float, np.ndarray] = {}
+        self._lin_cache: tuple[float, np.ndarray, np.ndarray] | None = None
 
     # -- linear part -------------------------------------------------------------------
     def _D(self, w: float) -> np.ndarray:
@@ -206,14 +206,20 @@ class HarmonicProblem:
 
     def evaluate(self, X: np.ndarray, omega: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Residual R (size,), dR/dX (size, size) and dR/dOmega (size,)."""
-        S = self.linear_matrix(omega)
-        dS = self.linear_matrix(omega, derivative=True)
+        S, dS = self._linear_pair(omega)
         if self.groups:
             F, J, dFw = self.nonlinear(X, omega)
         else:
             F, J, dFw = 0.0, 0.0, 0.0
         R = S @ X + F - self.fex
         return R, S + J, dS @ X + dFw
+
+    def _linear_pair(self, omega: float) -> tuple[np.ndarray, np.ndarray]:
+        # S and dS/dOmega of the last frequency (Newton evaluates many times at one Omega)
+        key = float(omega)
+        if self._lin_cache is None or self._lin_cache[0] != key:
+            self._lin_cache = (key, self.linear_matrix(key), self.linear_matrix(key, derivative=True))
+        return self._lin_cache[1], self._lin_cache[2]
 
     def linear_guess(self, omega: float) -> np.ndarray:
         """Coefficients (size,) of the linear response (no nonlinear elements) at ``omega``."""

@@ -65,7 +65,7 @@ def newton(problem: HarmonicProblem, omega: float, x0: np.ndarray, *, tol: float
 
 def solve(system: System, omega: float, harmonics: int = 1, *, initial: np.ndarray | None = None,
           samples: int | None = None, tol: float = DEFAULT_TOLERANCE, max_iter: int = 40,
-          stability: bool = False) -> Solution:
+          stability: bool = False, exact_describing_function: bool = True) -> Solution:
     """Periodic forced response at one frequency by harmonic balance.
 
     Parameters
@@ -85,6 +85,9 @@ def solve(system: System, omega: float, harmonics: int = 1, *, initial: np.ndarr
         Newton iteration limit.
     stability : bool
         Also evaluate Hill stability.
+    exact_describing_function : bool
+        With ``harmonics=1`` use the closed-form describing functions (default) instead of
+        the AFT (see :class:`HarmonicProblem`).
 
     Returns
     -------
@@ -92,7 +95,8 @@ def solve(system: System, omega: float, harmonics: int = 1, *, initial: np.ndarr
         ``converged`` is False (and ``residual`` tells by how much) when Newton failed.
     """
     system = resolve_system(system, omega)
-    problem = HarmonicProblem(system, harmonics, samples)
+    problem = HarmonicProblem(system, harmonics, samples,
+                              exact_describing_function=exact_describing_function)
     x0 = problem.linear_guess(omega) if initial is None else np.asarray(initial, float).reshape(-1)
     res = newton(problem, omega, x0, tol=tol, max_iter=max_iter)
     stable = None
