@@ -7,8 +7,10 @@ element), excited by a cam (e = 0.75 mm, base acceleration omega^2 e) at 49 freq
 *both* methods use its equivalent viscous damping at each excitation frequency,
 C_eq = D(Omega)/Omega (exact for the fundamental of a linear system): the same system.
 
-Harmonic balance: Newton frequency by frequency from the previous point, H = 1 and H = 5,
-a HarmonicProblem built per point for its C_eq (included in the time).
+Harmonic balance: Newton frequency by frequency from the previous point, H = 1 (closed-form
+describing functions, :mod:`sbcore.hbm.describing`) and H = 5 (AFT, default samples
+:func:`sbcore.hbm.aft.default_time_samples`), a HarmonicProblem built per point for its C_eq
+(included in the time).
 Time integration (:func:`sbcore.hbm.timeint.periodic_steady_state`): Newmark average
 acceleration with the exact return mapping of the sliders, from the linear response with
 stuck sliders, period by period until the fundamental changes by < 1e-7 per period for two
@@ -40,6 +42,7 @@ import numpy as np
 
 from sbcore import hbm
 from sbcore.hbm import damper as hd
+from sbcore.hbm.aft import default_time_samples
 from sbcore.hbm.residual import HarmonicProblem
 from sbcore.hbm.solve import newton
 from sbcore.hbm.timeint import (
@@ -116,8 +119,10 @@ def main() -> None:
     for H in (1, 5):
         runs = [hb_sweep(s, w, acc, H) for _ in range(max(args.repeat, 1))]
         hb[H] = (runs[0][0], min(r[1] for r in runs))
-        print(f"HB H={H}: {hb[H][1]:.3f} s for 49 points ({1e3 * hb[H][1] / 49:.1f} ms/point, "
-              f"best of {len(runs)})")
+        how = "closed-form describing functions" if H == 1 else \
+            f"AFT, {default_time_samples(H)} samples"
+        print(f"HB H={H} ({how}): {hb[H][1]:.3f} s for 49 points "
+              f"({1e3 * hb[H][1] / 49:.2f} ms/point, best of {len(runs)})")
     for H in (1, 5):  # the production path with the hysteretic law itself, for information
         t0 = time.perf_counter()
         hd.nonlinear_frequency_response(d, f, acc, friction, harmonics=H)

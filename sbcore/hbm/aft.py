@@ -34,13 +34,14 @@ __all__ = [
 
 
 def default_time_samples(harmonics: int) -> int:
-    """Default number of time samples per period: a power of two >= max(256, 32 H).
+    """Default number of time samples per period: a power of two >= max(128, 16 H).
 
     The Jenkins sliders' force has kinks at the slip onsets, so its sampled Fourier
-    coefficients converge only as 1/N^2 (two-arm damper benchmark, H = 5: 2e-3 relative at
-    N = 64, 1.2e-4 at 256); the vectorised march makes 256 samples cheap.
+    coefficients converge only as 1/N^2 (two-arm damper benchmark, H = 5: 2.1e-3 relative to
+    N = 4096 at N = 64, 4.5e-4 at 128, 1.2e-4 at 256, at +12 % / +40 % of the sweep time with
+    the vectorised march); 128 is the compromise.
     """
-    return int(2 ** np.ceil(np.log2(max(256, 32 * harmonics))))
+    return int(2 ** np.ceil(np.log2(max(128, 16 * harmonics))))
 
 
 @dataclass(frozen=True)
