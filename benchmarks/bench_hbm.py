@@ -43,6 +43,7 @@ import numpy as np
 from sbcore import hbm
 from sbcore.hbm import damper as hd
 from sbcore.hbm.aft import default_time_samples
+from sbcore.hbm.reference import steady_state
 from sbcore.hbm.residual import HarmonicProblem
 from sbcore.hbm.solve import newton
 from sbcore.hbm.timeint import (
@@ -103,6 +104,9 @@ def main() -> None:
     ap.add_argument("--ti-points", type=int, default=7,
                     help="points spread over the band integrated in time, plus the resonances")
     ap.add_argument("--repeat", type=int, default=3, help="HB sweeps timed (best is kept)")
+    ap.add_argument("--solve-ivp-points", type=int, default=1,
+                    help="resonance points also integrated with scipy's solve_ivp (LSODA), the "
+                         "straightforward reference; 0 skips it (each takes 10-30 s)")
     args = ap.parse_args()
     d = two_arm(args.elements)
     friction = (hd.StrandFriction("large", 0.5, 0.05), hd.StrandFriction("small", 0.5, 0.05))
@@ -190,6 +194,29 @@ def main() -> None:
               f"-> time integration / HB = {t_eq / hb[H][1]:.0f}x")
         print(f"     converged time integration (N={STEPS[-1]}, rtol_steady=1e-7): "
               f"{t_conv:.1f} s -> {t_conv / hb[H][1]:.0f}x")
+    if args.solve_ivp_points:
+        solve_ivp_reference(s, w, acc, rows, hb, y_hb, ref, idx, peaks[: args.solve_ivp_points])
+
+
+def solve_ivp_reference(s, w, acc, rows, hb, y_hb, ref, idx, points) -> None:
+    """The straightforward reference: scipy's solve_ivp (LSODA) to steady state per point,
+    with its tolerances loosened until it is no more accurate than the harmonic balance."""
+    print("straightforward reference: scipy solve_ivp (LSODA, slider states as ODE states) "
+          "at the resonance point(s), tolerances matched to each HB's accuracy:")
+    for j in points:
+        i = int(np.flatnonzero(idx == j)[0])
+        sj = point_system(s, w[j], acc[j])
+        for H in (1, 5):
+            e_hb = float(np.max(np.abs(y_hb[H][j] - ref[i]) / np.abs(ref[i])))
+            tol = 10 ** np.floor(np.log10(max(e_hb, 1e-6)))  # coarsest decade not above e_hb
+            t0 = time.perf_counter()
+            st = steady_state(sj, w[j], method="LSODA", rtol=tol, rtol_steady=tol, max_periods=400)
+            t_ivp = time.perf_counter() - t0
+            e_ivp = float(np.max(np.abs(rows @ st.harmonic(1) - ref[i]) / np.abs(ref[i])))
+            per_point = hb[H][1] / 49
+            print(f"  {w[j] / (2 * np.pi):.1f} Hz, H={H}: HB error {e_hb:.1e} in {1e3 * per_point:.2f} ms; "
+                  f"solve_ivp rtol={tol:.0e}: error {e_ivp:.1e} in {t_ivp:.1f} s "
+                  f"-> solve_ivp / HB = {t_ivp / per_point:.0f}x")
 
 if __name__ == "__main__":
     main()
