@@ -52,7 +52,12 @@ from .spec import NONLINEAR_KEYS, FitParameter, ParameterLayout, is_nonlinear_na
 if TYPE_CHECKING:
     from ..recordings import SteppedSine
 
-__all__ = ["HarmonicBalanceEvaluator", "default_nonlinear_free", "nonlinear_elements"]
+__all__ = [
+    "HarmonicBalanceEvaluator",
+    "default_nonlinear_free",
+    "nonlinear_elements",
+    "population_nonlinear_response",
+]
 
 FORCE = "force"
 
@@ -173,43 +178,11 @@ class HarmonicBalanceEvaluator:
         rows: np.ndarray | None,
         bad: np.ndarray,
     ) -> dict[str, np.ndarray]:
-        from ..response import population_response
-
-        n = rec.frequency_hz.size
-        P = len(dampers)
-        names = list(dampers[0].sensor_names) + [FORCE]
-        ch = {k: np.full((P, n), np.nan, dtype=complex) for k in names}
-        idx = np.arange(n) if rows is None else np.asarray(rows, dtype=int)
-        if idx.size == 0:
-            return ch
-        f = np.asarray(rec.frequency_hz, dtype=float)[idx]
-        a0 = np.asarray(rec.base_acc_amp_m_s2, dtype=float)[idx]
-        linear = [p for p in range(P) if not elements[p]]
-        if linear:
-            resp = population_response([dampers[p] for p in linear], f)
-            for j, p in enumerate(linear):
-                for k, v in resp.acceleration.items():
-                    ch[k][p, idx] = v[j]
-                ch[FORCE][p, idx] = resp.force[j]
-        cache: dict[tuple[int, tuple[Nonlinearity, ...]], dict[str, np.ndarray]] = {}
-        for p in range(P):
-            if not elements[p]:
-                continue
-            key = (id(dampers[p]), elements[p])
-            if key not in cache:
-                res = nonlinear_frequency_response(
-                    dampers[p], f, a0, elements[p], harmonics=self.harmonics, tol=self.tol,
-                    max_iter=self.max_iter, samples=self.samples)
-                self._stats["sweeps"] = self.sweeps + 1
-                ok = np.asarray(res.converged, dtype=bool)
-                got = {k: np.where(ok, v, np.nan) for k, v in res.acceleration.items()}
-                got[FORCE] = np.where(ok, res.force, np.nan)
-                got["_bad"] = np.array([np.count_nonzero(~ok)])
-                cache[key] = got
-            got = cache[key]
-            for k in names:
-                ch[k][p, idx] = got[k]
-            bad[p] += int(got["_bad"][0])
+        ch, nonconverged, sweeps = population_nonlinear_response(
+            dampers, elements, rec, rows, harmonics=self.harmonics, tol=self.tol,
+            max_iter=self.max_iter, samples=self.samples)
+        self._stats["sweeps"] = self.sweeps + sweeps
+        bad += nonconverged
         return ch
 
     def __call__(
@@ -273,3 +246,81 @@ def _dampers(layout: ParameterLayout, X: np.ndarray, recording: int) -> list[Dam
             cache[key] = layout.damper_for(x, recording)
         out.append(cache[key])
     return out
+
+
+def population_nonlinear_response(
+    dampers: Sequence[Damper],
+    elements: Sequence[tuple[Nonlinearity, ...]],
+    rec: SteppedSine,
+    rows: np.ndarray | None = None,
+    *,
+    harmonics: int = 1,
+    tol: float = 1e-8,
+    max_iter: int = 30,
+    samples: int | None = None,
+) -> tuple[dict[str, np.ndarray], np.ndarray, int]:
+    """Responses of P dampers, each with its own nonlinear elements, to one recording.
+
+    Every member is solved at the recording's measured base acceleration, in its sweep
+    order, by :func:`sbcore.hbm.damper.nonlinear_frequency_response`; members without
+    nonlinear elements go through the linear engine in one call, and members sharing a
+    damper object and elements share one sweep.
+
+    Parameters
+    ----------
+    dampers : sequence of Damper (P,)
+    elements : sequence of tuple (P,)
+        Nonlinear elements of :mod:`sbcore.hbm.damper` of each member.
+    rec : SteppedSine
+    rows : ndarray of int, optional
+        Steps to compute (default all); the others are NaN.
+    harmonics, tol, max_iter, samples
+        Harmonic-balance settings.
+
+    Returns
+    -------
+    channels : dict
+        Channel name (sensor or ``"force"``) -> (P, n) complex response per unit base
+        acceleration; NaN at steps not computed or not converged (never silently used).
+    nonconverged : ndarray (P,)
+        Steps of each member whose Newton iteration did not converge.
+    sweeps : int
+        Nonlinear sweeps solved.
+    """
+    from ..response import population_response
+
+    n = rec.frequency_hz.size
+    P = len(dampers)
+    names = list(dampers[0].sensor_names) + [FORCE]
+    ch = {k: np.full((P, n), np.nan, dtype=complex) for k in names}
+    bad = np.zeros(P, dtype=int)
+    idx = np.arange(n) if rows is None else np.asarray(rows, dtype=int)
+    if idx.size == 0:
+        return ch, bad, 0
+    f = np.asarray(rec.frequency_hz, dtype=float)[idx]
+    a0 = np.asarray(rec.base_acc_amp_m_s2, dtype=float)[idx]
+    linear = [p for p in range(P) if not elements[p]]
+    if linear:
+        resp = population_response([dampers[p] for p in linear], f)
+        for j, p in enumerate(linear):
+            for k, v in resp.acceleration.items():
+                ch[k][p, idx] = v[j]
+            ch[FORCE][p, idx] = resp.force[j]
+    cache: dict[tuple[int, tuple[Nonlinearity, ...]], tuple[dict[str, np.ndarray], int]] = {}
+    for p in range(P):
+        if not elements[p]:
+            continue
+        key = (id(dampers[p]), tuple(elements[p]))
+        if key not in cache:
+            res = nonlinear_frequency_response(
+                dampers[p], f, a0, tuple(elements[p]), harmonics=harmonics, tol=tol,
+                max_iter=max_iter, samples=samples)
+            ok = np.asarray(res.converged, dtype=bool)
+            got = {k: np.where(ok, v, np.nan) for k, v in res.acceleration.items()}
+            got[FORCE] = np.where(ok, res.force, np.nan)
+            cache[key] = (got, int(np.count_nonzero(~ok)))
+        got, nbad = cache[key]
+        for k in names:
+            ch[k][p, idx] = got[k]
+        bad[p] += nbad
+    return ch, bad, len(cache)

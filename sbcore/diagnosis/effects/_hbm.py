@@ -3,7 +3,8 @@
 Each population member gets its own nonlinear elements; every recording is solved at
 its own measured base acceleration, in its sweep order, with
 :func:`sbcore.hbm.damper.nonlinear_frequency_response` (one harmonic: the describing
-function).  Steps not requested are returned as NaN (never used by the residuals).
+function).  Steps not requested, and steps that did not converge, are NaN (the objective
+penalises them).  The sweeps are those of :func:`sbcore.fitting.nonlinear.population_nonlinear_response`.
 """
 
 from __future__ import annotations
@@ -13,13 +14,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...hbm.damper import Nonlinearity, nonlinear_frequency_response
+from ...fitting.nonlinear import population_nonlinear_response
+from ...hbm.damper import Nonlinearity
 from ...model import Damper
 from ...recordings import SteppedSine
 
 __all__ = ["HarmonicBalanceEvaluator"]
-
-FORCE = "force"
 
 
 @dataclass(frozen=True)
@@ -45,18 +45,11 @@ class HarmonicBalanceEvaluator:
                  ) -> list[dict[str, np.ndarray]]:
         out = []
         for r, (pop, rec) in enumerate(zip(dampers, recordings, strict=True)):
-            n = rec.frequency_hz.size
-            names = list(pop[0].sensor_names) + [FORCE]
-            ch = {k: np.full((len(pop), n), np.nan, dtype=complex) for k in names}
             rows = self.rows[r] if r < len(self.rows) else None
-            if rows is not None and rows.size:
-                f = np.asarray(rec.frequency_hz, dtype=float)[rows]
-                a0 = np.asarray(rec.base_acc_amp_m_s2, dtype=float)[rows]
-                for p, d in enumerate(pop):
-                    res = nonlinear_frequency_response(d, f, a0, self.nonlinearities[p],
-                                                       harmonics=self.harmonics)
-                    for k, v in res.acceleration.items():
-                        ch[k][p, rows] = v
-                    ch[FORCE][p, rows] = res.force
+            if rows is None:
+                rows = np.zeros(0, dtype=int)  # this recording is not used
+            elements = [self.nonlinearities[p] for p in range(len(pop))]
+            ch, _, _ = population_nonlinear_response(pop, elements, rec, rows,
+                                                     harmonics=self.harmonics)
             out.append(ch)
         return out
