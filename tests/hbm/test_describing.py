@@ -14,19 +14,13 @@ from sbcore.hbm.aft import FourierBasis, jenkins_forces, jenkins_forces_sequenti
 from sbcore.hbm.describing import describing_group_forces, tanh_friction_integral
 from sbcore.hbm.residual import HarmonicProblem
 
+from .test_aft import _system_all_elements as aft_system
 from .test_damper import one_arm
 
 
 def _system_all_elements():
-    rng = np.random.default_rng(3)
-    A = rng.normal(size=(3, 3))
-    M = np.eye(3) + 0.1 * A @ A.T
-    K = np.array([[2.0, -1, 0], [-1, 2, -1], [0, -1, 2]])
-    s = hbm.System(M, K, C=0.01 * K, D=0.02 * K, force=[1.0, 0.2j, 0.0])
-    s.add(hbm.CubicSpring(0.8, dof=0))
-    s.add(hbm.CubicSpring(-0.1, dof=2, dof2=1))
-    s.add(hbm.CoulombFriction(0.1, dof=1, velocity_scale=0.05))
-    s.add(hbm.Jenkins(1.5, 0.2, dof=2, dof2=0))
+    # the AFT tests' system, plus a Jenkins with opposite gains and one that stays stuck
+    s = aft_system()
     s.add(hbm.Jenkins(0.7, 0.05, dof=1, gains=(-1.0, 1.0)))
     s.add(hbm.Jenkins(0.7, 50.0, dof=1, dof2=2))  # stays stuck
     return s
