@@ -51,6 +51,10 @@ _EXPORTS: dict[str, str] = {
     "acceleration_ratio": "sbcore.response",
     "impedance": "sbcore.response",
     "dissipated_power": "sbcore.response",
+    "predict": "sbcore.prediction",
+    "StrandFriction": "sbcore.nonlinear",
+    "CubicStiffness": "sbcore.nonlinear",
+    "FrictionDamping": "sbcore.nonlinear",
     # recordings
     "SteppedSine": "sbcore.recordings",
     "load_steppedsine": "sbcore.recordings",
@@ -68,7 +72,8 @@ _EXPORTS: dict[str, str] = {
 }
 
 _SUBMODULES = {"hbm", "fe", "response", "model", "modelfile", "parameters", "recordings",
-               "fitting", "diagnosis", "synthetic", "errors"}
+               "fitting", "diagnosis", "synthetic", "errors", "nonlinear", "atomic",
+               "quality", "compare"}
 
 __all__ = sorted([*_EXPORTS, "hbm", "__version__"])
 

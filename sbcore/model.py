@@ -16,6 +16,8 @@ from typing import Literal, Union
 
 import numpy as np
 
+from .nonlinear import Nonlinearity
+
 __all__ = [
     "ConstantDamping",
     "InverseFrequencyDamping",
@@ -222,17 +224,27 @@ class Damper:
     arms : tuple of Arm
         One (the paper's "half model") or two.
     sensors : tuple of Sensor
+    nonlinear : tuple of StrandFriction, CubicStiffness or FrictionDamping
+        Nonlinear elements (:mod:`sbcore.nonlinear`), solved by harmonic balance
+        (:func:`sbcore.prediction.predict`); the linear engine uses the damper without them.
     """
 
     name: str
     clamp: Clamp
     arms: tuple[Arm, ...]
     sensors: tuple[Sensor, ...] = ()
+    nonlinear: tuple[Nonlinearity, ...] = ()
 
     def __post_init__(self) -> None:
         # Accept lists from scripts but keep the dataclass hashable.
         object.__setattr__(self, "arms", tuple(self.arms))
         object.__setattr__(self, "sensors", tuple(self.sensors))
+        object.__setattr__(self, "nonlinear", tuple(self.nonlinear))
+
+    @property
+    def linear_part(self) -> Damper:
+        """The same damper without its nonlinear elements."""
+        return replace(self, nonlinear=()) if self.nonlinear else self
 
     def arm(self, name: str) -> Arm:
         """The arm called ``name`` (KeyError if absent)."""
@@ -333,7 +345,8 @@ def half_model(damper: Damper, arm: str) -> Damper:
     """The paper's "half model": only ``arm`` and its sensors, the clamp unchanged."""
     kept = damper.arm(arm)
     sensors = tuple(s for s in damper.sensors if s.arm == arm)
-    return replace(damper, arms=(kept,), sensors=sensors)
+    nonlinear = tuple(e for e in damper.nonlinear if e.arm == arm)
+    return replace(damper, arms=(kept,), sensors=sensors, nonlinear=nonlinear)
 
 
 def mirrored(damper: Damper) -> Damper:

@@ -27,6 +27,7 @@ from .model import (
     Sensor,
     Weight,
 )
+from .nonlinear import CubicStiffness, FrictionDamping, Nonlinearity, StrandFriction
 
 __all__ = [
     "FORMAT",
@@ -206,9 +207,81 @@ def damper_from_dict(data: Any, source: str | os.PathLike[str] | None = None) ->
                 mass_kg=rd.number(s, "mass_kg", p, default=0.0, nonnegative=True),
             )
         )
-    damper = Damper(name=name, clamp=clamp, arms=tuple(arms), sensors=tuple(sensors))
+    nonlinear_raw = rd.get(top, "nonlinear", "", default=[])
+    if not isinstance(nonlinear_raw, list):
+        raise rd.fail("nonlinear", "must be a list")
+    nonlinear = tuple(_nonlinear(rd, raw, f"nonlinear[{i}]") for i, raw in enumerate(nonlinear_raw))
+    damper = Damper(name=name, clamp=clamp, arms=tuple(arms), sensors=tuple(sensors),
+                    nonlinear=nonlinear)
     validate_damper(damper, source=rd.source)
     return damper
+
+
+# JSON key of each element's coefficient: (deflection, rotation), unit in the name
+_CUBIC_KEYS = ("k3_N_per_m3", "k3_Nm_per_rad3")
+_SLIP_KEYS = ("slip_force_N", "slip_moment_Nm")
+
+
+def _node_and_rotation(rd: _Reader, d: Mapping[str, Any], path: str) -> tuple[int | None, bool]:
+    node = rd.get(d, "node", path, default=None)
+    if node is not None and (isinstance(node, bool) or not isinstance(node, int) or node < 1):
+        raise rd.fail(f"{path}.node", "must be a node number 1..elements or null (the weight's node)")
+    rotation = rd.get(d, "rotation", path, default=False)
+    if not isinstance(rotation, bool):
+        raise rd.fail(f"{path}.rotation", "must be true or false")
+    return node, rotation
+
+
+def _coefficient(rd: _Reader, d: Mapping[str, Any], path: str, keys: tuple[str, str],
+                 rotation: bool) -> float:
+    key, other = (keys[1], keys[0]) if rotation else keys
+    if other in d:
+        raise rd.fail(f"{path}.{other}", f"does not match rotation={str(rotation).lower()}; use '{key}'")
+    return rd.number(d, key, path)
+
+
+def _nonlinear(rd: _Reader, raw: Any, path: str) -> Nonlinearity:
+    d = rd.obj(raw, path)
+    kind = rd.string(d, "type", path)
+    arm = rd.string(d, "arm", path)
+    if kind == "strand_friction":
+        alpha = rd.number(d, "slip_fraction", path, nonnegative=True)
+        if alpha > 1:
+            raise rd.fail(f"{path}.slip_fraction", f"must lie in [0, 1], got {alpha:g}")
+        kappa = rd.get(d, "slip_curvature_per_m", path)
+        values = kappa if isinstance(kappa, list) else [kappa]
+        if not values:
+            raise rd.fail(f"{path}.slip_curvature_per_m", "needs at least one threshold")
+        thresholds = []
+        for j, v in enumerate(values):
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
+                raise rd.fail(f"{path}.slip_curvature_per_m[{j}]" if isinstance(kappa, list)
+                              else f"{path}.slip_curvature_per_m", "must be a number >= 0")
+            thresholds.append(float(v))
+        return StrandFriction(arm, alpha, tuple(thresholds) if isinstance(kappa, list) else thresholds[0])
+    if kind == "cubic_stiffness":
+        node, rotation = _node_and_rotation(rd, d, path)
+        return CubicStiffness(arm, _coefficient(rd, d, path, _CUBIC_KEYS, rotation), node, rotation)
+    if kind == "friction_damping":
+        node, rotation = _node_and_rotation(rd, d, path)
+        force = _coefficient(rd, d, path, _SLIP_KEYS, rotation)
+        if force < 0:
+            raise rd.fail(f"{path}.{_SLIP_KEYS[rotation]}", "must not be negative")
+        return FrictionDamping(arm, force, node, rotation)
+    raise rd.fail(f"{path}.type", f"unknown nonlinear element {kind!r} (use 'strand_friction', "
+                                  "'cubic_stiffness' or 'friction_damping')")
+
+
+def _nonlinear_to_dict(e: Nonlinearity) -> dict[str, Any]:
+    if isinstance(e, StrandFriction):
+        k = e.slip_curvature_per_m
+        return {"type": "strand_friction", "arm": e.arm, "slip_fraction": e.slip_fraction,
+                "slip_curvature_per_m": list(k) if isinstance(k, tuple) else k}
+    if isinstance(e, CubicStiffness):
+        return {"type": "cubic_stiffness", "arm": e.arm, "node": e.node, "rotation": e.rotation,
+                _CUBIC_KEYS[e.rotation]: e.k3}
+    return {"type": "friction_damping", "arm": e.arm, "node": e.node, "rotation": e.rotation,
+            _SLIP_KEYS[e.rotation]: e.slip_force}
 
 
 def validate_damper(damper: Damper, source: str | None = None) -> None:
@@ -247,6 +320,13 @@ def validate_damper(damper: Damper, source: str | None = None) -> None:
     k = damper.clamp.rotational_stiffness_Nm_per_rad
     if k is not None and not k > 0:
         raise fail("clamp.rotational_stiffness_Nm_per_rad", "must be positive or null")
+    for i, e in enumerate(damper.nonlinear):
+        arm = next((a for a in damper.arms if a.name == e.arm), None)
+        if arm is None:
+            raise fail(f"nonlinear[{i}].arm", f"unknown arm {e.arm!r}")
+        node = getattr(e, "node", None)
+        if node is not None and not 1 <= node <= arm.cable.elements:
+            raise fail(f"nonlinear[{i}].node", f"arm {arm.name!r} has nodes 1..{arm.cable.elements}")
     for i, s in enumerate(damper.sensors):
         p = f"sensors[{i}]"
         if not s.name or "." in s.name:
@@ -328,6 +408,8 @@ def damper_to_dict(damper: Damper) -> dict[str, Any]:
             {"name": s.name, "arm": s.arm, "position_m": s.position_m, "mass_kg": s.mass_kg}
             for s in damper.sensors
         ],
+        # optional: written only when present, so linear models keep the plain format
+        **({"nonlinear": [_nonlinear_to_dict(e) for e in damper.nonlinear]} if damper.nonlinear else {}),
     }
 
 

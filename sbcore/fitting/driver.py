@@ -135,6 +135,8 @@ class Fitter:
             self.layout.damper, recordings, channels=channels, use_force=use_force,
             frequency_range_hz=frequency_range_hz, noise=noise,
         )
+        if model == "linear" and damper.nonlinear:
+            model = "harmonic_balance"  # the model carries nonlinear elements: solve them
         evaluator = make_evaluator(model)
         if self.layout.has_nonlinear and isinstance(evaluator, LinearEvaluator):
             raise InputError("nonlinear parameters need the harmonic-balance model "

@@ -299,7 +299,8 @@ def population_nonlinear_response(
         return ch, bad, 0
     f = np.asarray(rec.frequency_hz, dtype=float)[idx]
     a0 = np.asarray(rec.base_acc_amp_m_s2, dtype=float)[idx]
-    linear = [p for p in range(P) if not elements[p]]
+    linear = [p for p in range(P) if not elements[p] and not dampers[p].nonlinear]
+    solved_linearly = set(linear)
     if linear:
         resp = population_response([dampers[p] for p in linear], f)
         for j, p in enumerate(linear):
@@ -308,7 +309,7 @@ def population_nonlinear_response(
             ch[FORCE][p, idx] = resp.force[j]
     cache: dict[tuple[int, tuple[Nonlinearity, ...]], tuple[dict[str, np.ndarray], int]] = {}
     for p in range(P):
-        if not elements[p]:
+        if p in solved_linearly:
             continue
         key = (id(dampers[p]), tuple(elements[p]))
         if key not in cache:

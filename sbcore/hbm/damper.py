@@ -29,12 +29,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Union
 
 import numpy as np
 
 from ..fe import Assembly, assemble
 from ..model import Damper
+from ..nonlinear import CubicStiffness, FrictionDamping, Nonlinearity, StrandFriction
 from .aft import to_complex
 from .residual import HarmonicProblem, resolve_system
 from .solve import DEFAULT_TOLERANCE, newton
@@ -52,86 +52,6 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True)
-class CubicStiffness:
-    """Cubic spring f = k3 x^3 on one DOF of an arm node, to the clamp.
-
-    Parameters
-    ----------
-    arm : str
-        Arm name.
-    k3 : float
-        Cubic coefficient [N/m^3] on a deflection, [N m/rad^3] on a rotation.
-    node : int or None
-        Node 1..elements counted outward from the clamp; None = the weight's attachment node.
-    rotation : bool
-        Act on the node's rotation instead of its deflection.
-    """
-
-    arm: str
-    k3: float
-    node: int | None = None
-    rotation: bool = False
-
-
-@dataclass(frozen=True)
-class FrictionDamping:
-    """Coulomb friction f = F_s sign(x') on one DOF of an arm node, to the clamp (eq. 21).
-
-    Parameters
-    ----------
-    arm : str
-    slip_force : float
-        Slip force [N] (deflection) or slip moment [N m] (rotation).
-    node : int or None
-        Node 1..elements; None = the weight's attachment node.
-    rotation : bool
-    velocity_scale : float or None
-        tanh regularisation velocity; None = automatic (1 % of the linear velocity amplitude
-        at the first frequency).
-    """
-
-    arm: str
-    slip_force: float
-    node: int | None = None
-    rotation: bool = False
-    velocity_scale: float | None = None
-
-
-@dataclass(frozen=True)
-class StrandFriction:
-    """Strand friction in the bending of an arm's cable (Iwan/Masing moment--curvature law).
-
-    Parameters
-    ----------
-    arm : str
-        Arm name.
-    slip_fraction : float
-        Fraction alpha (0..1) of the bending stiffness EI carried through friction; fully
-        slipped, the cable keeps (1 - alpha) EI.
-    slip_curvature_per_m : float or tuple of float
-        Curvature thresholds kappa_s [1/m] of the sliders; each slider carries an equal share
-        of ``slip_fraction``.  Several values make a parallel-series Iwan model whose
-        softening sets in gradually.
-    """
-
-    arm: str
-    slip_fraction: float
-    slip_curvature_per_m: float | tuple[float, ...]
-
-    def __post_init__(self) -> None:
-        if not 0.0 <= self.slip_fraction <= 1.0:
-            raise ValueError("slip_fraction must lie in [0, 1]")
-        k = np.atleast_1d(np.asarray(self.slip_curvature_per_m, float))
-        if np.any(k < 0):
-            raise ValueError("slip curvatures must be >= 0")
-
-    @property
-    def thresholds(self) -> np.ndarray:
-        return np.atleast_1d(np.asarray(self.slip_curvature_per_m, float))
-
-
-Nonlinearity = Union[CubicStiffness, FrictionDamping, StrandFriction]
 
 
 @dataclass(frozen=True)
@@ -213,10 +133,12 @@ def damper_system(damper: Damper, nonlinearity: Sequence[Nonlinearity] | Nonline
 
     ``force`` is the load per unit base acceleration (``Assembly.load``); ``D`` is the
     callable ``omega -> sum_c eta_c(omega) cable_K[c]``; strand friction moves part of the
-    cable stiffness from ``K`` into Jenkins elements.
+    cable stiffness from ``K`` into Jenkins elements.  The elements the damper carries
+    itself (``damper.nonlinear``) come first, then ``nonlinearity``.
     """
     asm = assemble(damper) if assembly is None else assembly
     nls = (nonlinearity,) if not isinstance(nonlinearity, (list, tuple)) else tuple(nonlinearity)
+    nls = tuple(damper.nonlinear) + nls
     K = asm.K.copy()
     elements: list[Element] = []
     for nl in nls:
