@@ -8,8 +8,14 @@ difference ``measured - model`` [deg], wrapped to (-180, 180].
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from .model import Damper
+    from .prediction import Prediction
+    from .recordings import SteppedSine
 
 __all__ = ["ChannelResidual", "residuals", "model_residuals"]
 
@@ -56,15 +62,15 @@ def _residual(channel: str, f: np.ndarray, measured: np.ndarray,
     return ChannelResidual(channel, f, db, phase)
 
 
-def residuals(recording: object, response: object) -> tuple[ChannelResidual, ...]:
+def residuals(recording: SteppedSine, response: Prediction) -> tuple[ChannelResidual, ...]:
     """Residuals of ``recording`` against a model response at its steps.
 
     Parameters
     ----------
     recording : SteppedSine
-    response : FrequencyResponse
+    response : FrequencyResponse or NonlinearResponse
         The model per unit base acceleration at ``recording.frequency_hz`` (e.g.
-        ``frequency_response(damper, recording.frequency_hz)``).
+        :func:`sbcore.prediction.predict`).
 
     Returns
     -------
@@ -78,26 +84,24 @@ def residuals(recording: object, response: object) -> tuple[ChannelResidual, ...
         When the response is not evaluated at the recording's frequencies.
     """
     rec = recording
-    f = np.array(rec.frequency_hz, dtype=float)  # type: ignore[attr-defined]
-    f_model = np.asarray(response.frequency_hz, dtype=float)  # type: ignore[attr-defined]
+    f = np.array(rec.frequency_hz, dtype=float)
+    f_model = np.asarray(response.frequency_hz, dtype=float)
     if f_model.shape != f.shape or not np.allclose(f_model, f, rtol=1e-12, atol=0.0):
         raise ValueError("the response must be evaluated at the recording's frequencies")
     f.setflags(write=False)
     out = []
-    model_acc = response.acceleration  # type: ignore[attr-defined]
-    for name in rec.channel_names:  # type: ignore[attr-defined]
+    model_acc = response.acceleration
+    for name in rec.channel_names:
         if name in model_acc:
-            out.append(_residual(name, f, rec.transmissibility(name),  # type: ignore[attr-defined]
-                                 model_acc[name]))
-    if rec.force is not None:  # type: ignore[attr-defined]
-        out.append(_residual("force", f, rec.force_per_base_acceleration(),  # type: ignore[attr-defined]
-                             response.force))  # type: ignore[attr-defined]
+            out.append(_residual(name, f, rec.transmissibility(name), model_acc[name]))
+    if rec.force is not None:
+        out.append(_residual("force", f, rec.force_per_base_acceleration(), response.force))
     return tuple(out)
 
 
-def model_residuals(recording: object, damper: object) -> tuple[ChannelResidual, ...]:
-    """:func:`residuals` of ``recording`` against the linear response of ``damper``."""
-    from .response import frequency_response
+def model_residuals(recording: SteppedSine, damper: Damper) -> tuple[ChannelResidual, ...]:
+    """:func:`residuals` of ``recording`` against ``damper``'s prediction of it (linear, or
+    by harmonic balance when the model carries nonlinear elements)."""
+    from .prediction import predict
 
-    return residuals(recording, frequency_response(
-        damper, np.asarray(recording.frequency_hz)))  # type: ignore[arg-type, attr-defined]
+    return residuals(recording, predict(damper, recording))
