@@ -128,8 +128,11 @@ class Diagnosis:
 
     @property
     def best_model(self) -> Damper:
-        """The model to adopt: the accepted extension's, else the fitted baseline."""
-        return self.best.fit.damper if self.best is not None else self.baseline.damper
+        """The model to adopt: the accepted extension's (with the nonlinear elements it
+        found, if any), else the fitted baseline."""
+        if self.best is None:
+            return self.baseline.damper
+        return self.best.hypothesis.extended_model(self.best.fit.damper, self.best.fit.values)
 
     def to_dict(self) -> dict[str, object]:
         """The ``sbcore-diagnosis/1`` report (spec/formats.md section 3)."""

@@ -10,13 +10,14 @@ parameters the fit may vary, their bounds and start points, and the model evalua
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from ...fitting.objective import ModelEvaluator
 from ...fitting.spec import FitParameter
 from ...model import Damper
+from ...nonlinear import Nonlinearity
 
 __all__ = ["EFFECT_IDS", "ExtraParameter", "Hypothesis"]
 
@@ -83,6 +84,9 @@ class Hypothesis:
         ``make_evaluator(E, rows)`` with ``E`` (P, len(extra)) physical values and ``rows``
         (per recording, the steps to compute, or None to skip it) -> the evaluator of
         that population.
+    elements : callable or None
+        ``elements(e)`` with ``e`` (len(extra),) physical values -> the nonlinear elements
+        (:mod:`sbcore.nonlinear`) the extended model carries.
     """
 
     effect: str
@@ -99,3 +103,11 @@ class Hypothesis:
     extra: tuple[ExtraParameter, ...] = ()
     make_evaluator: Callable[[np.ndarray, tuple[np.ndarray | None, ...]], ModelEvaluator] | None \
         = None
+    elements: Callable[[np.ndarray], tuple[Nonlinearity, ...]] | None = None
+
+    def extended_model(self, damper: Damper, values: Mapping[str, float]) -> Damper:
+        """``damper`` with this hypothesis' nonlinear elements at the fitted ``values``."""
+        if self.elements is None:
+            return damper
+        e = np.array([values[x.name] for x in self.extra], dtype=float)
+        return replace(damper, nonlinear=tuple(damper.nonlinear) + tuple(self.elements(e)))

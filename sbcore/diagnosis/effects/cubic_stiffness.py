@@ -67,4 +67,5 @@ def hypotheses(damper: Damper, base_free: Sequence[FitParameter], campaign: Camp
         starts=tuple({RATIO: r} for r in (-0.2, -0.05, 0.05, 0.2)), nonlinear=True,
         extra=(ExtraParameter(RATIO, -MAX_RATIO, MAX_RATIO, 0.0),),
         make_evaluator=make,
+        elements=lambda e: elements(scale, e[0]),
     ),)

@@ -73,4 +73,5 @@ def hypotheses(damper: Damper, base_free: Sequence[FitParameter], campaign: Camp
         extra=(ExtraParameter(ALPHA, 0.02, 0.95, 0.4),
                ExtraParameter(KAPPA, kappa_ref / 300.0, kappa_ref * 3.0, kappa_ref * 0.1)),
         make_evaluator=_make(damper, calibration),
+        elements=lambda e: elements(damper, e[0], e[1]),
     ),)
