@@ -13,7 +13,9 @@ from enum import Enum
 
 import numpy as np
 
+from sbcore.compare import ChannelResidual, residuals
 from sbcore.model import Damper
+from sbcore.prediction import predict
 from sbcore.response import dissipated_power, frequency_response, impedance, natural_frequencies
 
 __all__ = [
@@ -23,6 +25,8 @@ __all__ = [
     "measured_curves",
     "frequency_grid",
     "REFERENCE_CLAMP_VELOCITY_M_S",
+    "RecordingPrediction",
+    "predict_recording",
 ]
 
 #: clamp velocity amplitude of damper characteristic tests (IEEE Std 664), used for the
@@ -117,3 +121,64 @@ def model_at_recording(damper: Damper, recording: object) -> Curves:
     """Model curves at the steps of ``recording``, power at its base motion."""
     return model_curves(damper, np.asarray(recording.frequency_hz),  # type: ignore[attr-defined]
                         np.asarray(recording.base_acc_amp_m_s2))  # type: ignore[attr-defined]
+
+
+@dataclass(frozen=True, eq=False)
+class RecordingPrediction:
+    """The model at one recording's steps (:func:`sbcore.prediction.predict`).
+
+    For a nonlinear model the response depends on the recording's excitation level and
+    sweep order, so it is one curve per recording.  Steps whose harmonic balance did not
+    converge are NaN in ``curves`` (drawn as gaps) and in ``residuals``.
+
+    Attributes
+    ----------
+    index : int
+        Position of the recording in the project.
+    curves : Curves
+        Transmissibility, force, impedance and power at the recording's base motion.
+    residuals : tuple of sbcore.compare.ChannelResidual
+        The recording against this prediction (:func:`sbcore.compare.residuals`).
+    converged : bool ndarray (n,)
+        All True for a linear model.
+    """
+
+    index: int
+    curves: Curves
+    residuals: tuple[ChannelResidual, ...]
+    converged: np.ndarray
+
+    @property
+    def failed_steps(self) -> int:
+        return int(np.count_nonzero(~self.converged))
+
+
+def _gaps(values: np.ndarray, bad: np.ndarray) -> np.ndarray:
+    out = np.array(values, dtype=complex if np.iscomplexobj(values) else float)
+    out[bad] = np.nan
+    return out
+
+
+def predict_recording(damper: Damper, recording: object, index: int = 0
+                      ) -> RecordingPrediction:
+    """:func:`sbcore.prediction.predict` of ``damper`` at ``recording``, as curves.
+
+    Costs a harmonic-balance sweep (0.05--0.5 s) for a nonlinear model: call it on a
+    worker thread.
+    """
+    r = predict(damper, recording)  # type: ignore[arg-type]
+    converged = np.asarray(getattr(r, "converged", np.ones(len(r.frequency_hz), bool)),
+                           dtype=bool)
+    bad = ~converged
+    base = np.asarray(recording.base_acc_amp_m_s2, dtype=float)  # type: ignore[attr-defined]
+    curves = Curves(
+        np.asarray(r.frequency_hz, dtype=float),
+        {name: _gaps(t, bad) for name, t in r.acceleration.items()},
+        _gaps(np.asarray(r.force), bad),
+        _gaps(impedance(r), bad),  # type: ignore[arg-type]
+        _gaps(dissipated_power(r, base), bad),  # type: ignore[arg-type]
+    )
+    res = tuple(ChannelResidual(c.channel, c.frequency_hz, _gaps(c.magnitude_db, bad),
+                                _gaps(c.phase_deg, bad))
+                for c in residuals(recording, r))
+    return RecordingPrediction(index, curves, res, converged)

@@ -37,6 +37,7 @@ from ..components.curves import (
     model_curves,
 )
 from ..project import Project
+from ..workers import PredictionRunner
 
 __all__ = ["ResponsePlots", "recording_color", "style_plot", "frequency_axes",
            "LEGEND_BRUSH", "TEXT_COLOR"]
@@ -44,6 +45,10 @@ __all__ = ["ResponsePlots", "recording_color", "style_plot", "frequency_axes",
 PALETTE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2",
            "#17becf", "#bcbd22", "#7f7f7f")
 MODEL_PEN = pg.mkPen("k", width=2)
+#: the linear part of a nonlinear model (its small-amplitude limit): grey, behind the rest
+LINEAR_PART_PEN = pg.mkPen("#8a8a8a", width=1.5, style=Qt.PenStyle.DotLine)
+#: legend sample of the per-recording nonlinear model curves (drawn in each recording's colour)
+NONLINEAR_SAMPLE_PEN = pg.mkPen("#404040", width=1.5, style=Qt.PenStyle.DashLine)
 PREVIEW_PEN = pg.mkPen("#c62828", width=2, style=Qt.PenStyle.DashLine)
 BAND_BRUSH = pg.mkBrush(255, 80, 80, 30)
 TEXT_COLOR = "#202020"
@@ -52,6 +57,15 @@ LEGEND_BRUSH = pg.mkBrush(255, 255, 255, 210)
 
 def recording_color(index: int) -> str:
     return PALETTE[index % len(PALETTE)]
+
+
+def nonlinear_pen(index: int) -> object:
+    """Model curve of recording ``index`` (nonlinear model): its colour, dashed, thin."""
+    return pg.mkPen(recording_color(index), width=1.5, style=Qt.PenStyle.DashLine)
+
+
+def nonlinear_preview_pen() -> object:
+    return pg.mkPen("#c62828", width=1.5, style=Qt.PenStyle.DashDotLine)
 
 
 class FrequencyAxis(pg.AxisItem):
@@ -151,6 +165,10 @@ class ResponsePlots(QWidget):
                                                               (self.show_phase,)):
             controls.addWidget(w)
             w.toggled.connect(self.redraw)
+        self.nonlinear_status = QLabel("")
+        self.nonlinear_status.setObjectName("nonlinear_status")
+        self.nonlinear_status.setStyleSheet("color: #5d4037;")
+        controls.addWidget(self.nonlinear_status)
         controls.addStretch(1)
         controls.addWidget(self.readout)
 
@@ -171,11 +189,20 @@ class ResponsePlots(QWidget):
         layout.addWidget(self.tabs)
         self.plots: dict[str, pg.PlotItem] = {}
         self._items: dict[str, pg.PlotDataItem] = {}
+        self._predicted: set[str] = set()  # item keys drawn from the worker's predictions
         self._built: tuple[object, ...] | None = None
         self._stale = True
         self._crosshairs: list[pg.InfiniteLine] = []
         self._proxies: list[pg.SignalProxy] = []
         self._syncing = False
+        # a nonlinear model's curves depend on each recording's level: harmonic balance per
+        # recording, on worker threads (restarted by every edit); the fit's best so far
+        # is solved when the previous one is done (it changes faster than it is solved)
+        self.runner = PredictionRunner(self)
+        self.runner.updated.connect(self._apply_predictions)
+        self.runner.state_changed.connect(self._show_runner_state)
+        self.preview_runner = PredictionRunner(self, delay_ms=0, restart=False)
+        self.preview_runner.updated.connect(self._apply_predictions)
         for event in (project.model_changed, project.recordings_changed,
                       project.preview_changed, project.diagnosis_changed):
             event.connect(self.redraw)
@@ -189,7 +216,13 @@ class ResponsePlots(QWidget):
         p = self._project
         return (p.damper.sensor_names, tuple(id(e.recording) for e in p.recordings),
                 self.log_frequency.isChecked(), self.log_magnitude.isChecked(),
-                self.show_phase.isChecked(), id(p.diagnosis))
+                self.show_phase.isChecked(), id(p.diagnosis), self._nonlinear)
+
+    @property
+    def _nonlinear(self) -> bool:
+        """The model carries nonlinear elements and there are recordings to solve it at."""
+        p = self._project
+        return bool(p.damper.nonlinear) and bool(p.recordings)
 
     def redraw(self) -> None:
         """Bring the plots up to date: a rebuild when what is shown changed, otherwise
@@ -202,6 +235,7 @@ class ResponsePlots(QWidget):
     def refresh_now(self) -> None:
         """Update even when hidden (exports, tests)."""
         self._stale = False
+        self._request_predictions()
         if self._structure() != self._built:
             self._rebuild()
             self._update_curves()
@@ -211,8 +245,10 @@ class ResponsePlots(QWidget):
                 lo, hi = math.log10(lo), math.log10(hi)
             for plot in self.plots.values():
                 plot.setXRange(lo, hi, padding=0.02)
+            self._apply_predictions()
         else:
             self._update_curves()
+        self._show_runner_state()
 
     def showEvent(self, event) -> None:  # noqa: N802
         super().showEvent(event)
@@ -225,7 +261,11 @@ class ResponsePlots(QWidget):
         damper = project.damper
         grid = self._grid()
         model = model_curves(damper, grid)
-        preview = None if project.preview is None else model_curves(project.preview, grid)
+        nonlinear = self._nonlinear
+        # a nonlinear best-so-far is drawn per recording (preview_runner), not linearised
+        preview = None if project.preview is None or (
+            project.preview.nonlinear and project.recordings) else \
+            model_curves(project.preview, grid)
         empty = (np.empty(0), np.empty(0))
         out: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         for name in damper.sensor_names:
@@ -246,6 +286,8 @@ class ResponsePlots(QWidget):
             out[f"{key}/model"] = (grid, np.abs(pick(model)))
             out[f"{key}/preview"] = empty if preview is None or key == "power" else \
                 (grid, np.abs(pick(preview)))
+        if nonlinear:
+            return out  # per recording: _apply_predictions, from the worker's results
         for k, e in enumerate(project.recordings):
             m = model_at_recording(damper, e.recording)
             out[f"power/rec{k}"] = (m.frequency_hz, np.abs(m.power_W))
@@ -257,6 +299,8 @@ class ResponsePlots(QWidget):
     def _update_curves(self) -> None:
         series = self._series()
         for key, item in self._items.items():
+            if key in self._predicted:
+                continue  # the worker's results (_apply_predictions) keep these
             x, y = series.get(key, (np.empty(0), np.empty(0)))
             item.setData(x, y)
             if key.endswith("/preview"):  # in the legend only while a fit runs
@@ -267,8 +311,90 @@ class ResponsePlots(QWidget):
                         legend.addItem(item, "fit (best so far)")
 
     def _curve(self, plot: pg.PlotItem, key: str, pen: object, name: str | None = None,
-               **style: object) -> None:
+               predicted: bool = False, **style: object) -> None:
         self._items[key] = plot.plot([], [], pen=pen, name=name, **style)
+        if predicted:
+            self._predicted.add(key)
+
+    # --- nonlinear model: per-recording predictions from the worker ---------------
+    def _request_predictions(self) -> None:
+        p = self._project
+        recordings = [e.recording for e in p.recordings]
+        self.runner.request(p.damper if p.damper.nonlinear else None, recordings)
+        preview = p.preview
+        self.preview_runner.request(
+            preview if preview is not None and preview.nonlinear else None, recordings)
+
+    def _apply_predictions(self) -> None:
+        """Draw the per-recording predictions that have arrived (throttled by the runner)."""
+        if not self._items:
+            return
+        self._fill(self.runner, "nl")
+        self._fill(self.preview_runner, "pnl")
+        self._show_runner_state()
+
+    def _set(self, key: str, x: np.ndarray, y: np.ndarray) -> None:
+        item = self._items.get(key)
+        if item is not None:
+            item.setData(x, y, connect="finite")  # non-converged steps: gaps
+
+    def _fill(self, runner: PredictionRunner, tag: str) -> None:
+        if tag == "pnl":
+            shown = runner.damper is not None
+            for key, item in self._items.items():
+                if f"/{tag}" in key and not shown:
+                    item.setData([], [])
+            legend_items = {}
+        for k, r in runner.results.items():
+            c = r.curves
+            f = c.frequency_hz
+            for name, t in c.transmissibility.items():
+                self._set(f"{name}.magnitude/{tag}{k}", f, np.abs(t))
+                self._set(f"{name}.phase/{tag}{k}", f, np.degrees(np.angle(t)))
+                if tag == "pnl":
+                    legend_items.setdefault(name, self._items.get(f"{name}.magnitude/pnl{k}"))
+            if self._compact:
+                continue
+            if c.force_per_base_acc is not None:
+                self._set(f"force/{tag}{k}", f, np.abs(c.force_per_base_acc))
+                self._set(f"impedance/{tag}{k}", f, np.abs(c.impedance_N_s_m))
+            if tag == "nl":
+                self._set(f"power/rec{k}", f, np.abs(c.power_W))
+                for res in r.residuals:
+                    self._set(f"{res.channel}.residual/rec{k}", res.frequency_hz,
+                              res.magnitude_db)
+                    self._set(f"{res.channel}.phase_residual/rec{k}", res.frequency_hz,
+                              res.phase_deg)
+        if tag == "pnl":  # "fit (best so far)" in the legend while a fit runs
+            for name in self._project.damper.sensor_names:
+                plot = self.plots.get(f"{name}.magnitude")
+                if plot is None or plot.legend is None:
+                    continue
+                for key, item in self._items.items():
+                    if key.startswith(f"{name}.magnitude/pnl"):
+                        plot.legend.removeItem(item)
+                first = legend_items.get(name)
+                if first is not None:
+                    plot.legend.addItem(first, "fit (best so far)")
+
+    def _show_runner_state(self) -> None:
+        p = self._project
+        runner = self.runner
+        if not p.damper.nonlinear:
+            text = ""
+        elif not p.recordings:
+            text = ("nonlinear model: its response depends on the excitation level — open a "
+                    "recording; the linear part is shown")
+        elif runner.busy:
+            text = f"computing nonlinear curves… {len(runner.results)}/{runner.total} recordings"
+        elif runner.error:
+            text = f"nonlinear curves failed: {runner.error}"
+        else:
+            failed = runner.failed_steps
+            text = "nonlinear model: harmonic balance at each recording's level"
+            if failed:
+                text += f"; {failed} step{'s' if failed > 1 else ''} did not converge (gaps)"
+        self.nonlinear_status.setText(text)
 
     def _rebuild(self) -> None:
         project = self._project
@@ -280,6 +406,10 @@ class ResponsePlots(QWidget):
             view.clear()
         self.plots = {}
         self._items = {}
+        self._predicted = set()
+        nonlinear = self._nonlinear
+        model_pen, model_name = (LINEAR_PART_PEN, "linear part (small amplitude)") \
+            if nonlinear else (MODEL_PEN, "model")
         self._crosshairs = []
         self._proxies = []
         log_x = self.log_frequency.isChecked()
@@ -294,8 +424,12 @@ class ResponsePlots(QWidget):
                     mag.plot(c.frequency_hz, np.abs(c.transmissibility[name]), pen=None,
                              symbol="o", symbolSize=5, symbolBrush=recording_color(k),
                              symbolPen=None, name=lab)
-            self._curve(mag, f"{name}.magnitude/model", MODEL_PEN, "model")
+            self._curve(mag, f"{name}.magnitude/model", model_pen, model_name)
             self._curve(mag, f"{name}.magnitude/preview", PREVIEW_PEN)
+            if nonlinear:
+                self._curve(mag, f"{name}.magnitude/nl_legend", NONLINEAR_SAMPLE_PEN,
+                            "model at each recording's level")
+                self._nonlinear_curves(mag, f"{name}.magnitude", name, measured)
             if self.show_phase.isChecked() and not self._compact:
                 ph = _new_plot(self.transmissibility_view, 1, col,
                                f"{name}: phase of T (sensor − reference)", "phase", "°")
@@ -306,8 +440,10 @@ class ResponsePlots(QWidget):
                         ph.plot(c.frequency_hz, np.degrees(np.angle(c.transmissibility[name])),
                                 pen=None, symbol="o", symbolSize=5,
                                 symbolBrush=recording_color(k), symbolPen=None)
-                self._curve(ph, f"{name}.phase/model", MODEL_PEN)
+                self._curve(ph, f"{name}.phase/model", model_pen)
                 self._curve(ph, f"{name}.phase/preview", PREVIEW_PEN)
+                if nonlinear:
+                    self._nonlinear_curves(ph, f"{name}.phase", name, measured)
         sensors = damper.sensor_names
         if sensors and self._compact:
             # the fit's live view is narrow: a small legend (model, fit) in the empty lower
@@ -315,7 +451,10 @@ class ResponsePlots(QWidget):
             first = self.plots[f"{sensors[0]}.magnitude"]
             legend = first.addLegend(offset=(5, -5), brush=LEGEND_BRUSH,
                                      labelTextColor=TEXT_COLOR, verSpacing=-6)
-            legend.addItem(self._items[f"{sensors[0]}.magnitude/model"], "model")
+            legend.addItem(self._items[f"{sensors[0]}.magnitude/model"], model_name)
+            if nonlinear:
+                legend.addItem(self._items[f"{sensors[0]}.magnitude/nl_legend"],
+                               "model at each recording's level")
         elif sensors:
             _side_legend(self.transmissibility_view, self.plots[f"{sensors[0]}.magnitude"],
                          len(sensors))
@@ -328,8 +467,19 @@ class ResponsePlots(QWidget):
         self._link_and_crosshair()
         self._built = self._structure()
 
+    def _nonlinear_curves(self, plot: pg.PlotItem, prefix: str, channel: str | None,
+                          measured: Sequence[Curves]) -> None:
+        """Empty per-recording model (and fit preview) curves, filled by the worker."""
+        for k, c in enumerate(measured):
+            has = c.force_per_base_acc is not None if channel is None else \
+                channel in c.transmissibility
+            if has:
+                self._curve(plot, f"{prefix}/nl{k}", nonlinear_pen(k), predicted=True)
+                self._curve(plot, f"{prefix}/pnl{k}", nonlinear_preview_pen(), predicted=True)
+
     def _build_exciter(self, measured: Sequence[Curves], labels: Sequence[str], log_x: bool,
                        log_y: bool) -> None:
+        nonlinear = self._nonlinear
         specs = (
             ("force", Quantity.FORCE, "|F / a₀|", "N s²/m", lambda c: c.force_per_base_acc),
             ("impedance", Quantity.IMPEDANCE, "|Z|", "N s/m", lambda c: c.impedance_N_s_m),
@@ -351,11 +501,18 @@ class ResponsePlots(QWidget):
                               symbolSize=5, symbolBrush=recording_color(k), symbolPen=None,
                               name=lab)
                 if key == "power":  # power depends on each recording's base motion
-                    self._curve(plot, f"power/rec{k}", pg.mkPen(recording_color(k), width=1.5))
+                    self._curve(plot, f"power/rec{k}", nonlinear_pen(k) if nonlinear else
+                                pg.mkPen(recording_color(k), width=1.5), predicted=nonlinear)
             if key != "power" or not have_recordings:
-                self._curve(plot, f"{key}/model", MODEL_PEN, "model")
+                self._curve(plot, f"{key}/model", LINEAR_PART_PEN if nonlinear else MODEL_PEN,
+                            "linear part (small amplitude)" if nonlinear else "model")
             if key != "power":
                 self._curve(plot, f"{key}/preview", PREVIEW_PEN)
+                if nonlinear:
+                    if key == "force":
+                        self._curve(plot, "force/nl_legend", NONLINEAR_SAMPLE_PEN,
+                                    "model at each recording's level")
+                    self._nonlinear_curves(plot, key, None, measured)
 
     def _build_residuals(self, measured: Sequence[Curves], labels: Sequence[str],
                          sensors: Sequence[str], log_x: bool) -> None:
@@ -376,8 +533,9 @@ class ResponsePlots(QWidget):
                     if has:
                         color = recording_color(k)
                         self._curve(plot, f"{name}.{kind}/rec{k}", pg.mkPen(color, width=1),
-                                    lab if row == 0 else None, symbol="o", symbolSize=4,
-                                    symbolBrush=color, symbolPen=None)
+                                    lab if row == 0 else None, predicted=self._nonlinear,
+                                    symbol="o", symbolSize=4, symbolBrush=color,
+                                    symbolPen=None)
                 if diagnosis is None:
                     continue
                 for band in diagnosis.mismatch:

@@ -1,0 +1,185 @@
+"""Models with nonlinear elements: editor, per-recording curves on a worker, apply, files."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import sbcore
+from sbcore import synthetic
+from sbcore.compare import residuals
+from sbcore.nonlinear import CubicStiffness, StrandFriction
+from sbcore.prediction import predict
+from sbcore.recordings import save_steppedsine
+from sbgui.components.results import DiagnosisView
+from sbgui.project import Project
+
+FRICTION = StrandFriction("large", 0.25, (0.08, 0.16, 0.32))
+
+
+@pytest.fixture
+def small_model(half_model: sbcore.Damper) -> sbcore.Damper:
+    """The sample half model with 4 elements (fast harmonic balance)."""
+    arm = half_model.arms[0]
+    return replace(half_model, arms=(replace(arm, cable=replace(arm.cable, elements=4)),))
+
+
+@pytest.fixture
+def short_campaign(tmp_path: Path, small_model: sbcore.Damper) -> list[Path]:
+    """Two short cam sweeps (0.5 mm up, 1.5 mm down) around the first resonance."""
+    truth = synthetic.Truth(small_model)
+    rng = np.random.default_rng(3)
+    paths = []
+    for e, direction in ((0.5, "up"), (1.5, "down")):
+        test = synthetic.CamTest(e, f_start_hz=6.0, f_stop_hz=14.0, step_hz=0.5,
+                                 direction=direction)
+        rec = synthetic.simulate(truth, test, rng=rng)
+        path = tmp_path / f"cam_{e:g}mm_{direction}.csv"
+        save_steppedsine(rec, path)
+        paths.append(path)
+    return paths
+
+
+def _nonlinear(model: sbcore.Damper) -> sbcore.Damper:
+    return replace(model, nonlinear=(FRICTION,))
+
+
+def _data(item) -> tuple[np.ndarray, np.ndarray]:
+    """An item's data as set (getData gives log10 values in log mode)."""
+    return np.asarray(item.xData, float), np.asarray(item.yData, float)
+
+
+def _wait_curves(qtbot, plots, timeout: int = 20_000) -> None:
+    qtbot.waitUntil(lambda: plots.runner.done and plots.runner.damper is not None,
+                    timeout=timeout)
+    qtbot.wait(50)  # the throttled redraw after the last result
+
+
+def test_nonlinear_curves_on_a_worker_equal_predict(make_window, small_model, short_campaign,
+                                                    qtbot) -> None:
+    project = Project(small_model)
+    project.add_recordings(short_campaign)
+    window = make_window(project)
+    plots = window.plots
+    window.tabs.setCurrentWidget(plots)
+    qtbot.wait(20)
+    assert plots.nonlinear_status.text() == ""
+    model = _nonlinear(small_model)
+    # the event loop keeps ticking while the harmonic balance runs
+    ticks = []
+    from PySide6.QtCore import QTimer
+
+    timer = QTimer()
+    timer.setInterval(5)
+    timer.timeout.connect(lambda: ticks.append(time.perf_counter()))
+    timer.start()
+    project.set_damper(model, "add friction")  # rebuilds the plots (new curves), no solve
+    assert plots.runner.busy and plots.runner.results == {}
+    t0 = time.perf_counter()
+    assert "computing nonlinear curves" in plots.nonlinear_status.text()
+    _wait_curves(qtbot, plots)
+    timer.stop()
+    elapsed = time.perf_counter() - t0
+    assert len(ticks) >= max(3, int(0.3 * elapsed / 0.005))  # no long freeze
+    gaps = np.diff(ticks)
+    assert gaps.max() < 0.25
+    assert plots.runner.jobs_started == 1
+    assert "harmonic balance at each recording's level" in plots.nonlinear_status.text()
+    for k, entry in enumerate(project.recordings):
+        expected = predict(model, entry.recording)
+        for name in model.sensor_names:
+            x, y = _data(plots._items[f"{name}.magnitude/nl{k}"])
+            ok = np.asarray(expected.converged)
+            np.testing.assert_allclose(x, expected.frequency_hz)
+            np.testing.assert_allclose(np.asarray(y)[ok],
+                                       np.abs(expected.acceleration[name])[ok], rtol=1e-9)
+        # the residuals come from the same prediction
+        for r in residuals(entry.recording, expected):
+            _, y = _data(plots._items[f"{r.channel}.residual/rec{k}"])
+            np.testing.assert_allclose(np.asarray(y)[ok], r.magnitude_db[ok], rtol=1e-9)
+    # the nonlinear curves differ from the linear part (else the test proves nothing)
+    rec = project.recordings[1].recording
+    linear = sbcore.frequency_response(small_model, rec.frequency_hz).acceleration["acc2"]
+    _, nl = _data(plots._items["acc2.magnitude/nl1"])
+    assert np.nanmax(np.abs(nl / np.abs(linear) - 1)) > 0.02
+    legend = plots.plots[f"{model.sensor_names[0]}.magnitude"].legend
+    names = [label.text for _, label in legend.items]
+    assert "linear part (small amplitude)" in names
+    assert "model at each recording's level" in names
+
+
+def test_edits_restart_the_job_and_undo_goes_linear(make_window, small_model, short_campaign,
+                                                    qtbot) -> None:
+    project = Project(_nonlinear(small_model))
+    project.add_recordings(short_campaign)
+    window = make_window(project)
+    plots = window.plots
+    window.tabs.setCurrentWidget(plots)
+    _wait_curves(qtbot, plots)
+    started = plots.runner.jobs_started
+    for ei in (2.0, 2.05, 2.1):  # a quick series of edits: one new job
+        project.set_damper(sbcore.parameters.with_parameters(
+            project.damper, {"large.bending_stiffness_Nm2": ei}), "EI", "EI")
+    _wait_curves(qtbot, plots)
+    assert plots.runner.jobs_started == started + 1
+    expected = predict(project.damper, project.recordings[0].recording)
+    _, y = _data(plots._items["acc1.magnitude/nl0"])
+    ok = np.asarray(expected.converged)
+    np.testing.assert_allclose(np.asarray(y)[ok], np.abs(expected.acceleration["acc1"])[ok],
+                               rtol=1e-9)
+    project.set_damper(project.damper.linear_part, "linear")
+    qtbot.wait(20)
+    assert plots.nonlinear_status.text() == ""
+    assert "acc1.magnitude/nl0" not in plots._items
+
+
+def test_apply_diagnosis_with_a_nonlinear_best_model(make_window, small_model, short_campaign,
+                                                     qtbot) -> None:
+    project = Project(small_model)
+    project.add_recordings(short_campaign)
+    window = make_window(project)
+    best = replace(sbcore.parameters.with_parameters(
+        small_model, {"large.bending_stiffness_Nm2": 2.05, "large.eta_i_rad_s": 3.5}),
+        nonlinear=(FRICTION,))
+    view = DiagnosisView.from_report({
+        "format": "sbcore-diagnosis/1", "verdict": "friction_hysteresis",
+        "baseline": {"parameters": {}, "error": 0.08},
+        "best": {"effect": "friction_hysteresis", "parameters": {"slip_fraction": 0.25},
+                 "error": 0.02, "bic": -10.0},
+        "candidates": [], "mismatch": [], "explanation": "strand friction"})
+    project.set_diagnosis(replace(view, best_model=best))
+    panel = window.diagnosis_panel
+    window.tabs.setCurrentWidget(panel)
+    assert panel.apply_button.isEnabled()
+    panel.apply_button.click()
+    assert project.damper.nonlinear == (FRICTION,)
+    qtbot.wait(20)
+    editor = window.model_tab.editor
+    window.tabs.setCurrentWidget(window.model_tab)
+    qtbot.waitUntil(lambda: editor.nonlinear_labels() != [], timeout=2000)
+    assert editor.nonlinear_labels() == [
+        "strand friction on large: 25 % of EI slips, thresholds 0.08/0.16/0.32 1/m"]
+    window.tabs.setCurrentWidget(window.plots)
+    _wait_curves(qtbot, window.plots)
+    assert window.plots.runner.damper == best
+    _, y = _data(window.plots._items["acc2.magnitude/nl0"])
+    assert np.isfinite(np.asarray(y, float)).any()
+    project.undo()
+    assert project.damper == small_model
+
+
+def test_save_open_round_trip(small_model, short_campaign, tmp_path: Path) -> None:
+    model = replace(small_model, nonlinear=(FRICTION, CubicStiffness("large", -6.5e8)))
+    project = Project(model)
+    project.add_recordings(short_campaign)
+    path = tmp_path / "nonlinear.sbproj"
+    project.save(path)
+    assert '"nonlinear"' in path.read_text()
+    again, problems = Project.open(path)
+    assert not problems
+    assert again.damper == model
+    assert again.damper.nonlinear == (FRICTION, CubicStiffness("large", -6.5e8))
