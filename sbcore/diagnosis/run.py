@@ -35,6 +35,17 @@ from .select import CandidateResult, Decision, Generalisation, decide, ranking
 
 #: a nonlinear candidate this close to the noise makes trying the other one unnecessary
 NONLINEAR_ENOUGH = 1.3
+#: per-level test: the baseline refitted on each amplitude level alone must lower the
+#: chi-square by more than this many times its added parameters (and by
+#: :data:`LEVEL_TEST_SHARE` of the excess chi-square) to count as amplitude dependence
+LEVEL_TEST_FACTOR = 5.0
+LEVEL_TEST_MIN = 30.0
+LEVEL_TEST_SHARE = 0.3
+#: the nonlinear candidates are also tried (without amplitude levels to compare, e.g. a
+#: single shaker recording) when no linear candidate brings the reduced chi-square below
+#: this, nor removes :data:`FALLBACK_GAIN` of the baseline's excess
+FALLBACK_CHI2 = 2.0
+FALLBACK_GAIN = 0.8
 
 __all__ = ["Diagnoser", "Diagnosis", "DiagnosisOptions", "DiagnosisProgress", "diagnose",
            "diagnose_iter", "fit_error"]
@@ -221,7 +232,13 @@ class Diagnoser:
             raise InputError("no recordings to diagnose")
         self.seed = int(seed or 0)
         self.options = options
-        self.evaluator = CalibratedEvaluator(enabled=options.calibration)
+        if damper.nonlinear:
+            # a model that already carries nonlinear elements is solved with them
+            from ..fitting.nonlinear import HarmonicBalanceEvaluator as ModelHarmonicBalance
+
+            self.evaluator = CalibratedEvaluator(ModelHarmonicBalance(), enabled=options.calibration)
+        else:
+            self.evaluator = CalibratedEvaluator(enabled=options.calibration)
         self._stop = False
         self._result: Diagnosis | None = None
 
@@ -251,6 +268,37 @@ class Diagnoser:
                          seed=self.seed, population=max(o.population, len(h.starts) + 4),
                          generations=o.generations, should_stop=self._stopped)
 
+    def _level_test(self, campaign: Campaign, baseline: FitOutcome) -> tuple[bool, float]:
+        """Do the cam levels need different linear parameters? (significant, delta chi2).
+
+        The baseline is refitted on each cam level alone; the drop of the total
+        chi-square against the joint fit is, for a linear truth, a chi-square with
+        p (L - 1) degrees of freedom (calibration is profiled per recording anyway).
+        Works from two levels on, where the resonance-trend check needs three.
+        """
+        levels: dict[float, list[int]] = {}
+        for i, r in enumerate(campaign.recordings):
+            if r.test == "cam" and r.eccentricity_mm is not None:
+                levels.setdefault(float(r.eccentricity_mm), []).append(i)
+        if len(levels) < 2:
+            return False, 0.0
+        joint = split = 0.0
+        for recs in levels.values():
+            masks = [np.full(c.size, c.recording in recs) for c in campaign.channels]
+            part = campaign.rows_subset(masks)
+            joint += _chi2(channel_blocks(model_channels(baseline.damper, part, self.evaluator),
+                                          part))
+            r = refit(baseline, part, self.evaluator, polish_evaluations=25)
+            split += _chi2(channel_blocks(model_channels(r.damper, part, self.evaluator), part))
+        n_lvl = 2 * sum(c.size for c in campaign.channels
+                        if any(c.recording in recs for recs in levels.values()))
+        dof = len(baseline_parameters(baseline.damper)) * (len(levels) - 1)
+        drop = joint - split
+        excess = joint - n_lvl
+        significant = drop > max(LEVEL_TEST_MIN, LEVEL_TEST_FACTOR * dof) and \
+            excess > 0 and drop > LEVEL_TEST_SHARE * excess
+        return bool(significant), float(drop)
+
     def _nonlinear_split(self, campaign: Campaign) -> tuple[list[int], list[int]]:
         """(fit, held-out) recordings of a nonlinear fit: extreme (and middle) levels are
         fitted, the other levels held out."""
@@ -279,14 +327,20 @@ class Diagnoser:
         blocks = channel_blocks(curves, campaign)
         rss = _chi2(blocks)
         full = replace(fit, rss=rss, n=campaign.n_residuals)
-        held_mask = [np.full(c.size, c.recording in held) for c in campaign.channels]
+        if held:
+            scheme = "held-out amplitude levels"
+            held_mask = [np.full(c.size, c.recording in held) for c in campaign.channels]
+            train_lin = campaign.rows_subset([np.full(c.size, c.recording in fit_recs)
+                                              for c in campaign.channels])
+        else:  # no level to hold out (two levels, one recording): the steps not fitted
+            scheme = "held-out steps"
+            held_mask = [~m for m in masks]
+            train_lin = train
         test = campaign.rows_subset(held_mask)
-        train_lin = campaign.rows_subset([np.full(c.size, c.recording in fit_recs)
-                                          for c in campaign.channels])
         rb = refit(baseline, train_lin, self.evaluator)
         cb = _chi2(channel_blocks(model_channels(rb.damper, test, self.evaluator), test))
         cc = _chi2(blocks, held_mask)
-        g = Generalisation("held-out amplitude levels", 1, cb, cc, int(cc < cb))
+        g = Generalisation(scheme, 1, cb, cc, int(cc < cb))
         return full, curves, g
 
     def _folds(self, campaign: Campaign) -> tuple[str, list[list[np.ndarray]]]:
@@ -323,15 +377,19 @@ class Diagnoser:
             better += int(cc < cb)
         return Generalisation(scheme, len(folds), tb, tc, better)
 
-    def _hypotheses(self, fitted: Damper, campaign: Campaign, loc: Localisation
-                    ) -> list[Hypothesis]:
+    def _hypotheses(self, fitted: Damper, campaign: Campaign, loc: Localisation,
+                    amplitude_dependent: bool) -> tuple[list[Hypothesis], list[Hypothesis]]:
+        """(hypotheses to fit, nonlinear fallbacks if no linear one explains the data)."""
         base_free = baseline_parameters(fitted)
         linear = effects.linear_hypotheses(fitted, base_free, has_force=campaign.has_force,
                                            localisation=loc)
-        if self.options.nonlinear and loc.amplitude_dependent:
-            return effects.nonlinear_hypotheses(fitted, base_free, campaign, loc,
-                                                calibration=self.options.calibration) + linear
-        return linear
+        if not self.options.nonlinear:
+            return linear, []
+        nonlinear = effects.nonlinear_hypotheses(fitted, base_free, campaign, loc,
+                                                 calibration=self.options.calibration)
+        if amplitude_dependent:
+            return nonlinear + linear, []
+        return linear, nonlinear
 
     # -- the job -----------------------------------------------------------------------
     def __iter__(self) -> Iterator[DiagnosisProgress]:
@@ -359,17 +417,24 @@ class Diagnoser:
             timings["localise"] = time.perf_counter() - t
             yield DiagnosisProgress("localise", 0.2,
                                     f"{len(loc.mismatches)} region(s) of mismatch")
-            hyps = self._hypotheses(baseline.damper, campaign, loc)
+            amp_dep = loc.amplitude_dependent
+            if not amp_dep and baseline.reduced_chi2 > 1.25 and self.options.nonlinear:
+                amp_dep, _ = self._level_test(campaign, baseline)
+                timings["level test"] = time.perf_counter() - t
+            hyps, fallback = self._hypotheses(baseline.damper, campaign, loc, amp_dep)
             berror = fit_error(bcurves, campaign)
             flag_n = 2 * sum(int(m.sum()) for m in loc.flagged_rows)
             chi2_flag_b = _chi2(bblocks, loc.flagged_rows)
             cands: list[CandidateResult] = []
             t = time.perf_counter()
-            for k, h in enumerate(hyps):
+            k = 0
+            while k < len(hyps):
+                h = hyps[k]
+                k += 1
                 if h.nonlinear and any(c.hypothesis.nonlinear and c.fit.reduced_chi2 < NONLINEAR_ENOUGH
                                        for c in cands):
                     continue  # a nonlinear effect already explains the data: spare the other
-                yield DiagnosisProgress("candidate", 0.2 + 0.6 * k / max(len(hyps), 1),
+                yield DiagnosisProgress("candidate", 0.2 + 0.6 * (k - 1) / max(len(hyps), 1),
                                         f"fitting {h.label}")
                 th = time.perf_counter()
                 g: Generalisation | None = None
@@ -386,6 +451,12 @@ class Diagnoser:
                 cands.append(CandidateResult(h, fit, fit.bic - baseline.bic,
                                              fit_error(curves, campaign), gain, g))
                 timings[f"candidate {h.label}"] = time.perf_counter() - th
+                if k == len(hyps) and fallback and baseline.reduced_chi2 > 1.25 and not any(
+                        c.fit.reduced_chi2 < FALLBACK_CHI2 or
+                        c.fit.reduced_chi2 - 1.0 < (1 - FALLBACK_GAIN) * (baseline.reduced_chi2 - 1.0)
+                        for c in cands):
+                    hyps += fallback  # no linear effect explains it: try the nonlinear ones
+                    fallback = []
             timings["candidates"] = time.perf_counter() - t
             t = time.perf_counter()
             order = ranking(cands)

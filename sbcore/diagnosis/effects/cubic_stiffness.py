@@ -27,8 +27,10 @@ __all__ = ["EFFECT", "elements", "extend", "hypotheses", "k3_per_ratio"]
 
 EFFECT = "cubic_stiffness"
 RATIO = "cubic_ratio"
-#: bound of |cubic_ratio|
-MAX_RATIO = 0.6
+#: bounds of cubic_ratio: softening to -0.6 (the stiffness must stay positive), hardening
+#: to +1.5 (a resonance up to ~60 % higher at the largest measured deflection)
+MIN_RATIO = -0.6
+MAX_RATIO = 1.5
 
 
 def k3_per_ratio(damper: Damper, campaign: Campaign) -> dict[str, float]:
@@ -64,8 +66,8 @@ def hypotheses(damper: Damper, base_free: Sequence[FitParameter], campaign: Camp
     return (Hypothesis(
         effect=EFFECT, label="cubic stiffness at the cable end", damper=damper,
         free=tuple(base_free), own=(RATIO,),
-        starts=tuple({RATIO: r} for r in (-0.2, -0.05, 0.05, 0.2)), nonlinear=True,
-        extra=(ExtraParameter(RATIO, -MAX_RATIO, MAX_RATIO, 0.0),),
+        starts=tuple({RATIO: r} for r in (-0.2, -0.05, 0.05, 0.2, 0.6)), nonlinear=True,
+        extra=(ExtraParameter(RATIO, MIN_RATIO, MAX_RATIO, 0.0),),
         make_evaluator=make,
         elements=lambda e: elements(scale, e[0]),
     ),)
