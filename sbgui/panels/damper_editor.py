@@ -27,11 +27,20 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-from sbcore.errors import ModelError
+from sbcore.errors import InputError, ModelError
 from sbcore.model import ConstantDamping, Damper, InverseFrequencyDamping, Sensor
 from sbcore.modelfile import validate_damper
+from sbcore.nonlinear import CubicStiffness, FrictionDamping, StrandFriction
 from sbcore.parameters import get_parameter, with_parameters
 
+from ..components.nonlinear_text import (
+    ELEMENT_KINDS,
+    describe,
+    format_number,
+    new_element,
+    parse_number,
+    parse_thresholds,
+)
 from ..project import Project
 
 __all__ = ["DamperEditor", "FieldSpec", "MAX_ARMS"]
@@ -122,8 +131,12 @@ class DamperEditor(QScrollArea):
 
     # --- building -------------------------------------------------------------------
     def _structure_of(self, d: Damper) -> tuple[object, ...]:
+        elements = {a.name: a.cable.elements for a in d.arms}
         return (tuple((a.name, a.side, a.cable.damping.law) for a in d.arms),
-                tuple((s.name, s.arm) for s in d.sensors), d.clamp.pitching)
+                tuple((s.name, s.arm) for s in d.sensors), d.clamp.pitching,
+                # a node field's range follows its arm's element count
+                tuple((type(e).__name__, e.arm, 0 if isinstance(e, StrandFriction)
+                       else elements.get(e.arm, 0)) for e in d.nonlinear))
 
     def _field(self, name: str, spec: FieldSpec, form: QFormLayout) -> _NumberField:
         field = _NumberField(name, spec)
@@ -225,10 +238,126 @@ class DamperEditor(QScrollArea):
         buttons.addStretch(1)
         sensors_layout.addLayout(buttons)
         layout.addWidget(sensors_box)
+        layout.addWidget(self._build_nonlinear(d))
         layout.addWidget(self.message)
         layout.addStretch(1)
         self.setWidget(body)
         self.refresh()
+
+    def _build_nonlinear(self, d: Damper) -> QGroupBox:
+        """The "Nonlinear elements" group: one row per element, then Add."""
+        box = QGroupBox("Nonlinear elements (solved by harmonic balance at each "
+                        "recording's level)")
+        box.setObjectName("nonlinear_box")
+        outer = QVBoxLayout(box)
+        self._nl_labels: list[QLabel] = []
+        self._nl_widgets: list[dict[str, QWidget]] = []
+        if not d.nonlinear:
+            none = QLabel("none: the model is linear")
+            none.setStyleSheet("color: #606060;")
+            outer.addWidget(none)
+        for i, e in enumerate(d.nonlinear):
+            row = QGroupBox()
+            form = QFormLayout(row)
+            label = QLabel(describe(e))
+            label.setObjectName(f"nonlinear[{i}].label")
+            label.setWordWrap(True)
+            label.setStyleSheet("font-weight: bold;")
+            form.addRow(label)
+            self._nl_labels.append(label)
+            widgets: dict[str, QWidget] = {}
+            if isinstance(e, StrandFriction):
+                frac = QDoubleSpinBox()
+                frac.setRange(0.0, 1.0)
+                frac.setDecimals(3)
+                frac.setSingleStep(0.01)
+                frac.setKeyboardTracking(False)
+                frac.setToolTip("fraction α of the bending stiffness EI carried through "
+                                "friction (0..1); fully slipped the cable keeps (1 − α) EI")
+                frac.valueChanged.connect(
+                    lambda v, k=i: self.edit_nonlinear(k, "slip_fraction", str(v)))
+                frac.editingFinished.connect(self._project.end_gesture)
+                form.addRow("Slip fraction α of EI", frac)
+                widgets["slip_fraction"] = frac
+                thresholds = QLineEdit()
+                thresholds.setToolTip("slip curvatures κ_s [1/m] of the sliders, e.g. "
+                                      "0.08/0.16/0.32 (each ≥ 0; each slider carries an "
+                                      "equal share of α)")
+                thresholds.editingFinished.connect(
+                    lambda k=i, w=thresholds: self.edit_nonlinear(k, "thresholds", w.text()))
+                form.addRow("Slip curvature thresholds [1/m]", thresholds)
+                widgets["thresholds"] = thresholds
+            elif isinstance(e, (CubicStiffness, FrictionDamping)):
+                key = "k3" if isinstance(e, CubicStiffness) else "slip_force"
+                value = QLineEdit()
+                value.editingFinished.connect(
+                    lambda k=i, w=value, f=key: self.edit_nonlinear(k, f, w.text()))
+                form.addRow("Cubic coefficient k3 [N/m³ or N m/rad³]" if key == "k3"
+                            else "Slip force [N or N m]", value)
+                widgets[key] = value
+                node = QSpinBox()
+                node.setRange(0, d.arm(e.arm).cable.elements)
+                node.setSpecialValueText("end (weight) node")
+                node.setKeyboardTracking(False)
+                node.valueChanged.connect(lambda n, k=i: self.edit_nonlinear(k, "node", str(n)))
+                form.addRow("On node (counted from the clamp)", node)
+                widgets["node"] = node
+                rotation = QCheckBox("acts on the node's rotation (not its deflection)")
+                rotation.toggled.connect(
+                    lambda on, k=i: self.edit_nonlinear(k, "rotation", "1" if on else ""))
+                form.addRow(rotation)
+                widgets["rotation"] = rotation
+            for name, w in widgets.items():
+                w.setObjectName(f"nonlinear[{i}].{name}")
+            remove = QPushButton("Remove")
+            remove.setObjectName(f"remove_nonlinear_{i}")
+            remove.clicked.connect(lambda _c=False, k=i: self.remove_nonlinear(k))
+            form.addRow(remove)
+            self._nl_widgets.append(widgets)
+            outer.addWidget(row)
+        add = QHBoxLayout()
+        add.addWidget(QLabel("Add on arm"))
+        self.nonlinear_arm = QComboBox()
+        self.nonlinear_arm.setObjectName("nonlinear_arm")
+        for a in d.arms:
+            self.nonlinear_arm.addItem(a.name)
+        add.addWidget(self.nonlinear_arm)
+        self.add_nonlinear_buttons: dict[str, QPushButton] = {}
+        for kind, text in ELEMENT_KINDS.items():
+            button = QPushButton(f"Add {text}")
+            button.setObjectName(f"add_{kind}")
+            button.clicked.connect(
+                lambda _c=False, k=kind: self.add_nonlinear(k, self.nonlinear_arm.currentText()))
+            add.addWidget(button)
+            self.add_nonlinear_buttons[kind] = button
+        add.addStretch(1)
+        outer.addLayout(add)
+        return box
+
+    def nonlinear_labels(self) -> list[str]:
+        """The element descriptions shown (tests, accessibility)."""
+        return [label.text() for label in getattr(self, "_nl_labels", [])]
+
+    def nonlinear_widget(self, index: int, name: str) -> QWidget:
+        return self._nl_widgets[index][name]
+
+    def _refresh_nonlinear(self, d: Damper) -> None:
+        for label, widgets, e in zip(self._nl_labels, self._nl_widgets, d.nonlinear,
+                                     strict=False):
+            label.setText(describe(e))
+            for name, w in widgets.items():
+                w.blockSignals(True)
+                if name == "slip_fraction":
+                    w.setValue(e.slip_fraction)
+                elif name == "thresholds":
+                    w.setText("/".join(f"{k:g}" for k in e.thresholds))
+                elif name in ("k3", "slip_force"):
+                    w.setText(format_number(getattr(e, name), 4).replace("−", "-"))
+                elif name == "node":
+                    w.setValue(0 if e.node is None else e.node)
+                elif name == "rotation":
+                    w.setChecked(e.rotation)
+                w.blockSignals(False)
 
     def field(self, name: str) -> QDoubleSpinBox:
         """The spin box of parameter ``name`` (for tests and keyboard focus)."""
@@ -251,6 +380,7 @@ class DamperEditor(QScrollArea):
                 if not d.clamp.pitching:
                     continue
             field.show_value(value)
+        self._refresh_nonlinear(d)
 
     # --- view -> model ---------------------------------------------------------------
     def _propose(self, damper: Damper, label: str, merge_key: str | None = None) -> bool:
@@ -334,8 +464,65 @@ class DamperEditor(QScrollArea):
         if len(d.arms) < 2:
             return
         self._propose(replace(d, arms=tuple(a for a in d.arms if a.name != name),
-                              sensors=tuple(s for s in d.sensors if s.arm != name)),
+                              sensors=tuple(s for s in d.sensors if s.arm != name),
+                              nonlinear=tuple(e for e in d.nonlinear if e.arm != name)),
                       f"remove arm {name}")
+
+    # --- nonlinear elements ----------------------------------------------------------
+    def add_nonlinear(self, kind: str, arm: str) -> None:
+        """Add a nonlinear element of ``kind`` (:data:`ELEMENT_KINDS`) on ``arm``."""
+        d = self._project.damper
+        try:
+            element = new_element(kind, arm)
+        except InputError as err:
+            self.message.setText(str(err))
+            return
+        self._propose(replace(d, nonlinear=(*d.nonlinear, element)),
+                      f"add {ELEMENT_KINDS[kind]} on {arm}")
+
+    def remove_nonlinear(self, index: int) -> None:
+        d = self._project.damper
+        if 0 <= index < len(d.nonlinear):
+            kept = d.nonlinear[:index] + d.nonlinear[index + 1:]
+            self._propose(replace(d, nonlinear=kept),
+                          f"remove {describe(d.nonlinear[index]).split(':')[0]}")
+
+    def edit_nonlinear(self, index: int, name: str, text: str) -> bool:
+        """Set field ``name`` of element ``index`` from the typed ``text``; a value the
+        element refuses is named in red and never enters the model."""
+        d = self._project.damper
+        e = d.nonlinear[index]
+        field = f"nonlinear[{index}].{name}"
+        try:
+            if name == "slip_fraction":
+                value = parse_number(text, field, minimum=0.0)
+                if value > 1.0:
+                    raise InputError("the slip fraction must lie in 0..1", field=field)
+                changes: dict[str, object] = {"slip_fraction": value}
+            elif name == "thresholds":
+                k = parse_thresholds(text, field)
+                changes = {"slip_curvature_per_m": k[0] if len(k) == 1 else k}
+            elif name == "k3":
+                changes = {"k3": parse_number(text, field)}
+            elif name == "slip_force":
+                changes = {"slip_force": parse_number(text, field, minimum=0.0)}
+            elif name == "node":
+                n = int(parse_number(text, field, minimum=0.0))
+                changes = {"node": None if n == 0 else n}
+            elif name == "rotation":
+                changes = {"rotation": bool(text)}
+            else:
+                raise InputError(f"unknown field {name!r}", field=field)
+            new = replace(e, **changes)
+        except (InputError, ValueError) as err:
+            self.message.setText(str(err))
+            self.refresh()
+            return False
+        if new == e:
+            return True
+        nonlinear = d.nonlinear[:index] + (new,) + d.nonlinear[index + 1:]
+        return self._propose(replace(d, nonlinear=nonlinear), f"edit {field}",
+                             merge_key=field)
 
     def _remove_sensor(self, name: str) -> None:
         d = self._project.damper

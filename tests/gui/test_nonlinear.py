@@ -183,3 +183,61 @@ def test_save_open_round_trip(small_model, short_campaign, tmp_path: Path) -> No
     assert not problems
     assert again.damper == model
     assert again.damper.nonlinear == (FRICTION, CubicStiffness("large", -6.5e8))
+
+
+def test_editor_add_edit_remove_undo(make_window, small_model, qtbot) -> None:
+    project = Project(small_model)
+    window = make_window(project)
+    editor = window.model_tab.editor
+    assert editor.nonlinear_labels() == []
+    editor.findChild(type(editor.add_nonlinear_buttons["strand_friction"]),
+                     "add_strand_friction").click()
+    assert project.damper.nonlinear == (StrandFriction("large", 0.2, (0.1,)),)
+    qtbot.waitUntil(lambda: len(editor.nonlinear_labels()) == 1, timeout=2000)
+    assert editor.nonlinear_labels() == [
+        "strand friction on large: 20 % of EI slips, threshold 0.1 1/m"]
+    # typed values go through the undo stack; thresholds as the lab writes them
+    fraction = editor.nonlinear_widget(0, "slip_fraction")
+    fraction.setValue(0.24)
+    thresholds = editor.nonlinear_widget(0, "thresholds")
+    thresholds.setText("0.08/0.16/0.32")
+    thresholds.editingFinished.emit()
+    assert project.damper.nonlinear == (StrandFriction("large", 0.24, (0.08, 0.16, 0.32)),)
+    assert editor.nonlinear_labels() == [
+        "strand friction on large: 24 % of EI slips, thresholds 0.08/0.16/0.32 1/m"]
+    # refused values: named in red, never in the model
+    before = project.damper
+    assert not editor.edit_nonlinear(0, "slip_fraction", "1.5")
+    assert "0..1" in editor.message.text()
+    thresholds.setText("0.08/-0.1")
+    thresholds.editingFinished.emit()
+    assert "at least 0" in editor.message.text() and "nonlinear[0].thresholds" in \
+        editor.message.text()
+    assert not editor.edit_nonlinear(0, "thresholds", "abc")
+    assert project.damper == before
+    assert thresholds.text() == "0.08/0.16/0.32"  # the field shows the model again
+    # a cubic spring, with a negative (softening) k3
+    editor.add_nonlinear("cubic_stiffness", "large")
+    qtbot.waitUntil(lambda: len(editor.nonlinear_labels()) == 2, timeout=2000)
+    k3 = editor.nonlinear_widget(1, "k3")
+    k3.setText("−6.5e8")
+    k3.editingFinished.emit()
+    assert project.damper.nonlinear[1] == CubicStiffness("large", -6.5e8)
+    assert editor.nonlinear_labels()[1] == "cubic spring on large end node: k3 = −6.5e8 N/m³"
+    editor.nonlinear_widget(1, "node").setValue(2)
+    assert project.damper.nonlinear[1].node == 2
+    assert not editor.edit_nonlinear(1, "node", "9")  # the arm has 4 elements
+    assert project.damper.nonlinear[1].node == 2
+    # remove, then undo everything step by step
+    editor.findChild(type(editor.add_nonlinear_buttons["strand_friction"]),
+                     "remove_nonlinear_0").click()
+    assert [type(e) for e in project.damper.nonlinear] == [CubicStiffness]
+    project.undo()
+    assert project.damper.nonlinear[0] == StrandFriction("large", 0.24, (0.08, 0.16, 0.32))
+    qtbot.waitUntil(lambda: len(editor.nonlinear_labels()) == 2, timeout=2000)
+    while project.can_undo:
+        project.undo()
+    assert project.damper == small_model
+    qtbot.waitUntil(lambda: editor.nonlinear_labels() == [], timeout=2000)
+    project.redo()
+    assert project.damper.nonlinear == (StrandFriction("large", 0.2, (0.1,)),)
