@@ -159,8 +159,12 @@ class DiagnosisPanel(QWidget):
             plot.plot(grid, np.abs(b.transmissibility[name]), pen=pg.mkPen("k", width=2),
                       name="before (current model)")
             if a is not None and name in a.transmissibility:
+                # a nonlinear best model depends on each recording's level: its linear part
+                # here, the per-recording curves on the Plots page once applied
+                label = "after: linear part (Apply → per-recording curves on Plots)" \
+                    if after.nonlinear else "after (with found physics)"
                 plot.plot(grid, np.abs(a.transmissibility[name]),
-                          pen=pg.mkPen("#2e7d32", width=2), name="after (with found physics)")
+                          pen=pg.mkPen("#2e7d32", width=2), name=label)
 
     # --- actions ------------------------------------------------------------------
     def run(self) -> None:

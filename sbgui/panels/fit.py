@@ -96,6 +96,9 @@ class FitPanel(QWidget):
         self.progress.setObjectName("fit_progress")
         self.status = QLabel("ready")
         self.status.setWordWrap(True)
+        self.model_kind = QLabel()
+        self.model_kind.setObjectName("fit_model_kind")
+        self.model_kind.setWordWrap(True)
         buttons = QHBoxLayout()
         buttons.addWidget(self.start_button)
         buttons.addWidget(self.cancel_button)
@@ -118,6 +121,7 @@ class FitPanel(QWidget):
         lv.addWidget(QLabel("Parameters (tick to fit; bounds in the parameter's unit)"))
         lv.addWidget(self.table, 3)
         lv.addWidget(settings)
+        lv.addWidget(self.model_kind)
         lv.addLayout(buttons)
         lv.addWidget(self.progress)
         lv.addWidget(self.status)
@@ -154,8 +158,26 @@ class FitPanel(QWidget):
         self._preview_timer.timeout.connect(self._push_preview)
         project.fit_setup_changed.connect(self.refresh_setup)
         project.fits_changed.connect(self.show_latest_result)
+        project.model_changed.connect(self.show_model_kind)
+        self.show_model_kind()
         self.refresh_setup()
         self.show_latest_result()
+
+    def show_model_kind(self) -> None:
+        """Which model the engine fits: the linear response, or harmonic balance when the
+        model carries nonlinear elements (:mod:`sbcore.fitting` switches by itself)."""
+        elements = self._project.damper.nonlinear
+        if elements:
+            from ..components.nonlinear_text import describe
+
+            self.model_kind.setText(
+                "Model: harmonic balance at each recording's level (nonlinear elements: "
+                + "; ".join(describe(e) for e in elements)
+                + ") — each generation takes longer than a linear fit")
+            self.model_kind.setStyleSheet("color: #5d4037; font-weight: bold;")
+        else:
+            self.model_kind.setText("Model: linear frequency response")
+            self.model_kind.setStyleSheet("color: #606060;")
 
     # --- set-up table -------------------------------------------------------------
     def refresh_setup(self) -> None:

@@ -50,6 +50,8 @@ def _nonlinear(model: sbcore.Damper) -> sbcore.Damper:
 
 def _data(item) -> tuple[np.ndarray, np.ndarray]:
     """An item's data as set (getData gives log10 values in log mode)."""
+    if item.xData is None:
+        return np.empty(0), np.empty(0)
     return np.asarray(item.xData, float), np.asarray(item.yData, float)
 
 
@@ -241,3 +243,43 @@ def test_editor_add_edit_remove_undo(make_window, small_model, qtbot) -> None:
     qtbot.waitUntil(lambda: editor.nonlinear_labels() == [], timeout=2000)
     project.redo()
     assert project.damper.nonlinear == (StrandFriction("large", 0.2, (0.1,)),)
+
+
+def test_fit_of_a_nonlinear_model_runs_on_harmonic_balance(make_window, small_model,
+                                                           short_campaign, qtbot) -> None:
+    start = sbcore.parameters.with_parameters(_nonlinear(small_model),
+                                              {"large.bending_stiffness_Nm2": 2.3})
+    project = Project(start)
+    project.add_recordings(short_campaign)
+    setup = project.fit_setup
+    project.set_fit_setup(replace(setup, settings=replace(setup.settings, population=8,
+                                                          generations=3, seed=2)))
+    window = make_window(project)
+    panel = window.fit_panel
+    window.tabs.setCurrentWidget(panel)
+    assert panel.model_kind.text().startswith("Model: harmonic balance")
+    assert "strand friction on large" in panel.model_kind.text()
+    ticks = []
+    from PySide6.QtCore import QTimer
+
+    timer = QTimer()
+    timer.setInterval(10)
+    timer.timeout.connect(lambda: ticks.append(time.perf_counter()))
+    timer.start()
+    panel.start_fit()
+    assert panel.running
+    # the live view shows the best so far per recording (harmonic balance, on a worker)
+    qtbot.waitUntil(lambda: panel.live.preview_runner.jobs_started >= 1, timeout=30_000)
+    qtbot.waitUntil(lambda: project.latest_fit is not None and not panel.running,
+                    timeout=60_000)
+    timer.stop()
+    assert np.diff(ticks).max() < 0.3  # the window stayed responsive
+    assert panel.updates_received >= 2
+    assert panel.progress.value() == panel.progress.maximum()
+    record = project.latest_fit
+    assert record.model.nonlinear == (FRICTION,)
+    panel.live.preview_runner.wait()
+    panel.live.runner.wait()
+    qtbot.wait(50)
+    _, y = _data(panel.live._items["acc2.magnitude/pnl0"])
+    assert len(y) == 0  # the preview is gone when the fit ends
