@@ -1,22 +1,43 @@
 """Render every panel of the demo project to PNGs: ``python -m sbgui.screenshots DIR``.
 
 The fit and the diagnosis are run to completion first (their generators consumed here,
-outside any slot), so the Fit and Diagnosis pages show real results.
+outside any slot), so the Fit and Diagnosis pages show real results.  The Model and Plots
+pages are then rendered with :data:`SAMPLE_NONLINEAR` applied to the model (strand
+friction, close to the sample campaign's truth), so they show the nonlinear element and the
+per-recording harmonic-balance curves.  ``python -m sbgui.screenshots DIR [WxH] [page ...]``
+renders only the named pages (e.g. ``model plots_residuals``).
 """
 
 from __future__ import annotations
 
 import os
 import sys
+import time
 from pathlib import Path
 
-__all__ = ["render_all"]
+__all__ = ["render_all", "SAMPLE_NONLINEAR", "PAGES"]
+
+#: the sample half model's parameters with strand friction, near the campaign's truth
+SAMPLE_NONLINEAR = {"large.bending_stiffness_Nm2": 2.05, "large.eta_i_rad_s": 3.5}
+PAGES = ("fit", "diagnosis", "model", "plots_transmissibility", "plots_force_impedance_power",
+         "plots_residuals")
 
 
-def render_all(folder: Path, size: tuple[int, int] = (1280, 800)) -> list[Path]:
-    """Every page at ``size`` (the smallest lab laptop screen by default) to ``folder``."""
+def _nonlinear_sample(damper):  # noqa: ANN001, ANN202
+    from dataclasses import replace
+
+    from sbcore.nonlinear import StrandFriction
+    from sbcore.parameters import with_parameters
+
+    return replace(with_parameters(damper, SAMPLE_NONLINEAR),
+                   nonlinear=(StrandFriction("large", 0.25, (0.08, 0.16, 0.32)),))
+
+
+def render_all(folder: Path, size: tuple[int, int] = (1280, 800),
+               pages: tuple[str, ...] = PAGES) -> list[Path]:
+    """Every page (or ``pages``) at ``size`` (the smallest lab laptop screen by default)."""
     os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
-    from PySide6.QtWidgets import QApplication
+    from PySide6.QtWidgets import QApplication, QWidget
 
     from .autosave import Autosaver
     from .demo import demo_project
@@ -27,36 +48,63 @@ def render_all(folder: Path, size: tuple[int, int] = (1280, 800)) -> list[Path]:
     project, _ = demo_project()
     cams = [e.recording for e in project.recordings if e.test == "cam"] or \
         [e.recording for e in project.recordings]
-    job = FitJob(project.damper, [e.recording for e in project.recordings], project.fit_setup)
-    gen = job.run()
-    try:
-        while True:
-            next(gen)
-    except StopIteration as stop:
-        project.add_fit(stop.value)
-    diag = DiagnosisJob(project.damper, cams, seed=1).run()
-    try:
-        while True:
-            next(diag)
-    except StopIteration as stop:
-        if stop.value is not None:
-            project.set_diagnosis(stop.value)
+    if "fit" in pages:
+        job = FitJob(project.damper, [e.recording for e in project.recordings],
+                     project.fit_setup)
+        gen = job.run()
+        try:
+            while True:
+                next(gen)
+        except StopIteration as stop:
+            project.add_fit(stop.value)
+    if "diagnosis" in pages:
+        diag = DiagnosisJob(project.damper, cams, seed=1).run()
+        try:
+            while True:
+                next(diag)
+        except StopIteration as stop:
+            if stop.value is not None:
+                project.set_diagnosis(stop.value)
     window = MainWindow(project, autosaver=Autosaver(folder / ".recovery"))
     window.resize(*size)
     window.show()
     window.fit_panel.show_latest_result()
     shots = []
-    pages = [("model", window.model_tab, None), ("plots_transmissibility", window.plots, 0),
+    order = [("fit", window.fit_panel, None), ("diagnosis", window.diagnosis_panel, None),
+             ("model", window.model_tab, None), ("plots_transmissibility", window.plots, 0),
              ("plots_force_impedance_power", window.plots, 1),
-             ("plots_residuals", window.plots, 2), ("fit", window.fit_panel, None),
-             ("diagnosis", window.diagnosis_panel, None)]
+             ("plots_residuals", window.plots, 2)]
     folder.mkdir(parents=True, exist_ok=True)
-    for name, page, sub in pages:
+    nonlinear_applied = False
+    for name, page, sub in order:
+        if name not in pages:
+            continue
+        if name not in ("fit", "diagnosis") and not nonlinear_applied:
+            project.set_damper(_nonlinear_sample(project.damper), "apply strand friction")
+            nonlinear_applied = True
         window.tabs.setCurrentWidget(page)
         if sub is not None:
             window.plots.tabs.setCurrentIndex(sub)
         for _ in range(6):
             app.processEvents()
+        if page is window.plots:
+            runner = window.plots.runner
+            while not runner.done:  # the harmonic balance runs on worker threads
+                app.processEvents()
+                time.sleep(0.01)
+            for _ in range(30):
+                app.processEvents()
+                time.sleep(0.01)
+        if page is window.model_tab:
+            editor = window.model_tab.editor
+            for _ in range(6):
+                app.processEvents()
+            box = editor.findChild(QWidget, "nonlinear_box")
+            if box is not None:
+                editor.ensureWidgetVisible(box, 0, 10)
+                editor.horizontalScrollBar().setValue(0)
+            for _ in range(6):
+                app.processEvents()
         path = folder / f"{name}.png"
         window.grab().save(str(path))
         shots.append(path)
@@ -69,5 +117,7 @@ def render_all(folder: Path, size: tuple[int, int] = (1280, 800)) -> list[Path]:
 if __name__ == "__main__":
     args = sys.argv[1:]
     w, _, h = (args[1] if len(args) > 1 else "1280x800").partition("x")
-    for p in render_all(Path(args[0] if args else "docs/screenshots"), (int(w), int(h))):
+    chosen = tuple(a for a in args[2:] if a in PAGES) or PAGES
+    for p in render_all(Path(args[0] if args else "docs/screenshots"), (int(w), int(h)),
+                        chosen):
         print(p)

@@ -246,10 +246,14 @@ class DamperEditor(QScrollArea):
 
     def _build_nonlinear(self, d: Damper) -> QGroupBox:
         """The "Nonlinear elements" group: one row per element, then Add."""
-        box = QGroupBox("Nonlinear elements (solved by harmonic balance at each "
-                        "recording's level)")
+        box = QGroupBox("Nonlinear elements")
         box.setObjectName("nonlinear_box")
         outer = QVBoxLayout(box)
+        note = QLabel("Solved by harmonic balance at each recording's level; without them "
+                      "(the linear part) the model is its small-amplitude limit.")
+        note.setWordWrap(True)
+        note.setStyleSheet("color: #606060;")
+        outer.addWidget(note)
         self._nl_labels: list[QLabel] = []
         self._nl_widgets: list[dict[str, QWidget]] = []
         if not d.nonlinear:
