@@ -270,5 +270,6 @@ TEST_SELECTION = (
     "qa_mass_pair_shaker_25g", "qa_mass_short_cam3_weight50g",
     "qa_clamp_pair_cam5_2000", "qa_clamp_short_cam5_120",
     "qa_law_long_shaker", "qa_arm_soft_cam5_stub_out_of_band", "qa_arm_pair_shaker",
-    "qa_friction_long_cam5_5sliders", "qa_cubic_short_cam5_rotation",
+    "qa_friction_long_cam5_5sliders", "qa_friction_pair_cam2", "qa_cubic_short_cam5_rotation",
+    "qa_cubic_short_shaker",
 )
