@@ -318,5 +318,8 @@ class MainWindow(QMainWindow):
             return
         self.fit_panel.cancel()
         self.diagnosis_panel.cancel()
+        for plots in (self.plots, self.fit_panel.live):  # nonlinear curves: stop after the
+            plots.runner.cancel()                       # recording being solved
+            plots.preview_runner.cancel()
         self.autosaver.discard_own()
         super().closeEvent(event)
