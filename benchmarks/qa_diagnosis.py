@@ -53,7 +53,8 @@ def curve_ratios(curves_csv: str, noise: float) -> tuple[float, float, float, fl
     rf = float(np.sqrt(np.mean(np.square(ef))))
     xb = np.sqrt(max(rb**2 - noise**2, 0.0))
     xf = np.sqrt(max(rf**2 - noise**2, 0.0))
-    return rb, rf, rb / max(rf, 1e-12), float(xb / max(xf, 1e-3 * max(xb, 1e-12)))
+    # capped at 100 (the best model is then within the noise)
+    return rb, rf, rb / max(rf, 1e-12), float(min(xb / max(xf, 1e-12), 100.0))
 
 
 def main(argv: list[str]) -> int:

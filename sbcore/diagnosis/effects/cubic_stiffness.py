@@ -56,8 +56,17 @@ def extend(damper: Damper, k3_N_per_m3: float, arm: str | None = None
 
 def hypotheses(damper: Damper, base_free: Sequence[FitParameter], campaign: Campaign, *,
                calibration: bool = True) -> tuple[Hypothesis, ...]:
-    """One hypothesis: a cubic spring at every cable's end (one shared ratio)."""
+    """One hypothesis: a cubic spring at the end of every cable whose deflection is
+    measured (one shared ratio); every cable when no arm carries a recorded sensor.
+
+    An arm without a recorded sensor has no measured deflection to scale its ratio by
+    (a guessed one can make its spring absurdly stiff and the balance diverge).
+    """
     scale = k3_per_ratio(damper, campaign)
+    recorded = {ch for rec in campaign.recordings for ch in rec.channels}
+    measured = {s.arm for s in damper.sensors if s.name in recorded}
+    if measured:
+        scale = {arm: v for arm, v in scale.items() if arm in measured}
 
     def make(E: np.ndarray, rows: tuple[np.ndarray | None, ...]) -> CalibratedEvaluator:
         nl = tuple(elements(scale, e[0]) for e in np.atleast_2d(E))
