@@ -9,6 +9,7 @@ stop flag (thread-safe); the generator then ends soon and returns the best resul
 from __future__ import annotations
 
 import gc
+import sys
 from collections.abc import Generator, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -130,9 +131,17 @@ def collect_garbage_in_gui_thread() -> None:
         _collector = GarbageCollector(interval=1.0)
 
 
+#: GIL switch interval while workers run [s].  Every call from Qt into Python (a paint,
+#: a timer, a signal) must take the GIL back from a busy worker, waiting up to this long;
+#: at CPython's default 5 ms a pyqtgraph repaint with dozens of such calls stalled the
+#: window for 0.3-0.8 s during a harmonic-balance fit.
+GUI_SWITCH_INTERVAL_S = 0.0005
+
+
 def start(job: FitJob | DiagnosisJob | PredictionJob, **connect: Any) -> GeneratorWorker:
     """Run ``job.run`` on a worker thread; ``connect`` maps signal names to slots."""
     collect_garbage_in_gui_thread()
+    sys.setswitchinterval(min(sys.getswitchinterval(), GUI_SWITCH_INTERVAL_S))
     worker = create_worker(job.run, _start_thread=False, _connect=connect or None)
     assert isinstance(worker, GeneratorWorker)
     worker.start()
