@@ -128,6 +128,9 @@ def collect_garbage_in_gui_thread() -> None:
     global _collector
     if _collector is None:
         gc.collect()  # what is garbage now goes here, in the GUI thread
+        # what survives (modules, the loaded project) is never scanned again, so the
+        # timer's full collections stay short however large the heap has grown
+        gc.freeze()
         _collector = GarbageCollector(interval=1.0)
 
 
