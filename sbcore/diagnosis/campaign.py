@@ -25,8 +25,8 @@ import numpy as np
 from ..fitting.objective import ChannelData, LinearEvaluator, ModelEvaluator, build_channels
 from ..fitting.objective import recording_labels as _recording_labels
 from ..model import Damper
+from ..quality import ChannelNoise, pooled_noise
 from ..recordings import SteppedSine
-from .noise import ChannelNoise, pooled_noise
 
 __all__ = [
     "FORCE",

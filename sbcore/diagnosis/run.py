@@ -15,6 +15,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..model import Damper
+from ..quality import ChannelNoise, residual_noise
 from ..recordings import SteppedSine
 from . import effects
 from .campaign import CalibratedEvaluator, Campaign, make_campaign
@@ -30,7 +31,6 @@ from .estimate import (
     refit,
 )
 from .localise import Localisation, localise
-from .noise import ChannelNoise, residual_noise
 from .select import CandidateResult, Decision, Generalisation, decide, ranking
 
 #: a nonlinear candidate this close to the noise makes trying the other one unnecessary

@@ -10,7 +10,7 @@ import pytest
 
 import sbcore
 from sbcore import synthetic
-from sbcore.quality import noise_level, second_difference_sigma
+from sbcore.quality import noise_level, robust_sigma
 
 SAMPLE = Path(__file__).resolve().parents[2] / "sample_data"
 
@@ -23,18 +23,18 @@ def truth() -> synthetic.Truth:
 def test_white_noise_on_a_parabola():
     rng = np.random.default_rng(3)
     x = np.linspace(-1, 1, 5000) ** 2 + 0.05 * rng.standard_normal(5000)
-    assert second_difference_sigma(x) == pytest.approx(0.05, rel=0.05)
+    assert robust_sigma(x) == pytest.approx(0.05, rel=0.05)
 
 
 def test_outliers_do_not_move_it():
     rng = np.random.default_rng(4)
     x = 0.01 * rng.standard_normal(2000)
     x[::50] += 10.0  # a few sharp features, like resonances
-    assert second_difference_sigma(x) == pytest.approx(0.01, rel=0.15)
+    assert robust_sigma(x) == pytest.approx(0.01, rel=0.15)
 
 
 def test_too_short():
-    assert math.isnan(second_difference_sigma([1.0, 2.0]))
+    assert math.isnan(robust_sigma([1.0, 2.0]))
 
 
 @pytest.mark.parametrize("sigma", [0.01, 0.03])

@@ -14,9 +14,9 @@ from sbcore.diagnosis import Diagnoser, Diagnosis, DiagnosisProgress, diagnose, 
 from sbcore.diagnosis.campaign import CalibratedEvaluator, make_campaign
 from sbcore.diagnosis.effects import clamp_compliance, damping_law, missing_arm, sensor_mass
 from sbcore.diagnosis.estimate import bic
-from sbcore.diagnosis.noise import estimate_noise, robust_sigma
 from sbcore.diagnosis.report import CURVE_COLUMNS
 from sbcore.errors import InputError
+from sbcore.quality import estimate_noise, robust_sigma
 from sbcore.recordings import save_steppedsine
 from sbcore.response import frequency_response, natural_frequencies
 from sbcore.synthetic import CamTest, Noise, Truth, simulate_campaign
