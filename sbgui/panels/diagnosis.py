@@ -1,6 +1,10 @@
 """The diagnosis page: run on a worker; verdict, ranked candidates, explanation,
 before / after curves, and "Apply to model".
 
+A best model with nonlinear elements depends on each recording's excitation level: its
+"after" curves are :func:`sbcore.prediction.predict` at every recording, solved on a worker
+(:class:`sbgui.workers.PredictionRunner`) and drawn dashed in the recording's colour.
+
 It shows a :class:`sbgui.components.results.DiagnosisView`, built from the engine's
 result (``sbcore.diagnosis``) or from a saved ``sbcore-diagnosis/1`` report.
 """
@@ -35,8 +39,15 @@ from sbcore.errors import InputError
 from ..components.curves import frequency_grid, model_curves
 from ..components.results import DiagnosisView
 from ..project import Project, ProjectError
-from ..workers import DiagnosisJob, DiagnosisUpdate, start
-from .plots import LEGEND_BRUSH, TEXT_COLOR, frequency_axes, recording_color, style_plot
+from ..workers import DiagnosisJob, DiagnosisUpdate, PredictionRunner, start
+from .plots import (
+    LEGEND_BRUSH,
+    TEXT_COLOR,
+    frequency_axes,
+    nonlinear_pen,
+    recording_color,
+    style_plot,
+)
 
 __all__ = ["DiagnosisPanel"]
 
@@ -79,6 +90,17 @@ class DiagnosisPanel(QWidget):
         self.explanation.setReadOnly(True)
         self.before_after = pg.GraphicsLayoutWidget()
         self.before_after.setBackground("w")
+        self.after_status = QLabel("")
+        self.after_status.setObjectName("diagnosis_after_status")
+        self.after_status.setWordWrap(True)
+        self.after_status.setStyleSheet("color: #5d4037;")
+        # a nonlinear best model: "after" per recording, harmonic balance on a worker
+        self.after_runner = PredictionRunner(self)
+        self.after_runner.updated.connect(self._apply_after)
+        self.after_runner.state_changed.connect(self._show_after_state)
+        #: (sensor, recording index) -> the empty curve the worker's prediction fills
+        self.after_curves: dict[tuple[str, int], pg.PlotDataItem] = {}
+        self._after_key: tuple[object, tuple[int, ...]] = (None, ())
 
         buttons = QHBoxLayout()
         for b in (self.run_button, self.cancel_button, self.load_button, self.apply_button):
@@ -96,7 +118,12 @@ class DiagnosisPanel(QWidget):
         lv.addWidget(self.explanation, 1)
         split = QSplitter(Qt.Orientation.Horizontal)
         split.addWidget(left)
-        split.addWidget(self.before_after)
+        right = QWidget()
+        rv = QVBoxLayout(right)
+        rv.setContentsMargins(0, 0, 0, 0)
+        rv.addWidget(self.after_status)
+        rv.addWidget(self.before_after, 1)
+        split.addWidget(right)
         split.setSizes([520, 800])
         layout = QVBoxLayout(self)
         layout.addWidget(split)
@@ -137,12 +164,14 @@ class DiagnosisPanel(QWidget):
 
     def _draw_curves(self, view: DiagnosisView | None) -> None:
         self.before_after.clear()
+        self.after_curves = {}
         project = self._project
         before = project.damper
         after = None if view is None else view.best_model
+        per_recording = after is not None and bool(after.nonlinear) and bool(project.recordings)
         grid = frequency_grid(before, [r.frequency_range_hz for r in project.recordings])
         b = model_curves(before, grid)
-        a = None if after is None else model_curves(after, grid)
+        a = None if after is None or per_recording else model_curves(after, grid)
         for col, name in enumerate(before.sensor_names):
             plot = self.before_after.addPlot(row=col, col=0, axisItems=frequency_axes())
             style_plot(plot, f"{name}: |T| = |a_{name} / a_reference|, before / after")
@@ -158,13 +187,53 @@ class DiagnosisPanel(QWidget):
                               symbolBrush=recording_color(k))
             plot.plot(grid, np.abs(b.transmissibility[name]), pen=pg.mkPen("k", width=2),
                       name="before (current model)")
-            if a is not None and name in a.transmissibility:
-                # a nonlinear best model depends on each recording's level: its linear part
-                # here, the per-recording curves on the Plots page once applied
-                label = "after: linear part (Apply → per-recording curves on Plots)" \
+            if per_recording:
+                label: str | None = "after (with found physics), at each recording's level"
+                for k, e in enumerate(project.recordings):
+                    if name in e.recording.channel_names:
+                        self.after_curves[(name, k)] = plot.plot(
+                            [], [], pen=nonlinear_pen(k), name=label)
+                        label = None  # one legend entry
+            elif a is not None and name in a.transmissibility:
+                # a nonlinear best model without recordings to solve it at: its linear part
+                label = "after: linear part (open a recording for the nonlinear response)" \
                     if after.nonlinear else "after (with found physics)"
                 plot.plot(grid, np.abs(a.transmissibility[name]),
                           pen=pg.mkPen("#2e7d32", width=2), name=label)
+        recordings = [e.recording for e in project.recordings]
+        key = (after if per_recording else None, tuple(id(r) for r in recordings))
+        if key != self._after_key:  # another model or recordings: drop the old results
+            self._after_key = key
+            self.after_runner.request(key[0], recordings)
+            self.after_runner.results = {}
+        self._apply_after()  # results already there (same model and recordings)
+        self._show_after_state()
+
+    def _apply_after(self) -> None:
+        """Fill the per-recording "after" curves with the predictions that have arrived."""
+        for k, r in self.after_runner.results.items():
+            c = r.curves
+            for name, t in c.transmissibility.items():
+                item = self.after_curves.get((name, k))
+                if item is not None:
+                    item.setData(c.frequency_hz, np.abs(t), connect="finite")  # gaps: NaN
+        self._show_after_state()
+
+    def _show_after_state(self) -> None:
+        runner = self.after_runner
+        if runner.damper is None:
+            text = ""
+        elif runner.busy:
+            text = (f"computing the 'after' curves at each recording's level… "
+                    f"{len(runner.results)}/{runner.total} recordings")
+        elif runner.error:
+            text = f"'after' curves failed: {runner.error}"
+        else:
+            failed = runner.failed_steps
+            text = "after: nonlinear model, harmonic balance at each recording's level"
+            if failed:
+                text += f"; {failed} step{'s' if failed > 1 else ''} did not converge (gaps)"
+        self.after_status.setText(text)
 
     # --- actions ------------------------------------------------------------------
     def run(self) -> None:
@@ -204,8 +273,12 @@ class DiagnosisPanel(QWidget):
         self._project.set_diagnosis(view)
 
     def cancel(self) -> None:
+        """Stop the running diagnosis; with none running (the window closes), the worker
+        of the per-recording "after" curves."""
         if self._job is not None:
             self._job.cancel()
+        else:
+            self.after_runner.cancel()
 
     def _on_error(self, err: Exception) -> None:
         if isinstance(err, InputError):
