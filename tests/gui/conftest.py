@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import os
 
 os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
@@ -71,3 +72,16 @@ def make_window(qtbot, tmp_path: Path, recent):
         return window
 
     return make
+
+
+@pytest.fixture(autouse=True)
+def _collect_garbage_between_tests(qtbot):
+    """Collect the finished test's windows here, in the GUI thread, between tests.
+
+    The application collects garbage on a GUI-thread timer (``sbgui.workers``); without
+    this, the windows of earlier tests pile up and one long collection lands inside the
+    next test's responsiveness measurement.
+    """
+    yield
+    qtbot.wait(10)  # let deleteLater run
+    gc.collect()
