@@ -3,43 +3,16 @@
 from __future__ import annotations
 
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
-import pytest
 
 import sbcore
-from sbcore import synthetic
 from sbcore.nonlinear import StrandFriction
 from sbcore.prediction import predict
-from sbcore.recordings import save_steppedsine
 from sbgui.components.results import DiagnosisView
 from sbgui.project import Project
 
 FRICTION = StrandFriction("large", 0.25, (0.08, 0.16, 0.32))
-
-
-@pytest.fixture
-def small_model(half_model: sbcore.Damper) -> sbcore.Damper:
-    """The sample half model with 4 elements (fast harmonic balance)."""
-    arm = half_model.arms[0]
-    return replace(half_model, arms=(replace(arm, cable=replace(arm.cable, elements=4)),))
-
-
-@pytest.fixture
-def short_campaign(tmp_path: Path, small_model: sbcore.Damper) -> list[Path]:
-    """Two short cam sweeps (0.5 mm up, 1.5 mm down) around the first resonance."""
-    truth = synthetic.Truth(small_model)
-    rng = np.random.default_rng(3)
-    paths = []
-    for e, direction in ((0.5, "up"), (1.5, "down")):
-        test = synthetic.CamTest(e, f_start_hz=6.0, f_stop_hz=14.0, step_hz=0.5,
-                                 direction=direction)
-        rec = synthetic.simulate(truth, test, rng=rng)
-        path = tmp_path / f"cam_{e:g}mm_{direction}.csv"
-        save_steppedsine(rec, path)
-        paths.append(path)
-    return paths
 
 
 def _view(best: sbcore.Damper, verdict: str) -> DiagnosisView:

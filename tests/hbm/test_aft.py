@@ -109,6 +109,18 @@ def test_regularised_coulomb_tends_to_four_over_pi():
     assert nu.imag == pytest.approx(4 * Fs / (np.pi * X), rel=1e-3)
 
 
+def finite_difference_jacobian(p: HarmonicProblem, X: np.ndarray, om: float, h: float = 1e-7
+                               ) -> tuple[np.ndarray, np.ndarray]:
+    """Central differences of the residual in the coefficients X and the frequency om."""
+    Jfd = np.empty((p.size, p.size))
+    for j in range(p.size):
+        e = np.zeros(p.size)
+        e[j] = h
+        Jfd[:, j] = (p.evaluate(X + e, om)[0] - p.evaluate(X - e, om)[0]) / (2 * h)
+    dfd = (p.evaluate(X, om + h)[0] - p.evaluate(X, om - h)[0]) / (2 * h)
+    return Jfd, dfd
+
+
 def _system_all_elements():
     rng = np.random.default_rng(3)
     A = rng.normal(size=(3, 3))
@@ -129,13 +141,7 @@ def test_analytic_jacobian_matches_finite_differences():
     X = 0.5 * rng.normal(size=p.size)
     om = 1.3
     R, J, dRdw = p.evaluate(X, om)
-    h = 1e-7
-    Jfd = np.empty_like(J)
-    for j in range(p.size):
-        e = np.zeros(p.size)
-        e[j] = h
-        Jfd[:, j] = (p.evaluate(X + e, om)[0] - p.evaluate(X - e, om)[0]) / (2 * h)
-    dfd = (p.evaluate(X, om + h)[0] - p.evaluate(X, om - h)[0]) / (2 * h)
+    Jfd, dfd = finite_difference_jacobian(p, X, om)
     # The Jenkins march is piecewise linear in X: finite differences agree except where
     # a stick/slip switch moves by a sample, which the random point avoids at this size.
     assert np.allclose(J, Jfd, atol=1e-5 * np.abs(J).max())

@@ -15,6 +15,7 @@ from sbcore.hbm.describing import describing_group_forces, tanh_friction_integra
 from sbcore.hbm.residual import HarmonicProblem
 
 from .test_aft import _system_all_elements as aft_system
+from .test_aft import finite_difference_jacobian
 from .test_damper import one_arm
 
 
@@ -53,13 +54,7 @@ def test_closed_form_jacobian_matches_finite_differences(seed):
     X = _state(seed, p.size)
     om = 1.3
     R, J, dRdw = p.evaluate(X, om)
-    h = 1e-7
-    Jfd = np.empty_like(J)
-    for j in range(p.size):
-        e = np.zeros(p.size)
-        e[j] = h
-        Jfd[:, j] = (p.evaluate(X + e, om)[0] - p.evaluate(X - e, om)[0]) / (2 * h)
-    dfd = (p.evaluate(X, om + h)[0] - p.evaluate(X, om - h)[0]) / (2 * h)
+    Jfd, dfd = finite_difference_jacobian(p, X, om)
     assert np.allclose(J, Jfd, rtol=0, atol=1e-7 * np.abs(J).max())
     assert np.allclose(dRdw, dfd, rtol=0, atol=1e-7 * np.abs(dRdw).max())
 
