@@ -1,0 +1,101 @@
+"""Run the diagnosis on the ladder suite (tests/diagnosis/ladder_suite.py, issue 10).
+
+Usage::
+
+    python benchmarks/ladder_diagnosis.py [--cache DIR] [--json OUT.json] [--shard K/N]
+                                          [NAME-FILTER ...]
+
+Prints, per campaign: kind, the hidden effects, the effects the report names, whether
+that is correct, false alarms, the fit error before -> after, the unexplained regions
+and seconds; then accuracy per kind, false alarms and the slowest campaign.  The
+recordings of the time-integrated (nonlinear) truths take a minute or two each to
+simulate: ``--cache`` keeps them between runs.  ``--json`` writes every row.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import sys
+import time
+from collections import defaultdict
+from dataclasses import asdict
+from pathlib import Path
+
+SUITE = Path(__file__).resolve().parents[1] / "tests" / "diagnosis" / "ladder_suite.py"
+
+
+def _suite():
+    spec = importlib.util.spec_from_file_location("diagnosis_ladder_suite", SUITE)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def main(argv: list[str]) -> int:
+    from sbcore.diagnosis import diagnose
+
+    args = list(argv)
+    cache, out, shard = None, None, (0, 1)
+    while args and args[0].startswith("--"):
+        opt, val, args = args[0], args[1], args[2:]
+        if opt == "--cache":
+            cache = Path(val)
+        elif opt == "--json":
+            out = Path(val)
+        elif opt == "--shard":
+            k, n = val.split("/")
+            shard = (int(k), int(n))
+    suite = _suite()
+    cases = [c for c in suite.CASES if not args or any(a in c.name for a in args)]
+    cases = cases[shard[0]::shard[1]]
+    rows = []
+    print(f"{'campaign':40s} {'kind':15s} ok  {'named':44s} fa {'err before->after':>17s} "
+          f"{'sim s':>6s} {'diag s':>6s}", flush=True)
+    for case in cases:
+        t0 = time.perf_counter()
+        recs = case.recordings(cache)
+        t_sim = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        d = diagnose(case.model, recs, seed=1)
+        dt = time.perf_counter() - t0
+        report = d.to_dict()
+        s = suite.score(case, report)
+        regions = [f"{r['channel']}@{r['f_low_hz']:.1f}-{r['f_high_hz']:.1f}Hz"
+                   for r in report.get("unexplained", [])]
+        print(f"{case.name:40s} {case.kind:15s} {'yes' if s.correct else 'NO '} "
+              f"{','.join(s.named) or '(' + s.verdict + ')':44s} {s.false_alarms:2d} "
+              f"{s.error_before:8.3f}->{s.error_after:7.3f} {t_sim:6.1f} {dt:6.1f}"
+              + (f"  unexplained: {' '.join(regions)}" if regions else ""), flush=True)
+        row = asdict(s)
+        row.update(name=case.name, kind=case.kind, expected=list(case.expect.effects),
+                   seconds=dt, format=report["format"], regions=regions,
+                   explanation=report.get("explanation", ""))
+        rows.append(row)
+    by_kind: dict[str, list[dict]] = defaultdict(list)
+    for r in rows:
+        by_kind[r["kind"]].append(r)
+    print("\nper kind: correct / campaigns, false alarms, median error before -> after")
+    for kind, rs in by_kind.items():
+        import numpy as np
+
+        print(f"  {kind:16s} {sum(r['correct'] for r in rs):2d}/{len(rs):2d}  "
+              f"fa {sum(r['false_alarms'] for r in rs):2d}  "
+              f"{np.median([r['error_before'] for r in rs]):.3f} -> "
+              f"{np.median([r['error_after'] for r in rs]):.3f}")
+    if rows:
+        slow = max(rows, key=lambda r: r["seconds"])
+        print(f"  all              {sum(r['correct'] for r in rows):2d}/{len(rows):2d}  "
+              f"fa {sum(r['false_alarms'] for r in rows):2d}; slowest {slow['name']} "
+              f"{slow['seconds']:.1f} s")
+    if out is not None:
+        from sbcore.atomic import write_text_atomic
+
+        write_text_atomic(str(out), json.dumps(rows, indent=1, default=float) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main(sys.argv[1:]))
