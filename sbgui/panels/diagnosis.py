@@ -1,12 +1,15 @@
-"""The diagnosis page: run on a worker; verdict, ranked candidates, explanation,
-before / after curves, and "Apply to model".
+"""The diagnosis page: run on a worker; verdict and headline, the model-building ladder
+(each adopted effect with its parameters, error before -> after, tickable), ranked
+candidates per step (the winner highlighted), what is still unexplained (shaded on the
+plots), the statistics in a details box, before / after curves, and "Apply to model"
+(the whole ladder, or the steps ticked).
 
 A best model with nonlinear elements depends on each recording's excitation level: its
 "after" curves are :func:`sbcore.prediction.predict` at every recording, solved on a worker
 (:class:`sbgui.workers.PredictionRunner`) and drawn dashed in the recording's colour.
 
 It shows a :class:`sbgui.components.results.DiagnosisView`, built from the engine's
-result (``sbcore.diagnosis``) or from a saved ``sbcore-diagnosis/1`` report.
+result (``sbcore.diagnosis``) or from a saved ``sbcore-diagnosis/1`` or ``/2`` report.
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ import math
 import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import Qt
+from PySide6.QtGui import QBrush, QColor, QFont
 from PySide6.QtWidgets import (
     QAbstractItemView,
     QFileDialog,
@@ -37,7 +41,7 @@ from superqt.utils import GeneratorWorker
 from sbcore.errors import InputError
 
 from ..components.curves import frequency_grid, model_curves
-from ..components.results import DiagnosisView
+from ..components.results import DIAGNOSIS_FORMATS, DiagnosisView
 from ..project import Project, ProjectError
 from ..workers import DiagnosisJob, DiagnosisUpdate, PredictionRunner, start
 from .plots import (
@@ -50,6 +54,19 @@ from .plots import (
 )
 
 __all__ = ["DiagnosisPanel"]
+
+#: shading of a region the final model still misses
+UNEXPLAINED_BRUSH = (255, 152, 0, 60)
+WINNER_BRUSH = QColor("#c8e6c9")
+
+
+def _value(v: object, se: float | None = None) -> str:
+    if isinstance(v, float):
+        text = f"{v:.4g}"
+        if se is not None and math.isfinite(se):
+            text += f" ± {se:.2g}"
+        return text
+    return str(v)
 
 
 class DiagnosisPanel(QWidget):
@@ -78,9 +95,29 @@ class DiagnosisPanel(QWidget):
         self.verdict = QLabel()
         self.verdict.setObjectName("diagnosis_verdict")
         self.verdict.setStyleSheet("font-size: 15pt; font-weight: bold;")
-        self.candidates = QTableWidget(0, 4)
+        self.headline = QLabel()
+        self.headline.setObjectName("diagnosis_headline")
+        self.headline.setWordWrap(True)
+        self.ladder = QTableWidget(0, 5)
+        self.ladder.setObjectName("diagnosis_ladder")
+        self.ladder.setHorizontalHeaderLabels(
+            ("step: added", "parameters ± SE", "error before → after", "ΔBIC", ""))
+        self.ladder.verticalHeader().setVisible(False)
+        self.ladder.setEditTriggers(QAbstractItemView.EditTrigger.NoEditTriggers)
+        self.ladder.horizontalHeader().setSectionResizeMode(
+            QHeaderView.ResizeMode.ResizeToContents)
+        self.ladder.horizontalHeader().setStretchLastSection(True)
+        self.ladder.itemChanged.connect(self._on_ladder_tick)
+        self.unexplained = QLabel()
+        self.unexplained.setObjectName("diagnosis_unexplained")
+        self.unexplained.setWordWrap(True)
+        self.unexplained.setStyleSheet("color: #e65100;")
+        #: (sensor, region item) of the shaded unexplained regions on the plots
+        self.unexplained_items: list[tuple[str, pg.LinearRegionItem]] = []
+        self.candidates = QTableWidget(0, 5)
         self.candidates.setObjectName("diagnosis_candidates")
-        self.candidates.setHorizontalHeaderLabels(("effect", "ΔBIC", "error", "parameters"))
+        self.candidates.setHorizontalHeaderLabels(("effect", "ΔBIC", "error", "parameters",
+                                                   "step"))
         self.candidates.verticalHeader().setVisible(False)
         self.candidates.setEditTriggers(QAbstractItemView.EditTrigger.NoEditTriggers)
         self.candidates.horizontalHeader().setSectionResizeMode(
@@ -112,9 +149,14 @@ class DiagnosisPanel(QWidget):
         lv.addWidget(self.progress)
         lv.addWidget(self.status)
         lv.addWidget(self.verdict)
-        lv.addWidget(QLabel("Ranked candidates (ΔBIC < 0: better than the model as it is)"))
+        lv.addWidget(self.headline)
+        lv.addWidget(QLabel("Model building, step by step (tick the steps to apply)"))
+        lv.addWidget(self.ladder, 1)
+        lv.addWidget(self.unexplained)
+        lv.addWidget(QLabel("Candidates per step, by ΔBIC (< 0: better than the model "
+                            "before that step; the adopted one highlighted)"))
         lv.addWidget(self.candidates, 2)
-        lv.addWidget(QLabel("Explanation"))
+        lv.addWidget(QLabel("Details: statistics and reasoning"))
         lv.addWidget(self.explanation, 1)
         split = QSplitter(Qt.Orientation.Horizontal)
         split.addWidget(left)
@@ -137,34 +179,115 @@ class DiagnosisPanel(QWidget):
         self.apply_button.setEnabled(view is not None and view.best_model is not None)
         if view is None:
             self.verdict.setText("No diagnosis yet")
+            self.headline.setText("")
+            self.unexplained.setText("")
+            self.ladder.setRowCount(0)
             self.candidates.setRowCount(0)
             self.explanation.setPlainText(
                 "Run the diagnosis to fit the model to all recordings, locate where they "
                 "disagree, and try the physics the model leaves out (friction, cubic "
-                "stiffness, damping law, sensor mass, clamp compliance, missing arm).")
+                "stiffness, damping law, sensor mass, clamp compliance, missing arm), "
+                "step by step until the model explains the recordings.")
         else:
             self._show(view)
         self._draw_curves(view)
 
     def _show(self, view: DiagnosisView) -> None:
-        self.verdict.setText("Verdict: the model explains the recordings" if view.verdict == "none"
-                             else f"Verdict: {view.verdict.replace('_', ' ')}")
-        self.candidates.setRowCount(len(view.candidates))
-        for i, c in enumerate(view.candidates):
-            params = ", ".join(f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v}"
-                               for k, v in c.parameters.items())
+        if view.verdict == "none":
+            text = "Verdict: the model explains the recordings"
+        elif view.verdict == "unexplained":
+            text = "Verdict: unexplained — the model misses the data, no catalogue effect fits"
+        else:
+            names = ", ".join(e.effect.replace("_", " ") for e in view.steps) or \
+                view.verdict.replace("_", " ")
+            text = f"Verdict: {names}"
+        self.verdict.setText(text)
+        self.headline.setText(view.headline)
+        self._fill_ladder(view)
+        order = sorted(range(len(view.candidates)),
+                       key=lambda i: (view.candidates[i].step, view.candidates[i].delta_bic))
+        adopted = {(k + 1, e.effect) for k, e in enumerate(view.steps)}
+        winners: set[int] = set()
+        for step in {c.step for c in view.candidates}:
+            mine = [i for i in order if view.candidates[i].step == step
+                    and (step, view.candidates[i].effect) in adopted]
+            winners.update(mine[:1])
+        self.candidates.setRowCount(len(order))
+        bold = QFont()
+        bold.setBold(True)
+        for row, i in enumerate(order):
+            c = view.candidates[i]
+            params = ", ".join(f"{k} = {_value(v)}" for k, v in c.parameters.items())
             cells = (c.effect, f"{c.delta_bic:.1f}",
-                     f"{c.error:.4g}" if math.isfinite(c.error) else "—", params)
+                     f"{c.error:.4g}" if math.isfinite(c.error) else "—", params, str(c.step))
             for col, text in enumerate(cells):
-                self.candidates.setItem(i, col, QTableWidgetItem(text))
+                item = QTableWidgetItem(text)
+                if i in winners:
+                    item.setBackground(QBrush(WINNER_BRUSH))
+                    item.setFont(bold)
+                self.candidates.setItem(row, col, item)
+        if view.unexplained:
+            self.unexplained.setText("Still unexplained (shaded on the plots):\n" + "\n".join(
+                f"• {u.description}" for u in view.unexplained[:6]))
+        else:
+            self.unexplained.setText("")
         bands = "\n".join(f"• {m.dataset} {m.channel}: {m.f_low_hz:g}–{m.f_high_hz:g} Hz — "
                           f"{m.description}" for m in view.mismatch)
-        self.explanation.setPlainText(view.explanation + ("\n\nMismatch bands:\n" + bands
+        self.explanation.setPlainText(view.explanation + ("\n\nWhere the model as it was "
+                                                          "disagreed:\n" + bands
                                                           if bands else ""))
+
+    def _fill_ladder(self, view: DiagnosisView) -> None:
+        self.ladder.blockSignals(True)
+        self.ladder.setRowCount(len(view.steps))
+        for k, e in enumerate(view.steps):
+            params = ", ".join(f"{name} = {_value(v, e.standard_errors.get(name))}"
+                               for name, v in e.parameters.items())
+            err = (f"{100 * e.error_before:.1f} % → {100 * e.error_after:.1f} %"
+                   if math.isfinite(e.error_before) and math.isfinite(e.error_after) else "—")
+            first = QTableWidgetItem(f"{k + 1}: {e.effect.replace('_', ' ')}")
+            first.setFlags(first.flags() | Qt.ItemFlag.ItemIsUserCheckable)
+            first.setCheckState(Qt.CheckState.Checked)
+            self.ladder.setItem(k, 0, first)
+            for col, text in enumerate((params, err, f"{e.delta_bic:.1f}", ""), start=1):
+                self.ladder.setItem(k, col, QTableWidgetItem(text))
+        self.ladder.blockSignals(False)
+
+    def ticked_steps(self) -> int:
+        """Leading steps of the ladder that are ticked (a step builds on the ones before)."""
+        n = 0
+        for k in range(self.ladder.rowCount()):
+            item = self.ladder.item(k, 0)
+            if item is None or item.checkState() != Qt.CheckState.Checked:
+                break
+            n += 1
+        return n
+
+    def _on_ladder_tick(self, item: QTableWidgetItem) -> None:
+        """Ticking a step ticks the ones before it; unticking unticks the ones after."""
+        if item.column() != 0:
+            return
+        row = item.row()
+        on = item.checkState() == Qt.CheckState.Checked
+        self.ladder.blockSignals(True)
+        for k in range(self.ladder.rowCount()):
+            other = self.ladder.item(k, 0)
+            if other is None:
+                continue
+            if on and k < row:
+                other.setCheckState(Qt.CheckState.Checked)
+            if not on and k > row:
+                other.setCheckState(Qt.CheckState.Unchecked)
+        self.ladder.blockSignals(False)
+        view = self._project.diagnosis
+        n = self.ticked_steps()
+        self.apply_button.setEnabled(view is not None and n > 0
+                                     and view.model_after(n) is not None)
 
     def _draw_curves(self, view: DiagnosisView | None) -> None:
         self.before_after.clear()
         self.after_curves = {}
+        self.unexplained_items = []
         project = self._project
         before = project.damper
         after = None if view is None else view.best_model
@@ -180,6 +303,17 @@ class DiagnosisPanel(QWidget):
             plot.setLabel("bottom", "frequency", units="Hz", color=TEXT_COLOR)
             plot.setLabel("left", "|T|", color=TEXT_COLOR)
             plot.addLegend(offset=(-5, 5), brush=LEGEND_BRUSH, labelTextColor=TEXT_COLOR)
+            for u in () if view is None else view.unexplained:
+                if u.channel != name or not (u.f_low_hz > 0 and u.f_high_hz > 0):
+                    continue
+                region = pg.LinearRegionItem(
+                    values=(math.log10(u.f_low_hz), math.log10(max(u.f_high_hz,
+                                                                   1.0001 * u.f_low_hz))),
+                    movable=False, brush=UNEXPLAINED_BRUSH, pen=pg.mkPen(None))
+                region.setToolTip(u.description)
+                region.setZValue(-10)
+                plot.addItem(region)
+                self.unexplained_items.append((name, region))
             for k, e in enumerate(project.recordings):
                 if name in e.recording.channel_names:
                     plot.plot(e.recording.frequency_hz, np.abs(e.recording.transmissibility(name)),
@@ -295,8 +429,17 @@ class DiagnosisPanel(QWidget):
             self.status.setText("finished" if self._project.diagnosis is not None else "")
 
     def _apply(self) -> None:
+        view = self._project.diagnosis
+        n = self.ticked_steps()
         try:
-            self._project.apply_diagnosis()
+            if view is None or n >= len(view.steps):
+                self._project.apply_diagnosis()  # the whole ladder
+                return
+            model = view.model_after(n)
+            if model is None:
+                raise InputError("tick at least the first step to apply", field="steps")
+            names = ", ".join(e.effect for e in view.steps[:n])
+            self._project.set_damper(model, f"apply diagnosis steps 1-{n} ({names})")
         except InputError as err:
             self.status.setText(str(err))
 
@@ -307,11 +450,11 @@ class DiagnosisPanel(QWidget):
             self.load_report(path)
 
     def load_report(self, path: str) -> None:
-        """Show a ``sbcore-diagnosis/1`` report file (e.g. from ``sbcore diagnose``)."""
+        """Show a ``sbcore-diagnosis/1`` or ``/2`` report file (e.g. from ``sbcore diagnose``)."""
         try:
             with open(path, encoding="utf-8") as fh:
                 data = json.load(fh)
-            if data.get("format") != "sbcore-diagnosis/1":
+            if data.get("format") not in DIAGNOSIS_FORMATS:
                 raise ProjectError(f"unknown format {data.get('format')!r}", file=path,
                                    field="format")
             view = DiagnosisView.from_report(data, source=path)
