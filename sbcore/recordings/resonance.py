@@ -25,8 +25,8 @@ from scipy.signal import find_peaks
 
 from .steppedsine import SteppedSine
 
-__all__ = ["FORCE_CHANNEL", "ResonanceEstimate", "estimate_resonances", "fit_sdof",
-           "half_power"]
+__all__ = ["FORCE_CHANNEL", "ResonanceEstimate", "SdofFit", "estimate_resonances", "fit_sdof",
+           "fit_sdof_model", "fit_window", "half_power", "parabolic_peak"]
 
 FORCE_CHANNEL = "force"
 
@@ -86,7 +86,8 @@ class ResonanceEstimate:
             else self.half_power_damping_ratio
 
 
-def _parabolic_peak(f: np.ndarray, m: np.ndarray, i: int) -> tuple[float, float]:
+def parabolic_peak(f: np.ndarray, m: np.ndarray, i: int) -> tuple[float, float]:
+    """Vertex (frequency, value) of the parabola through the 3 points around index ``i``."""
     if i == 0 or i == f.size - 1:
         return float(f[i]), float(m[i])
     c2, c1, c0 = np.polyfit(f[i - 1:i + 2] - f[i], m[i - 1:i + 2], 2)
@@ -117,9 +118,47 @@ def half_power(f: np.ndarray, m: np.ndarray, i: int, peak: float) -> tuple[float
     return edges[0], edges[1]
 
 
-def fit_sdof(frequency_hz: np.ndarray, values: np.ndarray, iterations: int = 5
-             ) -> tuple[float, float] | None:
+@dataclass(frozen=True)
+class SdofFit:
+    """A fitted ``H(s) = (b0 + b1 s + b2 s^2) / (s^2 + a1 s + a0)``, ``s = i f / scale``.
+
+    Attributes
+    ----------
+    numerator : tuple[float, ...]
+        ``(b0, b1[, b2])``.
+    a1, a0 : float
+        Denominator coefficients (scaled frequency).
+    scale_hz : float
+        Frequency scale [Hz] of ``s``.
+    """
+
+    numerator: tuple[float, ...]
+    a1: float
+    a0: float
+    scale_hz: float
+
+    @property
+    def frequency_hz(self) -> float:
+        """Natural frequency ``scale sqrt(a0)`` [Hz]."""
+        return float(self.scale_hz * np.sqrt(self.a0))
+
+    @property
+    def damping_ratio(self) -> float:
+        """``a1 / (2 sqrt(a0))``."""
+        return float(self.a1 / (2 * np.sqrt(self.a0)))
+
+    def evaluate(self, frequency_hz: np.ndarray) -> np.ndarray:
+        """The fitted FRF at ``frequency_hz`` [Hz] (complex)."""
+        s = 1j * np.asarray(frequency_hz, dtype=float) / self.scale_hz
+        num = sum(b * s**k for k, b in enumerate(self.numerator))
+        return num / (s * s + self.a1 * s + self.a0)
+
+
+def fit_sdof_model(frequency_hz: np.ndarray, values: np.ndarray, iterations: int = 5
+                   ) -> SdofFit | None:
     """Fit ``(b0 + b1 s + b2 s^2) / (s^2 + a1 s + a0)`` to complex ``values``.
+
+    Levy linearisation with Sanathanan--Koerner reweighting (see the module docstring).
 
     Parameters
     ----------
@@ -128,12 +167,12 @@ def fit_sdof(frequency_hz: np.ndarray, values: np.ndarray, iterations: int = 5
     values : ndarray of complex, shape (m,)
         Transmissibility (or any FRF) at those frequencies.
     iterations : int
-        Sanathanan–Koerner reweighting passes.
+        Sanathanan--Koerner reweighting passes.
 
     Returns
     -------
-    (fn_hz, zeta) or None
-        Natural frequency [Hz] and damping ratio; None when the fit has no lightly damped pole.
+    SdofFit or None
+        None when the fit has no lightly damped pole inside the frequency range.
     """
     f = np.asarray(frequency_hz, dtype=float)
     h = np.asarray(values, dtype=complex)
@@ -159,14 +198,21 @@ def fit_sdof(frequency_hz: np.ndarray, values: np.ndarray, iterations: int = 5
     a1, a0 = coeffs[-2], coeffs[-1]
     if not (a0 > 0 and a1 > 0):
         return None
-    zeta = a1 / (2 * np.sqrt(a0))
-    fn = scale * np.sqrt(a0)
-    if zeta >= 1 or not (f.min() <= fn <= f.max()):
+    fit = SdofFit(tuple(float(c) for c in coeffs[:-2]), float(a1), float(a0), scale)
+    if fit.damping_ratio >= 1 or not (f.min() <= fit.frequency_hz <= f.max()):
         return None
-    return float(fn), float(zeta)
+    return fit
 
 
-def _fit_window(m: np.ndarray, i: int, peak: float) -> slice:
+def fit_sdof(frequency_hz: np.ndarray, values: np.ndarray, iterations: int = 5
+             ) -> tuple[float, float] | None:
+    """Natural frequency [Hz] and damping ratio of :func:`fit_sdof_model`, or None."""
+    fit = fit_sdof_model(frequency_hz, values, iterations)
+    return None if fit is None else (fit.frequency_hz, fit.damping_ratio)
+
+
+def fit_window(m: np.ndarray, i: int, peak: float) -> slice:
+    """Steps around peak index ``i`` where ``m >= peak / 2`` (at least 5 when possible)."""
     lo = hi = i
     while lo > 0 and m[lo - 1] >= peak / 2 and m[lo - 1] <= peak:
         lo -= 1
@@ -216,9 +262,9 @@ def estimate_resonances(rec: SteppedSine, channel: str | None = None, *,
             continue
         peaks, _ = find_peaks(m, prominence=min_prominence * float(m.max()))
         for i in peaks:
-            fp, mp = _parabolic_peak(f, m, int(i))
+            fp, mp = parabolic_peak(f, m, int(i))
             band = half_power(f, m, int(i), mp)
-            window = _fit_window(m, int(i), float(m[i]))
+            window = fit_window(m, int(i), float(m[i]))
             fit = fit_sdof(f[window], t[window])
             out.append(ResonanceEstimate(
                 channel=name, peak_frequency_hz=fp, peak_magnitude=mp,
