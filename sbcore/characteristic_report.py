@@ -301,12 +301,20 @@ def _steps_pages(result: CharacteristicResult, per_page: int = 52):
             for i in range(c.frequency_hz.size)]
     header = ("f [Hz]", "v [m/s]", "dv [%]", "|F| [N]", "|Z| [N s/m]", "arg Z [deg]",
               "P [W]", "P_nom [W]", "P_min [W]")
+    widths = [max(len(h), *(len(r[k]) for r in rows)) for k, h in enumerate(header)]
+
+    def line(cells: Sequence[str]) -> str:
+        return "  ".join(c.rjust(w) for c, w in zip(cells, widths, strict=True))
+
     for start in range(0, len(rows), per_page):
         fig = Figure(figsize=A4)
-        ax = fig.add_axes((0.05, 0.04, 0.90, 0.90))
-        ax.set_title(f"Steps {start + 1}–{min(start + per_page, len(rows))} of {len(rows)}",
-                     loc="left", fontsize=10)
-        _table(ax, rows[start:start + per_page], header, fontsize=6.5)
+        fig.text(0.06, 0.95, f"Steps {start + 1}–{min(start + per_page, len(rows))} of "
+                 f"{len(rows)} (dv: velocity held vs nominal; P_nom: power at the nominal "
+                 "velocity)", fontsize=9)
+        block = [line(header), "-" * len(line(header))]
+        block += [line(r) for r in rows[start:start + per_page]]
+        # one monospaced text block per page: fast to draw, aligned, selectable in the PDF
+        fig.text(0.06, 0.93, "\n".join(block), family="monospace", fontsize=6.8, va="top")
         yield fig
 
 
