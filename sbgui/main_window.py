@@ -57,6 +57,7 @@ class MainWindow(QMainWindow):
         from .panels.model_tab import ModelTab
         from .panels.plots import ResponsePlots
         from .panels.recordings import RecordingsPanel
+        from .panels.span import SpanPanel
 
         old = self.centralWidget()
         if old is not None and hasattr(self, "fit_panel"):
@@ -72,6 +73,8 @@ class MainWindow(QMainWindow):
         self.tabs.addTab(self.plots, "Plots")
         self.tabs.addTab(self.fit_panel, "Fit")
         self.tabs.addTab(self.diagnosis_panel, "Diagnosis")
+        self.span_panel = SpanPanel(project)
+        self.tabs.addTab(self.span_panel, "On the line")
         self.setCentralWidget(self.tabs)
         if old is not None:
             old.deleteLater()
@@ -318,6 +321,7 @@ class MainWindow(QMainWindow):
             return
         self.fit_panel.cancel()
         self.diagnosis_panel.cancel()
+        self.span_panel.cancel()
         for plots in (self.plots, self.fit_panel.live):  # nonlinear curves: stop after the
             plots.runner.cancel()                       # recording being solved
             plots.preview_runner.cancel()

@@ -24,6 +24,7 @@ from sbcore.modelfile import damper_from_dict, damper_to_dict, load_damper
 from .components.events import Event
 from .components.fit_setup import FitSetup
 from .components.results import DiagnosisView, FitRecord
+from .components.span_state import SpanState
 from .components.undo import SnapshotStack
 
 __all__ = [
@@ -198,6 +199,8 @@ class Project:
         self._preview: Damper | None = None
         self.path_changed = Event()
         self.dirty_changed = Event()
+        self._span: SpanState | None = None  # the "On the line" page's conductor library
+        self.span_changed = Event()
 
     # --- model ------------------------------------------------------------------
     @property
@@ -247,6 +250,19 @@ class Project:
         if self._history.can_redo:
             self._history.redo()
             self._model_changed()
+
+    # --- span (On the line) ---------------------------------------------------------
+    @property
+    def span(self) -> SpanState:
+        if self._span is None:
+            self._span = SpanState.bundled()
+        return self._span
+
+    def set_span(self, state: SpanState) -> None:
+        if state != self._span:
+            self._span = state
+            self._set_dirty(True)
+            self.span_changed.emit()
 
     # --- recordings -------------------------------------------------------------
     @property
@@ -396,6 +412,7 @@ class Project:
             "fit_setup": self._fit_setup.to_dict(),
             "fits": [f.to_dict() for f in self._fits],
             "diagnosis": None if self._diagnosis is None else self._diagnosis.to_report(),
+            **({} if self._span is None else {"span": self._span.to_dict()}),
         }
 
     def write(self, path: str | os.PathLike[str]) -> None:
@@ -449,6 +466,8 @@ class Project:
                 raise
             raise ProjectError(f"invalid fit or diagnosis result: {err}", file=source,
                                field="fits") from err
+        if data.get("span") is not None:
+            project._span = SpanState.from_dict(data["span"], source)
         project.mark_clean()
         return project, problems
 
