@@ -8,6 +8,10 @@ found by a scan on a logarithmic grid of Y/D up to the wind model's domain and a
 that bracket (vectorised over frequencies and damper positions).  Where N never turns
 negative inside the wind model's domain, or is not positive to start with, there is *no
 balance*: the result is NaN and ``balanced`` is False.
+
+At a fixed impedance the dampers' power is exactly q Y^2 (the field near a damper scales
+with Y), which the solver uses; :func:`net_power` evaluates the full expression, and the
+tests check the solution against it.
 """
 
 from __future__ import annotations
@@ -96,10 +100,27 @@ def solve_balance(case: SpanCase, frequency_hz: np.ndarray, impedance_N_s_m: np.
         Z = np.broadcast_to(np.asarray(impedance_N_s_m, dtype=complex), (len(impedance_N_s_m), *f.shape))
         x = np.broadcast_to(np.asarray(position_m, dtype=float), Z.shape)
     D = case.conductor.diameter_m
+    c = case.conductor
+    # at a fixed impedance the damper field scales with Y (B is proportional to Y), so the
+    # dampers take q Y^2 with q their power at Y = 1 m
+    q = np.zeros(f.shape)
+    for Zj, xj in zip(Z, x, strict=True):
+        q = q + damper_on_string(1.0, f, Zj, xj, tension_N=case.tension_N,
+                                 mass_per_length_kg_m=c.mass_per_length_kg_m).power_W
+
+    def gain(Y: np.ndarray, freq: np.ndarray) -> np.ndarray:
+        """(P_w - P_c) L [W]."""
+        return (wind_power_per_m(Y, freq, D, model=case.wind.model,
+                                 turbulence_intensity=case.wind.turbulence_intensity)
+                - self_damping_power(case, Y, freq)) * case.span_m
+
     y_max = wind_domain_max(case.wind.model)
     grid = np.geomspace(Y_OVER_D_MIN, y_max, SCAN_POINTS) * D
+    # the wind and self-damping part depends on f only: evaluate it once per distinct f
+    f_unique, inverse = np.unique(f, return_inverse=True)
+    g_grid = gain(grid[:, None], f_unique[None, :])[:, inverse.ravel()].reshape((SCAN_POINTS, *f.shape))
     shape = (SCAN_POINTS,) + (1,) * f.ndim
-    net = net_power(case, grid.reshape(shape), f[None], Z[:, None], x[:, None])
+    net = g_grid - grid.reshape(shape) ** 2 * q[None]
     positive = net > 0
     # first index i >= 1 with net[i-1] > 0 and net[i] <= 0
     crossing = positive[:-1] & ~positive[1:]
@@ -109,7 +130,8 @@ def solve_balance(case: SpanCase, frequency_hz: np.ndarray, impedance_N_s_m: np.
     hi = np.log(grid[np.minimum(i + 1, SCAN_POINTS - 1)])
     for _ in range(_BISECTIONS):
         mid = 0.5 * (lo + hi)
-        up = net_power(case, np.exp(mid), f, Z, x) > 0
+        Ym = np.exp(mid)
+        up = gain(Ym, f) - Ym**2 * q > 0
         lo = np.where(up, mid, lo)
         hi = np.where(up, hi, mid)
     Y = np.where(found, np.exp(0.5 * (lo + hi)), np.nan)

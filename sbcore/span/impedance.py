@@ -71,8 +71,9 @@ def nonlinear_impedance(damper: Damper, frequency_hz: np.ndarray, clamp_amplitud
 class ImpedanceTable:
     """Z(f, u) of a nonlinear damper on a logarithmic grid of clamp amplitudes per frequency.
 
-    The grid at frequency f_i is u = factor_j * reference_i: one geometric ladder of factors,
-    scaled to each frequency's own amplitude (e.g. the bare span's antinode amplitude).
+    The grid at frequency f_i is u = factor_j * reference_i: one geometric ladder of factors
+    (uniform in log u), scaled to each frequency's own amplitude (e.g. the bare span's antinode
+    amplitude).
 
     Attributes
     ----------
@@ -92,17 +93,25 @@ class ImpedanceTable:
     converged: np.ndarray
 
     def at(self, clamp_amplitude_m: np.ndarray) -> np.ndarray:
-        """Z at amplitudes u (..., n) -- last axis the table's frequencies -- by linear
-        interpolation in log u (clipped to the ladder)."""
+        """Z at amplitudes u (..., n) -- last axis the table's frequencies -- by cubic
+        (Catmull--Rom) interpolation in log u on the ladder, clipped to its ends."""
         u = np.asarray(clamp_amplitude_m, dtype=float)
         logs = np.log(self.factors)
+        k = len(logs)
         ratio = np.where(u > 0, u, self.factors[0] * self.reference_amplitude_m) / self.reference_amplitude_m
         lu = np.clip(np.log(ratio), logs[0], logs[-1])
-        i = np.clip(np.searchsorted(logs, lu) - 1, 0, len(logs) - 2)
-        t = (lu - logs[i]) / (logs[i + 1] - logs[i])
+        i = np.clip(np.searchsorted(logs, lu) - 1, 0, k - 2)
+        h = logs[i + 1] - logs[i]
+        t = (lu - logs[i]) / h
         cols = np.broadcast_to(np.arange(len(self.frequency_hz)), u.shape)
         z = self.impedance_N_s_m
-        return (1 - t) * z[i, cols] + t * z[i + 1, cols]
+        p0, p1, p2, p3 = (z[np.clip(i + d, 0, k - 1), cols] for d in (-1, 0, 1, 2))
+        # one-sided tangents at the ladder's ends (the ladder is uniform in log u)
+        m1 = np.where(i > 0, (p2 - p0) / 2, p2 - p1)
+        m2 = np.where(i < k - 2, (p3 - p1) / 2, p2 - p1)
+        t2, t3 = t * t, t * t * t
+        return ((2 * t3 - 3 * t2 + 1) * p1 + (t3 - 2 * t2 + t) * m1
+                + (-2 * t3 + 3 * t2) * p2 + (t3 - t2) * m2)
 
 
 def impedance_table(damper: Damper, frequency_hz: np.ndarray, reference_amplitude_m: np.ndarray,

@@ -158,7 +158,11 @@ def _yb(case: SpanCase, amplitude_m: np.ndarray, frequency_hz: np.ndarray) -> np
 
 def _iterate(case: SpanCase, f: np.ndarray, x: np.ndarray, impedance_of: _ImpedanceOf,
              start: Balance, *, tol: float, max_iter: int) -> tuple[Balance, np.ndarray, np.ndarray, int]:
-    """Fixed point u -> Z(u) -> balance -> clamp amplitude u', per element, in log u."""
+    """Fixed point u -> Z(u) -> balance -> clamp amplitude u', per element, in log u.
+
+    Returns the balance, the impedance, whether each element agreed to ``tol`` with a
+    converged harmonic balance, and the iterations used.
+    """
     D = case.conductor.diameter_m
     u = np.where(np.isfinite(start.clamp_amplitude_m) & (start.clamp_amplitude_m > 0),
                  start.clamp_amplitude_m, 1e-3 * D)
@@ -167,13 +171,13 @@ def _iterate(case: SpanCase, f: np.ndarray, x: np.ndarray, impedance_of: _Impeda
     done = np.zeros(u.shape, dtype=bool)
     balance, Z = start, np.zeros(u.shape, dtype=complex)
     for it in range(1, max_iter + 1):
-        Z, _ = impedance_of(np.exp(log_u))
+        Z, solved = impedance_of(np.exp(log_u))
         balance = solve_balance(case, f, Z, x)
         new = balance.clamp_amplitude_m
         ok = np.isfinite(new) & (new > 0)
         g = np.where(ok, np.log(np.where(ok, new, 1.0)) - log_u, np.nan)
-        done = np.abs(g) < tol
-        active = ~done & ok
+        done = (np.abs(g) < tol) & solved
+        active = ~(np.abs(g) < tol) & ok
         if not active.any():
             return balance, Z, done, it
         step = g.copy()  # plain fixed-point step
@@ -303,12 +307,12 @@ def sweep_positions(start: float, stop: float, step: float) -> np.ndarray:
 
 def iter_position_sweep(case: SpanCase, damper: Damper, positions_m: np.ndarray, *,
                         harmonics: int = 1, tol: float = DEFAULT_TOLERANCE, max_iter: int = 40,
-                        table_points: int = 32) -> Iterator[SweepProgress | PositionSweep]:
+                        table_points: int = 24) -> Iterator[SweepProgress | PositionSweep]:
     """:func:`position_sweep` as a generator: progress, then the :class:`PositionSweep`.
 
     A nonlinear damper's impedance is tabulated once per frequency on ``table_points`` clamp
     amplitudes (a log ladder from 1e-3 to 2 times the bare span's antinode amplitude) and
-    interpolated in log u during the iteration (:class:`ImpedanceTable`).
+    interpolated (cubic) in log u during the iteration (:class:`ImpedanceTable`).
     """
     f = case.frequency_hz
     pos = np.asarray(positions_m, dtype=float)

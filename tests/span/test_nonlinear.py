@@ -64,6 +64,24 @@ def test_friction_that_never_slips_is_the_linear_damper(short_case, sample_dampe
 
 
 def test_sweep_of_a_nonlinear_damper_agrees_with_the_exact_iteration(short_case, friction_damper):
-    sweep = position_sweep(short_case, friction_damper, np.array([0.8, 1.3]), table_points=32)
+    sweep = position_sweep(short_case, friction_damper, np.array([0.8, 1.3]), table_points=24)
     exact = solve_span(short_case, friction_damper, positions_m=(1.3,))
-    np.testing.assert_allclose(sweep.strain_pkpk[1], exact.strain_pkpk, rtol=5e-3)
+    np.testing.assert_allclose(sweep.strain_pkpk[1], exact.strain_pkpk, rtol=2e-3)
+
+
+def test_impedance_table_interpolation_is_exact_for_a_quadratic_in_log_u():
+    from sbcore.span import ImpedanceTable
+
+    f = np.array([10.0, 20.0, 30.0])
+    ref = np.array([1e-3, 2e-3, 5e-4])
+    factors = np.geomspace(1e-3, 2.0, 12)
+    L = np.log(factors[:, None] * ref)
+    coeff = np.array([1 + 2j, -0.5 + 0.1j, 0.03 - 0.02j])
+    table = ImpedanceTable(f, ref, factors, coeff[0] + coeff[1] * L + coeff[2] * L**2,
+                           np.ones((12, 3), dtype=bool))
+    rng = np.random.default_rng(1)
+    u = np.exp(rng.uniform(np.log(factors[1]), np.log(factors[-2]), (50, 1))) * ref
+    lu = np.log(u)
+    np.testing.assert_allclose(table.at(u), coeff[0] + coeff[1] * lu + coeff[2] * lu**2, rtol=1e-12)
+    # at the ladder's own points it returns the tabulated values
+    np.testing.assert_allclose(table.at(factors[:, None] * ref), table.impedance_N_s_m, rtol=1e-12)
