@@ -200,6 +200,7 @@ class Project:
         self.path_changed = Event()
         self.dirty_changed = Event()
         self._span: SpanState | None = None  # the "On the line" page's conductor library
+        self._span_default: SpanState | None = None
         self.span_changed = Event()
 
     # --- model ------------------------------------------------------------------
@@ -254,12 +255,15 @@ class Project:
     # --- span (On the line) ---------------------------------------------------------
     @property
     def span(self) -> SpanState:
+        """The conductor library; the bundled one (not saved) until it is first changed."""
         if self._span is None:
-            self._span = SpanState.bundled()
+            if self._span_default is None:
+                self._span_default = SpanState.bundled()
+            return self._span_default
         return self._span
 
     def set_span(self, state: SpanState) -> None:
-        if state != self._span:
+        if state != self.span or self._span is None:
             self._span = state
             self._set_dirty(True)
             self.span_changed.emit()

@@ -119,3 +119,13 @@ def test_cancel_keeps_the_balance(make_window, half_model, qtbot) -> None:
     assert panel.result is not None and panel.result.converged.all()
     if panel.sweep is None:
         assert panel.status.text().startswith("cancelled")
+
+
+def test_opening_the_page_does_not_change_the_project_file(make_window, half_model, tmp_path: Path) -> None:
+    project = Project(half_model)
+    window = make_window(project)
+    window.tabs.setCurrentWidget(window.span_panel)
+    assert not project.dirty
+    path = tmp_path / "p.sbproj"
+    project.save(path)
+    assert '"span"' not in path.read_text()
