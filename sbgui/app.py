@@ -13,7 +13,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-__all__ = ["main", "build_parser"]
+__all__ = ["main", "launch", "build_parser"]
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -24,12 +24,24 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--screenshot", metavar="PATH",
                    help="render the main window offscreen to a PNG and exit")
     p.add_argument("--tab", default="Plots",
-                   help="tab shown in the screenshot (Model, Plots, Fit, Diagnosis)")
+                   help="tab shown in the screenshot (Model, Plots, Fit, Diagnosis, ...)")
     p.add_argument("--size", default="1400x860", help="window size WxH of the screenshot")
     return p
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run sbgui; the exit code (2: a file given on the command line is damaged)."""
+    window = launch(argv)
+    if isinstance(window, int):
+        return window
+    from PySide6.QtWidgets import QApplication
+
+    return QApplication.instance().exec()
+
+
+def launch(argv: Sequence[str] | None = None) -> object:
+    """Everything of :func:`main` but the event loop: the shown main window, or the exit
+    code of a non-interactive run (``--screenshot``).  Tests drive the window it returns."""
     args = build_parser().parse_args(argv)
     if args.screenshot:
         os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
@@ -41,28 +53,34 @@ def main(argv: Sequence[str] | None = None) -> int:
     from .autosave import Autosaver
     from .demo import demo_project
     from .main_window import MainWindow
-    from .project import Project
 
     app = QApplication.instance() or QApplication(sys.argv[:1])
     app.setApplicationName("sbgui")
     app.setOrganizationName("sbcore")
+    from .style import apply_style
+
+    apply_style(app)
     problems: list[InputError] = []
     autosaver = Autosaver()
     recovered = False
-    if args.file and not args.screenshot:
-        path = Path(args.file)
+    open_error: InputError | None = None
+    project = None
+    if args.file:
         try:
-            if path.suffix.lower() == ".sbproj":
-                project, problems = Project.open(path)
-            else:
-                project = Project.from_model_file(path)
+            project, problems = _open_file(Path(args.file))
         except InputError as err:
-            print(f"sbgui: {err}", file=sys.stderr)
-            return 2
-    else:
+            if args.screenshot:  # non-interactive: the message and exit code 2
+                print(f"sbgui: {err}", file=sys.stderr)
+                return 2
+            open_error = err  # interactive: a dialog, and the app stays up
+    if project is None:
         project, problems = demo_project()
-    if not args.screenshot and autosaver.pending():
-        recovered_project = _offer_recovery(autosaver)
+    recovery_error: InputError | None = None
+    if not args.screenshot and open_error is None:
+        try:
+            recovered_project = _offer_recovery(autosaver)
+        except InputError as err:
+            recovered_project, recovery_error = None, err
         if recovered_project is not None:
             project, problems = recovered_project
             recovered = True
@@ -70,29 +88,55 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.screenshot:
         return _screenshot(app, window, args.screenshot, args.tab, args.size)
     window.show()
-    window.show_errors("Some files could not be read", problems)
+    if open_error is not None:
+        window.show_errors("Cannot open", [open_error])
+    elif recovery_error is not None:
+        window.show_errors("Recovery failed", [recovery_error])
+    else:
+        window.show_missing(problems)
     if recovered:
         window.statusBar().showMessage("recovered the unsaved work of the last session", 8000)
-    return app.exec()
+    return window
+
+
+def _open_file(path: Path) -> tuple[object, list]:
+    """A project (``.sbproj``) or a new project around a model file; typed errors only."""
+    from .project import Project
+
+    if path.suffix.lower() == ".sbproj":
+        return Project.open(path)
+    return Project.from_model_file(path), []
 
 
 def _offer_recovery(autosaver: object) -> tuple[object, list] | None:
+    """Offer the newest recovery copy of an ended session: Restore / Keep / Discard.
+
+    Raises :class:`InputError` when the copy is damaged (it is then kept aside).
+    """
     from PySide6.QtWidgets import QMessageBox
 
-    from sbcore.errors import InputError
-
-    answer = QMessageBox.question(
-        None, "Recover unsaved work?",
-        "The last session did not end normally. Restore its unsaved project?",
-        QMessageBox.StandardButton.Yes | QMessageBox.StandardButton.No)
-    if answer != QMessageBox.StandardButton.Yes:
-        autosaver.discard()  # type: ignore[attr-defined]
+    orphans = autosaver.orphans()  # type: ignore[attr-defined]
+    if not orphans:
         return None
-    try:
-        return autosaver.recover()  # type: ignore[attr-defined]
-    except InputError as err:
-        QMessageBox.warning(None, "Recovery failed", str(err))
+    orphan = orphans[0]
+    box = QMessageBox(QMessageBox.Icon.Question, "Recover unsaved work?",
+                      "A session of sbgui did not end normally. Restore its unsaved project?")
+    box.setObjectName("recovery_dialog")
+    box.setInformativeText(orphan.description
+                           + (f"\n({len(orphans) - 1} more copies wait)" if len(orphans) > 1
+                              else ""))
+    restore = box.addButton("Restore", QMessageBox.ButtonRole.AcceptRole)
+    box.addButton("Keep for later", QMessageBox.ButtonRole.RejectRole)
+    discard = box.addButton("Discard", QMessageBox.ButtonRole.DestructiveRole)
+    box.setDefaultButton(restore)
+    box.exec()
+    clicked = box.clickedButton()
+    if clicked is discard:
+        autosaver.discard(orphan)  # type: ignore[attr-defined]
         return None
+    if clicked is not restore:
+        return None
+    return autosaver.recover(orphan)  # type: ignore[attr-defined]
 
 
 def _screenshot(app: object, window: object, path: str, tab: str, size: str) -> int:

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 from PySide6.QtCore import Qt, QTimer
@@ -23,7 +25,52 @@ from .autosave import Autosaver
 from .project import RECORDING_SUFFIXES, Project
 from .settings import RecentFiles
 
-__all__ = ["MainWindow"]
+__all__ = ["MainWindow", "Page", "PAGES"]
+
+
+@dataclass(frozen=True)
+class Page:
+    """One tab of the main window.
+
+    Attributes
+    ----------
+    title : str
+        Tab text (also the ``--tab`` name of ``sbgui --screenshot``).
+    attribute : str
+        The window attribute the page is stored under (``window.fit_panel``).
+    module, cls : str
+        Where the page's widget class lives (imported when the window is built); it is
+        called as ``cls(project)``.
+    tooltip : str
+        What the page is for, shown on its tab.
+    """
+
+    title: str
+    attribute: str
+    module: str
+    cls: str
+    tooltip: str = ""
+
+    def build(self, project: Project) -> QWidget:
+        module = importlib.import_module(self.module, __package__)
+        return getattr(module, self.cls)(project)
+
+
+#: The pages, in tab order.  A new page is one more line here: its widget class takes the
+#: project; its ``shutdown()`` method (else its ``cancel()``), if it has one, is called when
+#: the window closes or shows another project (stop background work there).
+PAGES: list[Page] = [
+    Page("Model", "model_tab", ".panels.model_tab", "ModelTab",
+         "1. The damper model: clamp, arms, sensors, nonlinear elements; schematic and modes"),
+    Page("Plots", "plots", ".panels.plots", "ResponsePlots",
+         "2. Recordings against the model: transmissibility, force, impedance, power, residuals"),
+    Page("Fit", "fit_panel", ".panels.fit", "FitPanel",
+         "3. Fit the model's parameters to the recordings"),
+    Page("Diagnosis", "diagnosis_panel", ".panels.diagnosis", "DiagnosisPanel",
+         "4. Find the physics the model leaves out"),
+    Page("On the line", "span_panel", ".panels.span", "SpanPanel",
+         "The damper on a conductor span: strain and amplitude with and without it"),
+]
 
 AUTOSAVE_MS = 15_000
 PROJECT_FILTER = "sbgui projects (*.sbproj);;All files (*)"
@@ -52,29 +99,21 @@ class MainWindow(QMainWindow):
     # --- project ---------------------------------------------------------------------
     def set_project(self, project: Project) -> None:
         """Show ``project``: the panels are rebuilt as views of it."""
-        from .panels.diagnosis import DiagnosisPanel
-        from .panels.fit import FitPanel
-        from .panels.model_tab import ModelTab
-        from .panels.plots import ResponsePlots
         from .panels.recordings import RecordingsPanel
-        from .panels.span import SpanPanel
 
         old = self.centralWidget()
-        if old is not None and hasattr(self, "fit_panel"):
-            self.fit_panel.cancel()
+        if old is not None:
+            self._cancel_pages()
         self.project = project
-        self.model_tab = ModelTab(project)
-        self.plots = ResponsePlots(project)
-        self.fit_panel = FitPanel(project)
-        self.diagnosis_panel = DiagnosisPanel(project)
         self.tabs = QTabWidget()
         self.tabs.setObjectName("main_tabs")
-        self.tabs.addTab(self.model_tab, "Model")
-        self.tabs.addTab(self.plots, "Plots")
-        self.tabs.addTab(self.fit_panel, "Fit")
-        self.tabs.addTab(self.diagnosis_panel, "Diagnosis")
-        self.span_panel = SpanPanel(project)
-        self.tabs.addTab(self.span_panel, "On the line")
+        self.pages: dict[str, QWidget] = {}
+        for page in PAGES:
+            widget = page.build(project)
+            setattr(self, page.attribute, widget)
+            self.pages[page.title] = widget
+            index = self.tabs.addTab(widget, page.title)
+            self.tabs.setTabToolTip(index, page.tooltip)
         self.setCentralWidget(self.tabs)
         if old is not None:
             old.deleteLater()
@@ -102,6 +141,13 @@ class MainWindow(QMainWindow):
         self.redo_action.setEnabled(p.can_redo)
         self.undo_action.setText(f"&Undo {p.undo_label}".rstrip())
         self.redo_action.setText(f"&Redo {p.redo_label}".rstrip())
+
+    def _cancel_pages(self) -> None:
+        """Stop every page's background work (the window closes or shows another project)."""
+        for widget in getattr(self, "pages", {}).values():
+            stop = getattr(widget, "shutdown", None) or getattr(widget, "cancel", None)
+            if callable(stop):
+                stop()
 
     # --- menus -----------------------------------------------------------------------
     def _action(self, menu, text: str, slot, shortcut=None) -> QAction:
@@ -189,8 +235,22 @@ class MainWindow(QMainWindow):
             return False
         self.set_project(project)
         self.recent.add(path)
-        self.show_errors("Some recordings could not be read", problems)
+        self.show_missing(problems)
         return True
+
+    def show_missing(self, problems: Sequence[InputError] = ()) -> None:
+        """Ask what to do with each recording the project could not read.
+
+        Locate… (choose the file where it is now), Keep as missing (the project keeps its
+        path; Save writes it), Remove (from the project).  Nothing is dropped silently.
+        """
+        from .panels.missing import MissingRecordingsDialog
+
+        if not self.project.missing_recordings:
+            self.show_errors("Some files could not be read", problems)
+            return
+        self.missing_dialog = MissingRecordingsDialog(self.project, self)
+        self.missing_dialog.open()
 
     def open_model(self, path: str) -> bool:
         if not self.maybe_save():
@@ -319,11 +379,6 @@ class MainWindow(QMainWindow):
         if not self.maybe_save():
             event.ignore()
             return
-        self.fit_panel.cancel()
-        self.diagnosis_panel.cancel()
-        self.span_panel.cancel()
-        for plots in (self.plots, self.fit_panel.live):  # nonlinear curves: stop after the
-            plots.runner.cancel()                       # recording being solved
-            plots.preview_runner.cancel()
+        self._cancel_pages()
         self.autosaver.discard_own()
         super().closeEvent(event)

@@ -8,7 +8,6 @@ are referenced by path (relative to the project file when below it).
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from collections.abc import Sequence
@@ -19,11 +18,12 @@ from typing import Any
 from sbcore.atomic import write_json_atomic
 from sbcore.errors import InputError, RecordingError
 from sbcore.model import Damper
-from sbcore.modelfile import damper_from_dict, damper_to_dict, load_damper
+from sbcore.modelfile import damper_to_dict, load_damper
 
 from .components.events import Event
 from .components.fit_setup import FitSetup
-from .components.results import DiagnosisView, FitRecord
+from .components.json_reader import MAX_PROJECT_BYTES, JsonReader, parse_json_text
+from .components.results import DiagnosisView, FitRecord, model_from_json
 from .components.span_state import SpanState
 from .components.undo import SnapshotStack
 
@@ -31,6 +31,7 @@ __all__ = [
     "PROJECT_FORMAT",
     "ProjectError",
     "RecordingEntry",
+    "MissingRecording",
     "Project",
     "load_recording",
     "RECORDING_SUFFIXES",
@@ -38,6 +39,8 @@ __all__ = [
 
 PROJECT_FORMAT = "sbgui-project/1"
 RECORDING_SUFFIXES = (".csv", ".txt", ".uff", ".unv", ".tdms")
+#: most recordings a project may reference
+MAX_RECORDINGS = 1000
 
 
 class ProjectError(InputError):
@@ -170,6 +173,21 @@ class RecordingEntry:
         return tuple(getattr(self.recording, "notes", ()))
 
 
+@dataclass(frozen=True)
+class MissingRecording:
+    """A recording the project references but could not read (moved, deleted, damaged).
+
+    It stays in the project (and in the saved file) until the user locates or removes it.
+    """
+
+    path: str
+    problem: InputError
+
+    @property
+    def name(self) -> str:
+        return Path(self.path).name
+
+
 class Project:
     """Everything a lab session works on.
 
@@ -185,6 +203,7 @@ class Project:
     def __init__(self, damper: Damper, *, path: str | None = None) -> None:
         self._history: SnapshotStack[Damper] = SnapshotStack(damper)
         self._recordings: list[RecordingEntry] = []
+        self._missing: list[MissingRecording] = []
         self._fits: list[FitRecord] = []
         self._diagnosis: DiagnosisView | None = None
         self._fit_setup = FitSetup.for_model(damper)
@@ -304,6 +323,26 @@ class Project:
             self.recordings_changed.emit()
         return problems
 
+    @property
+    def missing_recordings(self) -> tuple[MissingRecording, ...]:
+        """Recordings of the project file that could not be read (kept, see the class)."""
+        return tuple(self._missing)
+
+    def locate_missing(self, index: int, path: str | os.PathLike[str]) -> RecordingEntry:
+        """Replace missing recording ``index`` by the file at ``path``.
+
+        Raises :class:`InputError` (and keeps it missing) when ``path`` cannot be read.
+        """
+        entry = self.add_recording(path)
+        del self._missing[index]
+        return entry
+
+    def remove_missing(self, index: int) -> None:
+        """Drop missing recording ``index`` from the project (the user chose to)."""
+        del self._missing[index]
+        self._set_dirty(True)
+        self.recordings_changed.emit()
+
     def remove_recording(self, index: int) -> None:
         del self._recordings[index]
         self._set_dirty(True)
@@ -412,7 +451,8 @@ class Project:
         return {
             "format": PROJECT_FORMAT,
             "model": damper_to_dict(self.damper),
-            "recordings": [{"path": ref(r.path)} for r in self._recordings],
+            "recordings": [{"path": ref(r.path)} for r in self._recordings]
+            + [{"path": ref(m.path)} for m in self._missing],
             "fit_setup": self._fit_setup.to_dict(),
             "fits": [f.to_dict() for f in self._fits],
             "diagnosis": None if self._diagnosis is None else self._diagnosis.to_report(),
@@ -440,53 +480,83 @@ class Project:
     def from_dict(cls, data: Any, source: str | None = None,
                   base_dir: str | os.PathLike[str] | None = None
                   ) -> tuple[Project, list[InputError]]:
-        """A project from its JSON; also the problems of recordings that did not load."""
-        if not isinstance(data, dict):
-            raise ProjectError("a project file must hold a JSON object", file=source)
-        if data.get("format") != PROJECT_FORMAT:
-            raise ProjectError(f"unknown format {data.get('format')!r}, expected "
-                               f"{PROJECT_FORMAT!r}", file=source, field="format")
-        if "model" not in data:
-            raise ProjectError("missing model", file=source, field="model")
-        damper = damper_from_dict(data["model"], source=source)
-        project = cls(damper)
+        """A project from its JSON; also the problems of recordings that did not load.
+
+        A recording that cannot be read stays in the project as missing
+        (:attr:`missing_recordings`), so the next Save keeps its path.
+
+        Raises
+        ------
+        ProjectError
+            For anything else that is wrong, naming the file and the field.
+        """
+        rd = JsonReader(source, ProjectError)
+        data = rd.obj(data, "")
+        fmt = rd.get(data, "format", "", None)
+        if fmt != PROJECT_FORMAT:
+            raise rd.fail("format", f"unknown format {fmt!r}, expected {PROJECT_FORMAT!r}")
+        damper = model_from_json(rd, rd.get(data, "model", ""), "model")
         base = Path(base_dir) if base_dir is not None else Path.cwd()
         paths = []
-        for i, r in enumerate(data.get("recordings", [])):
-            if not isinstance(r, dict) or not isinstance(r.get("path"), str):
-                raise ProjectError("a recording needs a path", file=source,
-                                   field=f"recordings[{i}].path")
-            p = Path(r["path"])
+        for i, raw in enumerate(rd.array(rd.get(data, "recordings", "", []), "recordings",
+                                         max_length=MAX_RECORDINGS)):
+            r = rd.obj(raw, f"recordings[{i}]")
+            text = rd.string(r, "path", f"recordings[{i}]")
+            if not text or "\x00" in text:
+                raise rd.fail(f"recordings[{i}].path", "must be a file name")
+            p = Path(text)
             paths.append(p if p.is_absolute() else base / p)
-        problems = project.add_recordings(paths)
-        if "fit_setup" in data:
-            project._fit_setup = FitSetup.from_dict(data["fit_setup"], damper)
-        try:
-            project._fits = [FitRecord.from_dict(f, source) for f in data.get("fits", [])]
-            if data.get("diagnosis") is not None:
-                project._diagnosis = DiagnosisView.from_report(data["diagnosis"], source)
-        except (KeyError, TypeError, ValueError) as err:
-            if isinstance(err, InputError):
+        setup = FitSetup.from_dict(rd.get(data, "fit_setup", "", None) or {}, damper, rd)
+        fits = [FitRecord.from_dict(f, reader=rd, field=f"fits[{i}]")
+                for i, f in enumerate(rd.array(rd.get(data, "fits", "", None) or [], "fits"))]
+        raw_diagnosis = rd.get(data, "diagnosis", "", None)
+        diagnosis = None if raw_diagnosis is None else DiagnosisView.from_report(
+            raw_diagnosis, reader=rd, field="diagnosis")
+        span = None
+        if rd.get(data, "span", "", None) is not None:
+            try:
+                span = SpanState.from_dict(data["span"], source)
+            except ProjectError:
                 raise
-            raise ProjectError(f"invalid fit or diagnosis result: {err}", file=source,
-                               field="fits") from err
-        if data.get("span") is not None:
-            project._span = SpanState.from_dict(data["span"], source)
+            except InputError as err:  # the conductor library's own error: one type here
+                raise ProjectError(err.message, file=source, line=err.line,
+                                   field=err.field or "span") from None
+        project = cls(damper)
+        project._span = span
+        problems: list[InputError] = []
+        for p in paths:
+            try:
+                project._recordings.append(RecordingEntry.read(p, damper))
+            except InputError as err:
+                problems.append(err)
+                project._missing.append(MissingRecording(str(p), err))
+        project._fit_setup = setup
+        project._fits = fits
+        project._diagnosis = diagnosis
         project.mark_clean()
         return project, problems
 
     @classmethod
     def open(cls, path: str | os.PathLike[str]) -> tuple[Project, list[InputError]]:
-        """Read a ``.sbproj`` file; also the problems of recordings that did not load."""
+        """Read a ``.sbproj`` file; also the problems of recordings that did not load.
+
+        Raises
+        ------
+        ProjectError
+            Whatever is wrong with the file (unreadable, not UTF-8, not JSON, nested too
+            deep, too large, a wrong type or a missing key), naming file, line and field.
+        """
         p = Path(path)
         try:
-            text = p.read_text(encoding="utf-8")
+            if p.is_dir() or (p.exists() and not p.is_file()):
+                raise ProjectError("not a regular file", file=str(p))
+            if p.stat().st_size > MAX_PROJECT_BYTES:
+                raise ProjectError(f"file too large ({p.stat().st_size} bytes; at most "
+                                   f"{MAX_PROJECT_BYTES})", file=str(p))
+            raw = p.read_bytes()
         except OSError as err:
-            raise ProjectError(f"cannot read: {err.strerror}", file=str(p)) from err
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as err:
-            raise ProjectError(f"not valid JSON: {err.msg}", file=str(p), line=err.lineno) from err
+            raise ProjectError(f"cannot read: {err.strerror or err}", file=str(p)) from None
+        data = parse_json_text(raw, str(p), ProjectError)
         project, problems = cls.from_dict(data, source=str(p), base_dir=p.parent)
         project._path = str(p)
         return project, problems

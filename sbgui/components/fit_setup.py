@@ -8,13 +8,14 @@ Rows use the parameter names of ``spec/formats.md`` section 3.  They translate t
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
 from sbcore.errors import InputError
 from sbcore.model import Damper
 from sbcore.parameters import default_free_parameters, get_parameter, parameter_names
+
+from .json_reader import JsonReader
 
 __all__ = ["FitParameterRow", "GASettings", "FitSetup", "default_setup"]
 
@@ -174,16 +175,31 @@ class FitSetup:
         }
 
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any], damper: Damper) -> FitSetup:
-        s = data.get("settings", {})
-        settings = GASettings(int(s.get("population", 40)), int(s.get("generations", 60)),
-                              int(s.get("seed", 1)), int(s.get("patience", 12)))
-        saved = {str(p["name"]): p for p in data.get("parameters", [])}
+    def from_dict(cls, data: Any, damper: Damper, reader: JsonReader | None = None,
+                  field: str = "fit_setup") -> FitSetup:
+        """From :meth:`to_dict` JSON; every wrong type raises ``reader.error`` naming it."""
+        rd = reader or JsonReader()
+        data = rd.obj(data, field)
+        where = f"{field}.settings"
+        s = rd.obj(rd.get(data, "settings", field, {}), where)
+        settings = GASettings(rd.integer(s, "population", where, 40, minimum=4, maximum=100_000),
+                              rd.integer(s, "generations", where, 60, minimum=1,
+                                         maximum=1_000_000),
+                              rd.integer(s, "seed", where, 1, minimum=0, maximum=2**63 - 1),
+                              rd.integer(s, "patience", where, 12, minimum=1,
+                                         maximum=1_000_000))
+        saved: dict[str, tuple[float, float, bool, bool]] = {}
+        for i, raw in enumerate(rd.array(rd.get(data, "parameters", field, []),
+                                         f"{field}.parameters")):
+            where = f"{field}.parameters[{i}]"
+            p = rd.obj(raw, where)
+            saved[rd.string(p, "name", where)] = (
+                rd.number(p, "lower", where), rd.number(p, "upper", where),
+                rd.boolean(p, "free", where, False), rd.boolean(p, "per_recording", where, False))
         rows = []
         for r in default_setup(damper):
             p = saved.get(r.name)
             if p is not None:
-                r = replace(r, lower=float(p["lower"]), upper=float(p["upper"]),
-                            free=bool(p["free"]), per_recording=bool(p.get("per_recording")))
+                r = replace(r, lower=p[0], upper=p[1], free=p[2], per_recording=p[3])
             rows.append(r)
         return cls(tuple(rows), settings)

@@ -15,8 +15,10 @@ from typing import Any
 from sbcore.model import Damper
 from sbcore.modelfile import damper_from_dict, damper_to_dict
 
+from .json_reader import JsonReader
+
 __all__ = ["FitRecord", "CandidateView", "MismatchBand", "DiagnosisView", "StepView",
-           "UnexplainedBand"]
+           "UnexplainedBand", "model_from_json"]
 
 #: the report formats :meth:`DiagnosisView.from_report` reads
 DIAGNOSIS_FORMATS = ("sbcore-diagnosis/1", "sbcore-diagnosis/2")
@@ -94,20 +96,36 @@ class FitRecord:
         }
 
     @classmethod
-    def from_dict(cls, d: Mapping[str, Any], source: str | None = None) -> FitRecord:
-        errors = {k: (math.nan if v is None else float(v))
-                  for k, v in (d.get("standard_errors") or {}).items()}
+    def from_dict(cls, d: Any, source: str | None = None,
+                  reader: JsonReader | None = None, field: str = "fit") -> FitRecord:
+        """From ``sbcore-fit/1`` JSON; every wrong type raises ``reader.error`` naming it."""
+        rd = reader or JsonReader(source)
+        d = rd.obj(d, field)
+        history = rd.array(rd.get(d, "history", field, []), f"{field}.history")
         return cls(
-            parameters=_floats(d.get("parameters")),
-            standard_errors=errors,
-            cost=float(d.get("cost", math.nan)),
-            evaluations=int(d.get("evaluations", 0)),
-            seed=int(d.get("seed", 0)),
-            model=damper_from_dict(d["model"], source=source),
-            stopped=bool(d.get("stopped", False)),
-            history=tuple(float(x) for x in d.get("history", ())),
-            paper_error=math.nan if d.get("paper_error") is None else float(d["paper_error"]),
+            parameters=rd.numbers(d, "parameters", field, {}),
+            standard_errors=rd.numbers(d, "standard_errors", field, {}, nullable=True),
+            cost=rd.number(d, "cost", field, None, nullable=True),
+            evaluations=rd.integer(d, "evaluations", field, 0, minimum=0),
+            seed=rd.integer(d, "seed", field, 0),
+            model=model_from_json(rd, rd.get(d, "model", field), f"{field}.model"),
+            stopped=rd.boolean(d, "stopped", field, False),
+            history=tuple(rd.number({"h": h}, "h", f"{field}.history[{i}]", nullable=True)
+                          for i, h in enumerate(history)),
+            paper_error=rd.number(d, "paper_error", field, None, nullable=True),
         )
+
+
+def model_from_json(rd: JsonReader, data: Any, field: str) -> Damper:
+    """A model inside a project: its :class:`ModelError` becomes ``rd.error`` at ``field``."""
+    from sbcore.errors import ModelError
+
+    try:
+        return damper_from_dict(rd.obj(data, field), source=rd.file)
+    except ModelError as err:
+        inner = err.field or ""
+        raise rd.error(err.message, file=rd.file, line=err.line,
+                       field=f"{field}.{inner}" if inner else field) from None
 
 
 @dataclass(frozen=True)
@@ -228,53 +246,89 @@ class DiagnosisView:
         return self.candidates[0] if self.candidates else None
 
     @classmethod
-    def from_report(cls, d: Mapping[str, Any], source: str | None = None) -> DiagnosisView:
-        """From a ``sbcore-diagnosis/1`` or ``/2`` report (plus an optional ``best_model``)."""
-        baseline = d.get("baseline") or {}
-        best_model = d.get("best_model")
-        berror = float(baseline.get("error", math.nan) if baseline.get("error") is not None
-                       else math.nan)
+    def from_report(cls, d: Any, source: str | None = None,
+                    reader: JsonReader | None = None, field: str = "diagnosis"
+                    ) -> DiagnosisView:
+        """From a ``sbcore-diagnosis/1`` or ``/2`` report (plus an optional ``best_model``).
+
+        Every wrong type raises ``reader.error`` (default :class:`InputError`) naming the
+        field.
+        """
+        rd = reader or JsonReader(source)
+        d = rd.obj(d, field)
+        where = f"{field}.baseline"
+        baseline = rd.obj(rd.get(d, "baseline", field, None) or {}, where)
+        berror = rd.number(baseline, "error", where, None, nullable=True)
+        best_model = rd.get(d, "best_model", field, None)
         steps = []
         before = berror
-        for e in d.get("effects", ()):
-            after = math.nan if e.get("error_after") is None else float(e["error_after"])
-            steps.append(StepView(str(e["effect"]), dict(e.get("parameters") or {}),
-                                  {k: (math.nan if v is None else float(v))
-                                   for k, v in (e.get("standard_errors") or {}).items()},
-                                  float(e.get("delta_bic", math.nan)), before, after))
+        for i, raw in enumerate(rd.array(rd.get(d, "effects", field, None) or [],
+                                         f"{field}.effects")):
+            where = f"{field}.effects[{i}]"
+            e = rd.obj(raw, where)
+            after = rd.number(e, "error_after", where, None, nullable=True)
+            steps.append(StepView(rd.string(e, "effect", where),
+                                  dict(rd.obj(rd.get(e, "parameters", where, None) or {},
+                                              f"{where}.parameters")),
+                                  rd.numbers(e, "standard_errors", where, None, nullable=True),
+                                  rd.number(e, "delta_bic", where, None, nullable=True),
+                                  before, after))
             before = after
-        best = d.get("best") or {}
+        best = rd.obj(rd.get(d, "best", field, None) or {}, f"{field}.best")
+        raw_candidates = rd.array(rd.get(d, "candidates", field, None) or [],
+                                  f"{field}.candidates")
+        candidates = []
+        for i, raw in enumerate(raw_candidates):
+            where = f"{field}.candidates[{i}]"
+            c = rd.obj(raw, where)
+            candidates.append(CandidateView(
+                rd.string(c, "effect", where),
+                dict(rd.obj(rd.get(c, "parameters", where, None) or {}, f"{where}.parameters")),
+                rd.number(c, "error", where, None, nullable=True),
+                rd.number(c, "bic", where, None, nullable=True),
+                rd.number(c, "delta_bic", where, None, nullable=True),
+                rd.integer(c, "step", where, 1)))
         if "effects" not in d and best.get("effect"):  # format /1: one effect at most
-            dbic = next((float(c.get("delta_bic", math.nan)) for c in d.get("candidates", ())
-                         if c.get("effect") == best["effect"]), math.nan)
-            steps.append(StepView(str(best["effect"]), dict(best.get("parameters") or {}), {},
-                                  dbic, berror, float(best.get("error", math.nan))))
+            effect = rd.string(best, "effect", f"{field}.best")
+            dbic = next((c.delta_bic for c in candidates if c.effect == effect), math.nan)
+            steps.append(StepView(effect, dict(rd.obj(rd.get(best, "parameters", "", None)
+                                                      or {}, f"{field}.best.parameters")), {},
+                                  dbic, berror,
+                                  rd.number(best, "error", f"{field}.best", None,
+                                            nullable=True)))
+        mismatch = []
+        for i, raw in enumerate(rd.array(rd.get(d, "mismatch", field, None) or [],
+                                         f"{field}.mismatch")):
+            where = f"{field}.mismatch[{i}]"
+            m = rd.obj(raw, where)
+            mismatch.append(MismatchBand(
+                rd.string(m, "dataset", where), rd.string(m, "channel", where),
+                rd.number(m, "f_low_hz", where), rd.number(m, "f_high_hz", where),
+                rd.string(m, "description", where, "")))
+        unexplained = []
+        for i, raw in enumerate(rd.array(rd.get(d, "unexplained", field, None) or [],
+                                         f"{field}.unexplained")):
+            where = f"{field}.unexplained[{i}]"
+            u = rd.obj(raw, where)
+            unexplained.append(UnexplainedBand(
+                rd.string(u, "dataset", where), rd.string(u, "channel", where),
+                rd.number(u, "f_low_hz", where), rd.number(u, "f_high_hz", where),
+                rd.string(u, "description", where, ""),
+                rd.number(u, "excess", where, None, nullable=True)))
         return cls(
-            verdict=str(d.get("verdict", "none")),
-            candidates=tuple(
-                CandidateView(str(c["effect"]), dict(c.get("parameters") or {}),
-                              float(c.get("error", math.nan)), float(c.get("bic", math.nan)),
-                              float(c.get("delta_bic", math.nan)), int(c.get("step", 1)))
-                for c in d.get("candidates", ())
-            ),
-            mismatch=tuple(
-                MismatchBand(str(m["dataset"]), str(m["channel"]), float(m["f_low_hz"]),
-                             float(m["f_high_hz"]), str(m.get("description", "")))
-                for m in d.get("mismatch", ())
-            ),
-            explanation=str(d.get("explanation", "")),
-            baseline_parameters=_floats(baseline.get("parameters")),
+            verdict=rd.string(d, "verdict", field, "none"),
+            candidates=tuple(candidates),
+            mismatch=tuple(mismatch),
+            explanation=rd.string(d, "explanation", field, ""),
+            baseline_parameters=rd.numbers(baseline, "parameters", f"{field}.baseline", None,
+                                           nullable=True),
             baseline_error=berror,
-            best_model=None if best_model is None else damper_from_dict(best_model, source),
+            best_model=None if best_model is None else model_from_json(
+                rd, best_model, f"{field}.best_model"),
             steps=tuple(steps),
-            unexplained=tuple(
-                UnexplainedBand(str(u["dataset"]), str(u["channel"]), float(u["f_low_hz"]),
-                                float(u["f_high_hz"]), str(u.get("description", "")),
-                                math.nan if u.get("excess") is None else float(u["excess"]))
-                for u in d.get("unexplained", ())
-            ),
-            headline=str(d.get("headline", "")),
-            best_error=math.nan if best.get("error") is None else float(best["error"]),
+            unexplained=tuple(unexplained),
+            headline=rd.string(d, "headline", field, ""),
+            best_error=rd.number(best, "error", f"{field}.best", None, nullable=True),
         )
 
     def to_report(self) -> dict[str, Any]:

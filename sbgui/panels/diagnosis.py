@@ -414,6 +414,12 @@ class DiagnosisPanel(QWidget):
         else:
             self.after_runner.cancel()
 
+    def shutdown(self) -> None:
+        """The window closes: stop the diagnosis and the "after" curves' worker."""
+        if self._job is not None:
+            self._job.cancel()
+        self.after_runner.cancel()
+
     def _on_error(self, err: Exception) -> None:
         if isinstance(err, InputError):
             self.status.setText(f"diagnosis failed: {err}")

@@ -285,6 +285,11 @@ class FitPanel(QWidget):
             self._job.cancel()
             self.status.setText("cancelling… (keeping the best so far)")
 
+    def shutdown(self) -> None:
+        """The window closes: stop the fit and the live view's workers."""
+        self.cancel()
+        self.live.shutdown()
+
     def wait(self, timeout_ms: int = 30_000) -> None:
         """Block until the worker ends (tests, shutdown)."""
         from PySide6.QtCore import QThreadPool

@@ -207,6 +207,11 @@ class ResponsePlots(QWidget):
                       project.preview_changed, project.diagnosis_changed):
             event.connect(self.redraw)
 
+    def shutdown(self) -> None:
+        """Stop the nonlinear-curve workers after the recording being solved."""
+        self.runner.cancel()
+        self.preview_runner.cancel()
+
     # --- drawing ---------------------------------------------------------------------
     def _grid(self) -> np.ndarray:
         ranges = [r.frequency_range_hz for r in self._project.recordings]

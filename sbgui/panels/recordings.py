@@ -65,6 +65,8 @@ class RecordingsPanel(QWidget):
         folder_button.setToolTip("A folder of sbcore-timehistory CSV files, one per step")
         folder_button.clicked.connect(self.choose_folder)
         remove = QPushButton("Remove")
+        remove.setObjectName("remove_recordings")
+        remove.setToolTip("Remove the selected recordings from the project (Delete)")
         remove.clicked.connect(self._remove)
         buttons = QHBoxLayout()
         buttons.addWidget(open_button)
@@ -80,7 +82,8 @@ class RecordingsPanel(QWidget):
     def refresh(self) -> None:
         entries = self._project.recordings
         labels = self._project.recording_labels
-        self.table.setRowCount(len(entries))
+        missing = self._project.missing_recordings
+        self.table.setRowCount(len(entries) + len(missing))
         for row, (e, label) in enumerate(zip(entries, labels, strict=True)):
             lo, hi = e.frequency_range_hz
             ecc = "—" if e.eccentricity_mm is None else f"{e.eccentricity_mm:g}"
@@ -97,6 +100,15 @@ class RecordingsPanel(QWidget):
                     if any(q.flags for q in e.step_quality):
                         item.setForeground(QColor("#b00020"))
                 self.table.setItem(row, col, item)
+        for k, m in enumerate(missing):  # kept by the project, shown so nobody forgets them
+            row = len(entries) + k
+            cells = (m.name, "—", "missing", "—", "—", "—", f"not read: {m.problem.message}")
+            for col, text in enumerate(cells):
+                item = QTableWidgetItem(text)
+                item.setForeground(QColor("#9e9e9e") if col else QColor("#b00020"))
+                item.setToolTip(f"{m.path}\n{m.problem}\nFile → Locate missing recordings… "
+                                "or Remove")
+                self.table.setItem(row, col, item)
 
     def _choose(self) -> None:
         paths, _ = QFileDialog.getOpenFileNames(self, "Open recordings", "", FILE_FILTER)
@@ -110,8 +122,12 @@ class RecordingsPanel(QWidget):
 
     def _remove(self) -> None:
         rows = sorted({i.row() for i in self.table.selectedIndexes()}, reverse=True)
+        loaded = len(self._project.recordings)
         for r in rows:
-            self._project.remove_recording(r)
+            if r >= loaded:
+                self._project.remove_missing(r - loaded)
+            else:
+                self._project.remove_recording(r)
 
     def selected_rows(self) -> Sequence[int]:
         return sorted({i.row() for i in self.table.selectedIndexes()})

@@ -38,14 +38,18 @@ SENSOR_COLOR = QColor("#e65100")
 
 
 class SensorItem(QGraphicsRectItem):
-    """A sensor mark that moves only along its arm."""
+    """A sensor mark that moves only along its arm.
+
+    Its arm's geometry is ``arm_shape``: an attribute named ``shape`` would hide
+    :meth:`QGraphicsItem.shape`, which Qt's hit test calls on every mouse move (a segfault).
+    """
 
     def __init__(self, view: SchematicView, name: str, shape: ArmShape) -> None:
         s = SENSOR_SIZE_MM
         super().__init__(QRectF(-s / 2, -s, s, s))
         self.view = view
         self.name = name
-        self.shape = shape
+        self.arm_shape = shape
         self.setBrush(QBrush(SENSOR_COLOR))
         self.setPen(QPen(Qt.GlobalColor.black, 0))
         self.setFlag(QGraphicsItem.GraphicsItemFlag.ItemIsMovable, True)
@@ -58,16 +62,16 @@ class SensorItem(QGraphicsRectItem):
         self._syncing = False
 
     def place(self, shape: ArmShape, x_mm: float, y_mm: float) -> None:
-        self.shape = shape
+        self.arm_shape = shape
         self._syncing = True
         self.setPos(QPointF(x_mm, y_mm))
         self._syncing = False
 
     def itemChange(self, change, value):  # noqa: N802 (Qt naming)
         if change == QGraphicsItem.GraphicsItemChange.ItemPositionChange and not self._syncing:
-            position_m = position_from_x(self.shape, value.x())
+            position_m = position_from_x(self.arm_shape, value.x())
             self.view.sensor_dragged(self.name, position_m)
-            return QPointF(self.shape.direction * position_m * 1e3, self.pos().y())
+            return QPointF(self.arm_shape.direction * position_m * 1e3, self.pos().y())
         return super().itemChange(change, value)
 
     def mouseReleaseEvent(self, event) -> None:  # noqa: N802
@@ -144,12 +148,19 @@ class SchematicView(QGraphicsView):
             if m.name != self._dragging:
                 item.place(shape, m.x_mm, -1.0)
             else:
-                item.shape = shape
+                item.arm_shape = shape
         left = max((a.reach_mm for a in layout.arms if a.direction < 0), default=20.0)
         right = max((a.reach_mm for a in layout.arms if a.direction > 0), default=20.0)
         h = max(60.0, max((a.weight_diameter_mm for a in layout.arms), default=0) + 30)
-        scene.setSceneRect(QRectF(-left - 15, -h, left + right + 30, 2 * h))
-        self.fitInView(scene.sceneRect(), Qt.AspectRatioMode.KeepAspectRatio)
+        self._scene_rect = QRectF(-left - 15, -h, left + right + 30, 2 * h)
+        if self._dragging is None:
+            # not while a mark is dragged: a new transform makes the view replay the mouse
+            # move to the mark, which moves it again, and so on (unbounded recursion)
+            self._fit()
+
+    def _fit(self) -> None:
+        self.scene().setSceneRect(self._scene_rect)
+        self.fitInView(self._scene_rect, Qt.AspectRatioMode.KeepAspectRatio)
 
     def _text(self, text: str, x: float, y: float) -> None:
         item = self.scene().addSimpleText(text, QFont("Sans", 4))
@@ -173,3 +184,4 @@ class SchematicView(QGraphicsView):
 
     def drag_finished(self) -> None:
         self._project.end_gesture()
+        self._fit()

@@ -91,11 +91,13 @@ def test_autosave_writes_recovery(make_window, tmp_path: Path, half_model) -> No
     window = make_window(Project(half_model))
     window.model_tab.editor.field("large.mass_kg").setValue(0.7)
     window.autosave_now()
-    assert window.autosaver.pending()
-    recovered, _ = window.autosaver.recover()
+    own = window.autosaver.recovery_file
+    assert own.is_file()
+    assert not window.autosaver.pending()  # its own copy: this instance is alive
+    recovered, _ = Project.open(own)
     assert recovered.damper.arm("large").weight.mass_kg == 0.7
     window.close()  # a clean exit removes it
-    assert not window.autosaver.pending()
+    assert not own.exists()
 
 
 def test_screenshot_entry_point(tmp_path: Path, qapp) -> None:

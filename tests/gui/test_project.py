@@ -123,8 +123,10 @@ def test_crash_recovery_restores_unsaved_work(tmp_path: Path, half_model: sbcore
     project.save(saved)
     edited = sbcore.with_parameters(half_model, {"large.bending_stiffness_Nm2": 2.2})
     project.set_damper(edited)
-    Autosaver(tmp_path / "rec").save(project)
-    # the session dies here; a new one finds the recovery file
+    crashed = Autosaver(tmp_path / "rec")
+    crashed.save(project)
+    assert not Autosaver(tmp_path / "rec").pending()  # alive: not offered to another
+    crashed.release_lock()  # the session dies here; a new one finds the recovery file
     fresh = Autosaver(tmp_path / "rec")
     assert fresh.pending()
     recovered, problems = fresh.recover()
