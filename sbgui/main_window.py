@@ -70,6 +70,9 @@ PAGES: list[Page] = [
          "4. Find the physics the model leaves out"),
     Page("On the line", "span_panel", ".panels.span", "SpanPanel",
          "The damper on a conductor span: strain and amplitude with and without it"),
+    Page("Characteristic test", "characteristic_page", ".panels.characteristic",
+         "CharacteristicPage", "IEC 61897 / IEEE 664: impedance, power and resonances of a "
+         "shaker test against the declared values; PDF report"),
 ]
 
 AUTOSAVE_MS = 15_000
@@ -349,6 +352,8 @@ class MainWindow(QMainWindow):
 
     def open_dropped(self, paths: Sequence[str]) -> None:
         """Projects open, models start a project, files and folders of recordings are added."""
+        from .panels.import_dialog import is_foreign_export, open_import_dialog
+
         recordings = []
         for p in paths:
             suffix = Path(p).suffix.lower()
@@ -358,6 +363,8 @@ class MainWindow(QMainWindow):
                 self.open_project(p)
             elif suffix == ".json":
                 self.open_model(p)
+            elif is_foreign_export(p):  # another tool's export: map its columns first
+                open_import_dialog(self, p, self.project)
             elif suffix in RECORDING_SUFFIXES:
                 recordings.append(p)
             else:

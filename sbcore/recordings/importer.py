@@ -571,9 +571,11 @@ def import_recording(source: str | Path, imap: ImportMap | str | Path) -> Steppe
         imap = load_import_map(map_path)
     rec = convert_table(read_foreign_table(source, imap), imap)
     meta = {"import_source": Path(source).name, "import_source_sha256": sha256_of(source)}
-    if imap.source is not None:
+    if imap.source is not None and Path(imap.source).is_file():
         meta["import_map"] = Path(imap.source).name
         meta["import_map_sha256"] = sha256_of(imap.source)
+    elif imap.name or imap.source:  # a map built in the import dialog
+        meta["import_map"] = " ".join(f"{imap.name or ''} ({imap.source or 'no file'})".split())
     for k, note in enumerate(rec.notes, start=1):
         meta[f"import_note_{k:02d}"] = " ".join(note.split())
     from dataclasses import replace

@@ -64,6 +64,11 @@ class RecordingsPanel(QWidget):
         folder_button.setObjectName("open_folder")
         folder_button.setToolTip("A folder of sbcore-timehistory CSV files, one per step")
         folder_button.clicked.connect(self.choose_folder)
+        import_button = QPushButton("Import other tool's export…")
+        import_button.setObjectName("import_export")
+        import_button.setToolTip("Testlab, m+p, Dewesoft, LabVIEW or spreadsheet exports "
+                                 "(text or .xlsx): map the columns, see the result, import")
+        import_button.clicked.connect(self._import_export)
         remove = QPushButton("Remove")
         remove.setObjectName("remove_recordings")
         remove.setToolTip("Remove the selected recordings from the project (Delete)")
@@ -71,6 +76,7 @@ class RecordingsPanel(QWidget):
         buttons = QHBoxLayout()
         buttons.addWidget(open_button)
         buttons.addWidget(folder_button)
+        buttons.addWidget(import_button)
         buttons.addWidget(remove)
         buttons.addStretch(1)
         layout = QVBoxLayout(self)
@@ -78,6 +84,15 @@ class RecordingsPanel(QWidget):
         layout.addWidget(self.table)
         project.recordings_changed.connect(self.refresh)
         self.refresh()
+
+    def _import_export(self) -> None:
+        from .import_dialog import open_import_dialog
+
+        path, _ = QFileDialog.getOpenFileName(
+            self, "Import another tool's export", "",
+            "Exports (*.csv *.txt *.tsv *.xlsx *.xlsm);;All files (*)")
+        if path:
+            open_import_dialog(self.window(), path, self._project)
 
     def refresh(self) -> None:
         entries = self._project.recordings
