@@ -158,37 +158,57 @@ def _yb(case: SpanCase, amplitude_m: np.ndarray, frequency_hz: np.ndarray) -> np
 
 def _iterate(case: SpanCase, f: np.ndarray, x: np.ndarray, impedance_of: _ImpedanceOf,
              start: Balance, *, tol: float, max_iter: int) -> tuple[Balance, np.ndarray, np.ndarray, int]:
-    """Fixed point u -> Z(u) -> balance -> clamp amplitude u', per element, in log u.
+    """Solve h(u) = log u'(Z(u)) - log u = 0 per element: u -> Z(u) -> balance -> u'.
 
-    Returns the balance, the impedance, whether each element agreed to ``tol`` with a
-    converged harmonic balance, and the iterations used.
+    Secant steps on h from fixed-point starts until h changes sign; from then on the root
+    is kept in that bracket and found by the Illinois variant of false position, so an
+    oscillating fixed point (a stiff or jumping damper) still converges.  Returns the
+    balance, the impedance, whether each element agreed to ``tol`` with a converged harmonic
+    balance, and the iterations used.
     """
     D = case.conductor.diameter_m
     u = np.where(np.isfinite(start.clamp_amplitude_m) & (start.clamp_amplitude_m > 0),
                  start.clamp_amplitude_m, 1e-3 * D)
-    log_u = np.log(u)
-    prev_log_u = prev_g = None
-    done = np.zeros(u.shape, dtype=bool)
-    balance, Z = start, np.zeros(u.shape, dtype=complex)
+    xs = np.log(u)
+    nan = np.full(xs.shape, np.nan)
+    x_lo, h_lo, x_hi, h_hi = nan.copy(), nan.copy(), nan.copy(), nan.copy()  # h > 0 / h < 0
+    last_side = np.zeros(xs.shape, dtype=int)  # +1: lo replaced last, -1: hi replaced last
+    prev_x = prev_g = None
+    done = np.zeros(xs.shape, dtype=bool)
+    balance, Z = start, np.zeros(xs.shape, dtype=complex)
     for it in range(1, max_iter + 1):
-        Z, solved = impedance_of(np.exp(log_u))
+        Z, solved = impedance_of(np.exp(xs))
         balance = solve_balance(case, f, Z, x)
         new = balance.clamp_amplitude_m
         ok = np.isfinite(new) & (new > 0)
-        g = np.where(ok, np.log(np.where(ok, new, 1.0)) - log_u, np.nan)
-        done = (np.abs(g) < tol) & solved
-        active = ~(np.abs(g) < tol) & ok
+        g = np.where(ok, np.log(np.where(ok, new, 1.0)) - xs, np.nan)
+        agreed = np.abs(g) < tol
+        done = agreed & solved
+        active = ~agreed & ok
         if not active.any():
             return balance, Z, done, it
-        step = g.copy()  # plain fixed-point step
-        if prev_g is not None:
-            denom = g - prev_g
-            with np.errstate(divide="ignore", invalid="ignore"):
-                secant = -g * (log_u - prev_log_u) / denom
-            good = np.isfinite(secant) & (np.abs(secant) < 2.0) & (np.abs(denom) > 1e-14)
-            step = np.where(good, secant, g)
-        prev_log_u, prev_g = log_u, g
-        log_u = np.where(active, log_u + step, log_u)
+        # the bracket, with Illinois' halving of the end kept twice in a row
+        up, down = active & (g > 0), active & (g < 0)
+        h_hi = np.where(up & (last_side == 1), 0.5 * h_hi, h_hi)
+        h_lo = np.where(down & (last_side == -1), 0.5 * h_lo, h_lo)
+        x_lo, h_lo = np.where(up, xs, x_lo), np.where(up, g, h_lo)
+        x_hi, h_hi = np.where(down, xs, x_hi), np.where(down, g, h_hi)
+        last_side = np.where(up, 1, np.where(down, -1, last_side))
+        bracketed = np.isfinite(x_lo) & np.isfinite(x_hi)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            falsi = x_lo - h_lo * (x_hi - x_lo) / (h_hi - h_lo)
+            step = g.copy()  # plain fixed-point step
+            if prev_g is not None:
+                denom = g - prev_g
+                secant = -g * (xs - prev_x) / denom
+                good = np.isfinite(secant) & (np.abs(secant) < 2.0) & (np.abs(denom) > 1e-14)
+                step = np.where(good, secant, g)
+        guess = xs + step
+        inside = (guess - x_lo) * (guess - x_hi) < 0
+        nxt = np.where(bracketed, np.where(inside & ~np.isfinite(falsi), guess, falsi), guess)
+        nxt = np.where(bracketed & ~np.isfinite(nxt), 0.5 * (x_lo + x_hi), nxt)
+        prev_x, prev_g = xs, g
+        xs = np.where(active, nxt, xs)
     return balance, Z, done, max_iter
 
 

@@ -85,3 +85,17 @@ def test_impedance_table_interpolation_is_exact_for_a_quadratic_in_log_u():
     np.testing.assert_allclose(table.at(u), coeff[0] + coeff[1] * lu + coeff[2] * lu**2, rtol=1e-12)
     # at the ladder's own points it returns the tabulated values
     np.testing.assert_allclose(table.at(factors[:, None] * ref), table.impedance_N_s_m, rtol=1e-12)
+
+
+def test_cubic_stiffness_converges_where_the_state_is_unique(short_case, sample_damper):
+    """A softening cubic spring (the fit's cubic stiffness): the iteration settles, and the
+    impedance solved again at the final clamp amplitudes re-balances to the same Y."""
+    from sbcore.nonlinear import CubicStiffness
+
+    damper = dataclasses.replace(sample_damper, nonlinear=(CubicStiffness("large", -5e8),))
+    r = solve_span(short_case, damper)
+    assert r.converged.mean() > 0.9
+    Z, _ = nonlinear_impedance(damper, r.frequency_hz, r.clamp_amplitude_m[0])
+    again = solve_balance(short_case, r.frequency_hz, Z[None], np.full((1, len(Z)), 1.3))
+    ok = r.converged
+    np.testing.assert_allclose(again.amplitude_m[ok], r.amplitude_m[ok], rtol=1e-4)
