@@ -61,3 +61,22 @@ def test_bad_input_exits_2_with_the_file_and_field(tmp_path, capsys):
     assert main(["span", MODEL, ASTER, "--out", str(tmp_path / "nope" / "o.csv")]) == 2
     err = capsys.readouterr().err
     assert "o.csv" in err and ".tmp" not in err
+
+
+def test_the_report_never_loads_qt(tmp_path):
+    """sbcore must never import Qt: the PDF is drawn by matplotlib's object API."""
+    import os
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "from sbcore.cli import main\n"
+        f"assert main(['span', {MODEL!r}, {ASTER!r}, '--out', {str(tmp_path / 's.csv')!r}, "
+        f"'--report', {str(tmp_path / 's.pdf')!r}]) == 0\n"
+        "assert not [m for m in sys.modules if m.startswith(('PySide6', 'PyQt', 'matplotlib.pyplot'))]\n"
+    )
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "MPLBACKEND": "QtAgg"}
+    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert (tmp_path / "s.pdf").read_bytes().startswith(b"%PDF")
