@@ -18,7 +18,7 @@ from __future__ import annotations
 from .aft import FourierBasis, from_complex, to_complex
 from .branch import Branch, Solution
 from .continuation import collect, continuation, iter_continuation
-from .residual import HarmonicProblem, resolve_system
+from .residual import HarmonicProblem, regularised_system, resolve_system
 from .solve import solve
 from .stability import floquet_exponents, hill_stable
 from .system import CoulombFriction, CubicSpring, Element, Jenkins, System
@@ -37,6 +37,7 @@ __all__ = [
     "collect",
     "HarmonicProblem",
     "resolve_system",
+    "regularised_system",
     "FourierBasis",
     "to_complex",
     "from_complex",

@@ -22,12 +22,15 @@ from collections.abc import Iterator
 import numpy as np
 
 from .branch import Branch, Solution
-from .residual import HarmonicProblem, resolve_system
+from .residual import HarmonicProblem
 from .solve import DEFAULT_TOLERANCE, newton
 from .stability import hill_stable
 from .system import System
 
-__all__ = ["iter_continuation", "continuation", "collect"]
+__all__ = ["iter_continuation", "continuation", "collect", "TARGET_TURN_DEG"]
+
+#: Default target turn of the tangent per continuation step [deg].
+TARGET_TURN_DEG = 8.0
 
 
 def _x_scale(system: System, problem: HarmonicProblem, w0: float, w1: float) -> float:
@@ -37,11 +40,13 @@ def _x_scale(system: System, problem: HarmonicProblem, w0: float, w1: float) -> 
 
 
 def iter_continuation(system: System, omega_start: float, omega_end: float, harmonics: int = 1, *,
-                      samples: int | None = None, step: float = 0.02, max_step: float = 0.1,
+                      samples: int | None = None, step: float = 0.05, max_step: float = 0.25,
                       min_step: float = 1e-5, max_points: int = 2000, tol: float = DEFAULT_TOLERANCE,
                       stability: bool = True, initial: np.ndarray | None = None,
                       x_scale: float | None = None,
-                      exact_describing_function: bool = True) -> Iterator[Solution]:
+                      exact_describing_function: bool = True,
+                      condensation: bool | None = None,
+                      max_turn_deg: float = TARGET_TURN_DEG) -> Iterator[Solution]:
     """Yield solution points along the forced-response path from omega_start to omega_end.
 
     Parameters
@@ -55,8 +60,8 @@ def iter_continuation(system: System, omega_start: float, omega_end: float, harm
         AFT time samples per period.
     step, max_step, min_step : float
         Initial, largest and smallest arc-length step in scaled units: the frequency is scaled
-        by |omega_end - omega_start| and the coefficients by ``x_scale``, so a step of 0.02 is
-        about 2 % of the sweep.
+        by |omega_end - omega_start| and the coefficients by ``x_scale``, so a step of 0.05 is
+        about 5 % of the sweep on a flat stretch.
     max_points : int
         Safety limit on the number of points.
     tol : float
@@ -70,6 +75,12 @@ def iter_continuation(system: System, omega_start: float, omega_end: float, harm
     exact_describing_function : bool
         With ``harmonics=1`` use the closed-form describing functions (default) instead of
         the AFT (see :class:`sbcore.hbm.HarmonicProblem`).
+    condensation : bool or None
+        Solve on the nonlinear DOFs only; ``None`` chooses automatically.
+    max_turn_deg : float
+        Target turn of the tangent per step [deg]: the step adapts to the path's curvature
+        so that every step turns the tangent by about this much (and never by more than
+        twice that), which puts the points where the curve bends.
 
     Yields
     ------
@@ -77,24 +88,29 @@ def iter_continuation(system: System, omega_start: float, omega_end: float, harm
         In path order; the last point is at ``omega_end`` unless the path turned back for good
         or ``max_points`` was reached.
     """
-    system = resolve_system(system, omega_start)
     problem = HarmonicProblem(system, harmonics, samples,
-                              exact_describing_function=exact_describing_function)
+                              exact_describing_function=exact_describing_function,
+                              condensation=condensation)
     direction = 1.0 if omega_end >= omega_start else -1.0
     xs = _x_scale(system, problem, omega_start, omega_end) if x_scale is None else float(x_scale)
     ws = abs(omega_end - omega_start) or abs(omega_start) or 1.0
     size = problem.size
     fnorm = max(float(np.linalg.norm(problem.fex)), 1e-300)
+    full = problem.full_problem() if stability else None
+    cos_max = np.cos(np.radians(2.0 * max_turn_deg))
 
     def point(x: np.ndarray, w: float, ok: bool, r: float, it: int) -> Solution:
-        st = hill_stable(problem, x, w) if (stability and ok) else (False if stability else None)
-        return Solution(float(w), x.reshape(problem.nc, problem.n).copy(), ok, r, it, st)
+        Q = problem.expand(x, w)
+        st = hill_stable(full, full.restrict(Q), w) if (stability and ok) else (False if stability else None)
+        return Solution(float(w), Q, ok, r, it, st)
 
-    def tangent(x: np.ndarray, w: float, prev: np.ndarray) -> np.ndarray:
-        _, J, dw = problem.evaluate(x, w)
-        A = np.vstack([np.hstack([J * xs, (dw * ws)[:, None]]), prev[None, :]])
+    def bordered(J: np.ndarray, dw: np.ndarray, row: np.ndarray) -> np.ndarray:
+        return np.vstack([np.hstack([J * xs, (dw * ws)[:, None]]), row[None, :]])
+
+    def tangent_from(J: np.ndarray, dw: np.ndarray, prev: np.ndarray) -> np.ndarray:
         b = np.zeros(size + 1)
         b[-1] = 1.0
+        A = bordered(J, dw, prev)
         try:
             t = np.linalg.solve(A, b)
         except np.linalg.LinAlgError:
@@ -102,30 +118,36 @@ def iter_continuation(system: System, omega_start: float, omega_end: float, harm
         t /= np.linalg.norm(t)
         return t if t @ prev >= 0 else -t
 
-    def corrector(yp: np.ndarray, t: np.ndarray, max_iter: int = 12) -> tuple[np.ndarray, bool, float, int]:
+    def tangent(x: np.ndarray, w: float, prev: np.ndarray) -> np.ndarray:
+        _, J, dw = problem.evaluate(x, w)
+        return tangent_from(J, dw, prev)
+
+    def corrector(yp: np.ndarray, t: np.ndarray, max_iter: int = 10):
+        """Newton on R = 0, t.(y - yp) = 0; returns (y, ok, r, iterations, J, dR/dOmega)."""
         y = yp.copy()
         r = np.inf
+        J = dw = None
         for it in range(1, max_iter + 1):
             x, w = y[:-1] * xs, y[-1] * ws
             R, J, dw = problem.evaluate(x, w)
             r = float(np.linalg.norm(R)) / fnorm
             g = t @ (y - yp)
             if r <= tol and abs(g) < 1e-10:
-                return y, True, r, it - 1
-            A = np.vstack([np.hstack([J * xs, (dw * ws)[:, None]]), t[None, :]])
+                return y, True, r, it - 1, J, dw
             try:
-                dy = np.linalg.solve(A, -np.concatenate([R, [g]]))
+                dy = np.linalg.solve(bordered(J, dw, t), -np.concatenate([R, [g]]))
             except np.linalg.LinAlgError:
-                return y, False, r, it
+                return y, False, r, it, J, dw
             y = y + dy
             if not np.all(np.isfinite(y)):
-                return yp, False, np.inf, it
+                return yp, False, np.inf, it, None, None
         x, w = y[:-1] * xs, y[-1] * ws
-        r = float(np.linalg.norm(problem.evaluate(x, w)[0])) / fnorm
-        return y, r <= tol, r, max_iter
+        R, J, dw = problem.evaluate(x, w)
+        r = float(np.linalg.norm(R)) / fnorm
+        return y, r <= tol, r, max_iter, J, dw
 
     # starting point
-    x0 = problem.linear_guess(omega_start) if initial is None else np.asarray(initial, float).reshape(-1)
+    x0 = problem.linear_guess(omega_start) if initial is None else problem.restrict(initial)
     res = newton(problem, omega_start, x0, tol=tol)
     yield point(res.x, omega_start, res.converged, res.residual, res.iterations)
     y = np.concatenate([res.x / xs, [omega_start / ws]])
@@ -137,13 +159,13 @@ def iter_continuation(system: System, omega_start: float, omega_end: float, harm
     w_end_s = omega_end / ws
     while count < max_points:
         yp = y + ds * t
-        yn, ok, r, it = corrector(yp, t)
+        yn, ok, r, it, J, dw = corrector(yp, t)
         if ok and ds > min_step and np.linalg.norm(yn - yp) > 0.5 * ds:
             ok = False  # the corrector wandered off (possibly to another branch)
         if ok:
-            tn = tangent(yn[:-1] * xs, yn[-1] * ws, t)
+            tn = tangent_from(J, dw, t)
             turn = float(np.clip(tn @ t, -1.0, 1.0))
-            if turn < np.cos(np.radians(20.0)) and ds > min_step:
+            if turn < cos_max and ds > min_step:
                 ds = max(ds * 0.5, min_step)  # tangent turned too fast: retry shorter
                 continue
         else:
@@ -175,10 +197,23 @@ def iter_continuation(system: System, omega_start: float, omega_end: float, harm
         count += 1
         yield point(yn[:-1] * xs, yn[-1] * ws, True, r, it)
         y, t = yn, tn
-        if it <= 3:
-            ds = min(ds * 1.5, max_step)
-        elif it > 6:
-            ds = max(ds * 0.7, min_step)
+        ds = min(max(ds * _step_factor(turn, it, max_turn_deg), min_step), max_step)
+
+
+def _step_factor(cos_turn: float, iterations: int, target_deg: float) -> float:
+    """Next step / this step from the tangent's turn (curvature) and the corrector's effort.
+
+    The turn angle of a step of length ds on a path of curvature kappa is ~ kappa ds, so
+    target/turn rescales the step to turn by ``target_deg``; more than 4 corrector iterations
+    shortens it, 1 or fewer allows growth.  The factor is kept within [0.5, 2].
+    """
+    angle = float(np.degrees(np.arccos(np.clip(cos_turn, -1.0, 1.0))))
+    f = target_deg / max(angle, 1e-3)
+    if iterations > 4:
+        f = min(f, 0.7)
+    elif iterations > 2:
+        f = min(f, 1.2)
+    return float(np.clip(f, 0.5, 2.0))
 
 
 def collect(points: Iterator[Solution] | list[Solution]) -> Branch:

@@ -36,7 +36,7 @@ from ..fe import Assembly, assemble
 from ..model import Damper
 from ..nonlinear import CubicStiffness, FrictionDamping, Nonlinearity, StrandFriction
 from .aft import to_complex
-from .residual import HarmonicProblem, resolve_system
+from .residual import HarmonicProblem
 from .solve import DEFAULT_TOLERANCE, newton
 from .system import CoulombFriction, CubicSpring, Element, Jenkins, System
 
@@ -235,13 +235,8 @@ def nonlinear_frequency_response(
         raise ValueError("frequencies and base accelerations must be > 0")
     system, asm = damper_system(damper, nonlinearity)
     w = 2 * np.pi * f
-    # regularisation from the linear response at the first point, at its amplitude
-    scaled = System(system.M, system.K, system.C, system.D, system.force * acc[0], system.elements)
-    system = resolve_system(scaled, w[0])
-    system = System(system.M, system.K, system.C, system.D, system.force / acc[0], system.elements)
     problem = HarmonicProblem(system, harmonics, samples,
                               exact_describing_function=exact_describing_function)
-    unit_fex = problem.fex.copy()
     n, nc = problem.n, problem.nc
     q1 = np.zeros((len(f), n), dtype=complex)
     conv = np.zeros(len(f), dtype=bool)
@@ -249,9 +244,9 @@ def nonlinear_frequency_response(
     coeffs = np.zeros((len(f), nc, n)) if keep_coefficients else None
     x = None
     for j in range(len(f)):
-        problem.fex = unit_fex * acc[j]
-        lin = problem.linear_guess(w[j]) * acc[j]
-        if not problem.groups:
+        problem.load_factor = acc[j]
+        lin = problem.linear_guess(w[j])
+        if not problem.has_nonlinear:
             res = newton(problem, w[j], lin, tol=tol, max_iter=max_iter)
         else:
             start = lin if x is None else x
@@ -262,7 +257,7 @@ def nonlinear_frequency_response(
                     res = alt
         x = res.x
         conv[j], resid[j] = res.converged, res.residual
-        Q = res.x.reshape(nc, n)
+        Q = problem.expand(res.x, w[j])
         q1[j] = to_complex(Q)[1] / acc[j]
         if coeffs is not None:
             coeffs[j] = Q

@@ -18,7 +18,6 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from .aft import FourierBasis
-from .residual import resolve_system
 from .system import CoulombFriction, CubicSpring, Jenkins, System, direction_vector
 
 __all__ = ["SteadyState", "steady_state"]
@@ -116,7 +115,9 @@ def steady_state(system: System, omega: float, *, harmonics: int = 5, initial: n
     """
     if system.D is not None and (callable(system.D) or np.any(system.D)):
         raise ValueError("time integration needs viscous damping; D has no time-domain form")
-    system = resolve_system(system, omega)
+    if any(isinstance(e, CoulombFriction) and e.exact for e in system.elements):
+        raise ValueError("steady_state needs a smooth law: give CoulombFriction a velocity_scale, "
+                         "or use sbcore.hbm.timeint.periodic_steady_state for exact friction")
     n = system.n
     rhs, mj = _rhs_factory(system, omega)
     T = 2 * np.pi / omega

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .branch import Solution
-from .residual import HarmonicProblem, resolve_system
+from .residual import HarmonicProblem
 from .system import System
 
 __all__ = ["solve", "newton", "NewtonResult", "DEFAULT_TOLERANCE"]
@@ -65,7 +65,8 @@ def newton(problem: HarmonicProblem, omega: float, x0: np.ndarray, *, tol: float
 
 def solve(system: System, omega: float, harmonics: int = 1, *, initial: np.ndarray | None = None,
           samples: int | None = None, tol: float = DEFAULT_TOLERANCE, max_iter: int = 40,
-          stability: bool = False, exact_describing_function: bool = True) -> Solution:
+          stability: bool = False, exact_describing_function: bool = True,
+          condensation: bool | None = None) -> Solution:
     """Periodic forced response at one frequency by harmonic balance.
 
     Parameters
@@ -88,21 +89,24 @@ def solve(system: System, omega: float, harmonics: int = 1, *, initial: np.ndarr
     exact_describing_function : bool
         With ``harmonics=1`` use the closed-form describing functions (default) instead of
         the AFT (see :class:`HarmonicProblem`).
+    condensation : bool or None
+        Solve on the nonlinear DOFs only; ``None`` chooses automatically.
 
     Returns
     -------
     Solution
         ``converged`` is False (and ``residual`` tells by how much) when Newton failed.
     """
-    system = resolve_system(system, omega)
     problem = HarmonicProblem(system, harmonics, samples,
-                              exact_describing_function=exact_describing_function)
-    x0 = problem.linear_guess(omega) if initial is None else np.asarray(initial, float).reshape(-1)
+                              exact_describing_function=exact_describing_function,
+                              condensation=condensation)
+    x0 = problem.linear_guess(omega) if initial is None else problem.restrict(initial)
     res = newton(problem, omega, x0, tol=tol, max_iter=max_iter)
+    Q = problem.expand(res.x, omega)
     stable = None
     if stability:
         from .stability import hill_stable
 
-        stable = hill_stable(problem, res.x, omega)
-    return Solution(float(omega), res.x.reshape(problem.nc, problem.n), res.converged,
-                    res.residual, res.iterations, stable)
+        full = problem.full_problem()
+        stable = hill_stable(full, full.restrict(Q), omega)
+    return Solution(float(omega), Q, res.converged, res.residual, res.iterations, stable)

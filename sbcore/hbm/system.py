@@ -32,8 +32,8 @@ __all__ = [
     "DEFAULT_FRICTION_REGULARISATION",
 ]
 
-#: Default tanh regularisation of Coulomb friction, relative to the velocity amplitude of the
-#: element's relative coordinate in the linear (free-sliding) response at the first frequency.
+#: Tanh regularisation of :func:`sbcore.hbm.regularised_system` (the former default), relative
+#: to the velocity amplitude of the element's coordinate in the linear (free-sliding) response.
 DEFAULT_FRICTION_REGULARISATION = 1e-2
 
 
@@ -67,13 +67,14 @@ class CubicSpring:
 
 @dataclass(frozen=True)
 class CoulombFriction:
-    """Coulomb friction, f = slip_force sign(x'), regularised as slip_force tanh(x' / v_eps).
+    """Coulomb friction, f = slip_force sign(x') (set-valued at x' = 0: sticking).
 
-    The sign function is replaced by ``tanh(x' / velocity_scale)`` so that the Jacobian is
-    analytic.  ``velocity_scale=None`` chooses ``DEFAULT_FRICTION_REGULARISATION`` (1 %) of the
-    relative velocity amplitude of the linear, free-sliding system at the first solved
-    frequency (see :func:`sbcore.hbm.resolve_system`).  The describing function of the
-    regularised law approaches i 4 F_s / (pi X) as ``velocity_scale / (Omega X) -> 0``.
+    Without ``velocity_scale`` (the default) the law is exact: the harmonic balance evaluates
+    it by the dynamic Lagrangian (:mod:`sbcore.hbm.coulomb`), so the element sticks and slips
+    as dry friction does, and the time integration (:mod:`sbcore.hbm.timeint`) enforces
+    stick (zero relative velocity) and slip (force +-slip_force) exactly.  With a
+    ``velocity_scale`` v_eps the law is regularised to ``slip_force tanh(x' / v_eps)`` (a
+    smooth, different law: close to sign(x') only where |x'| >> v_eps).
 
     Parameters
     ----------
@@ -82,7 +83,11 @@ class CoulombFriction:
     dof, dof2 : int, int or None
         Degrees of freedom; ``dof2=None``: friction against ground.
     velocity_scale : float or None
-        Regularisation velocity v_eps [m/s]; ``None`` = automatic.
+        Regularisation velocity v_eps [m/s]; ``None`` = exact Coulomb friction.
+    penalty_stiffness : float or None
+        The dynamic Lagrangian's numerical penalty eps [N/m] (exact law only); ``None`` = the
+        static stiffness of the structure at the element
+        (:func:`sbcore.hbm.coulomb.default_penalties`).
     """
 
     slip_force: float
@@ -90,6 +95,7 @@ class CoulombFriction:
     dof2: int | None = None
     velocity_scale: float | None = None
     gains: tuple[float, float] = (1.0, 1.0)
+    penalty_stiffness: float | None = None
 
     def __post_init__(self) -> None:
         _check_dofs(self.dof, self.dof2)
@@ -97,6 +103,13 @@ class CoulombFriction:
             raise ValueError("slip_force must be >= 0")
         if self.velocity_scale is not None and not self.velocity_scale > 0:
             raise ValueError("velocity_scale must be > 0")
+        if self.penalty_stiffness is not None and not self.penalty_stiffness > 0:
+            raise ValueError("penalty_stiffness must be > 0")
+
+    @property
+    def exact(self) -> bool:
+        """True for the exact (set-valued) law, False for the tanh regularisation."""
+        return self.velocity_scale is None
 
 
 @dataclass(frozen=True)

@@ -38,7 +38,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .residual import resolve_system
 from .system import CoulombFriction, CubicSpring, Jenkins, System, direction_vector
 
 __all__ = [
@@ -186,16 +185,24 @@ class _Integrator:
         # r(z) = -K q + (a1 M + C) v + M a, z = [q, v, a]
         self.B = np.hstack([-K, self.a1 * M + C, M])
 
-        def pack(cls, fields):
+        def pack(cls, fields, exact=None):
             els = [e for e in system.elements if isinstance(e, cls)]
+            if exact is not None:
+                els = [e for e in els if e.exact == exact]
             W = np.array([direction_vector(e, n) for e in els]).reshape(-1, n)
             return (W,) + tuple(np.array([getattr(e, f) for e in els], float) for f in fields)
 
         self.Wj, self.kj, self.sj = pack(Jenkins, ("stiffness", "slip_force"))
         self.Wc, self.k3 = pack(CubicSpring, ("k3",))
-        self.Wf, self.ff, self.vf = pack(CoulombFriction, ("slip_force", "velocity_scale"))
+        self.Wf, self.ff, self.vf = pack(CoulombFriction, ("slip_force", "velocity_scale"), exact=False)
+        self.Wx, self.sx = pack(CoulombFriction, ("slip_force",), exact=True)
         self.m = len(self.kj)
+        self.mc = len(self.sx)
         self.smooth = len(self.k3) + len(self.ff) > 0
+        if self.smooth and self.mc:
+            raise ValueError("exact Coulomb friction in the time integration needs a piecewise-linear "
+                             "system (no cubic springs or regularised friction); give the friction "
+                             "a velocity_scale instead")
         self.Fr, self.Fi = system.force.real.copy(), system.force.imag.copy()
         self.cache: dict[bytes, tuple[np.ndarray, ...]] = {}
         self.factorisations = 0
@@ -208,31 +215,61 @@ class _Integrator:
                 sin: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Step map of a stick/slip ``state`` (0 stick, +-1 slip in that direction).
 
-        With Z = [q, v, a, f] (3n + m) the step is Y = Phi Z + G[j], Y = [q', v', a', f*]
-        (f* the elastic predictor of the sliders), exact while every slider keeps ``state``.
-        Returns (Phi, G) with G (steps, 3n + m) the load and slip-force part at each phase.
+        ``state`` holds the Jenkins sliders, then the exact Coulomb contacts.  With
+        Z = [q, v, a, f] (3n + m) the step is Y = Phi Z + G[j],
+        Y = [q', v', a', f*, c] (f* the sliders' elastic predictor; c per Coulomb contact its
+        stick force (multiplier of the constraint x'_{n+1} = 0) while stuck, its new relative
+        velocity while slipping), exact while every element keeps ``state``.
+        Returns (Phi, G) with G (steps, 3n + m + mc) the load and slip-force part at each phase.
         """
         hit = self.cache.get(key)
         if hit is not None:
             return hit
-        n, m = self.n, self.m
-        stuck = state == 0
+        n, m, mc = self.n, self.m, self.mc
+        sj_state, sc_state = state[:m], state[m:]
+        stuck = sj_state == 0
         Wst = self.Wj[stuck]
         A = self.A + (Wst.T * self.kj[stuck]) @ Wst
-        Ainv = np.linalg.inv(A)
-        H = Ainv @ self.B
-        L = Ainv @ self.Wj.T
-        u, w = Ainv @ self.Fr, -(Ainv @ self.Fi)
+        cst = np.nonzero(sc_state == 0)[0]
+        ns = len(cst)
+        Wc = self.Wx[cst]
+        aug = np.zeros((n + ns, n + ns))
+        aug[:n, :n] = A
+        aug[:n, n:] = Wc.T
+        aug[n:, :n] = self.a2 * Wc
+        inv = np.linalg.inv(aug)
+        nz = 3 * n + m
+        rz = np.zeros((n + ns, nz))
+        rz[:n, :3 * n] = self.B
+        rz[:n, 3 * n:] = -(self.Wj.T * stuck)
+        rz[n:, n:2 * n] = Wc  # a2 Wc d = Wc v
+        const = np.zeros(n + ns)
+        const[:n] = -(self.Wj.T @ (sj_state * self.sj)) - self.Wx.T @ (sc_state * self.sx)
+        rc = np.zeros(n + ns)
+        rc[:n] = self.Fr
+        rs = np.zeros(n + ns)
+        rs[:n] = -self.Fi
+        solz, solc, sols, sol0 = inv @ rz, inv @ rc, inv @ rs, inv @ const
         eye = np.eye(n)
         V = np.vstack([eye, self.a2 * eye, self.a0 * eye, self.kj[:, None] * self.Wj])
-        T = np.zeros((3 * n + m, 3 * n + m))
+        T = np.zeros((nz, nz))
         T[:n, :n] = eye
         T[n:2 * n, n:2 * n] = -eye
         T[2 * n:3 * n, n:2 * n] = -self.a1 * eye
         T[2 * n:3 * n, 2 * n:3 * n] = -eye
         T[3 * n:, 3 * n:] = np.eye(m)
-        Phi = T + V @ np.hstack([H, -L * stuck])
-        G = np.outer(cos, V @ u) + np.outer(sin, V @ w) - V @ (L @ (state * self.sj))
+        Phi = np.zeros((nz + mc, nz))
+        Phi[:nz] = T + V @ solz[:n]
+        G = np.zeros((len(cos), nz + mc))
+        G[:, :nz] = np.outer(cos, V @ solc[:n]) + np.outer(sin, V @ sols[:n]) + V @ sol0[:n]
+        if mc:
+            # c: stick force while stuck, new relative velocity a2 w.d - w.v while slipping
+            Cz = self.a2 * (self.Wx @ solz[:n])
+            Cz[:, n:2 * n] -= self.Wx
+            Cc, Cs, C0 = (self.a2 * (self.Wx @ x[:n]) for x in (solc, sols, sol0))
+            Cz[cst], Cc[cst], Cs[cst], C0[cst] = solz[n:], solc[n:], sols[n:], sol0[n:]
+            Phi[nz:] = Cz
+            G[:, nz:] = np.outer(cos, Cc) + np.outer(sin, Cs) + C0
         self.cache[key] = (Phi, G)
         self.factorisations += 1
         return Phi, G
@@ -285,29 +322,36 @@ class _PiecewiseLinearPeriod:
 
     def __init__(self, it: _Integrator, cos: np.ndarray, sin: np.ndarray) -> None:
         self.it, self.cos, self.sin = it, cos, sin
-        self.state = np.zeros(it.m)
+        self.state = np.zeros(it.m + it.mc)
         self.key = self.state.tobytes()
         self.iterations = 0
         self.unresolved = 0
 
     def period(self, Z: np.ndarray, qs: np.ndarray, Zs: np.ndarray | None) -> np.ndarray:
         it = self.it
-        n3, n = 3 * it.n, it.n
+        n3, n, m = 3 * it.n, it.n, it.m
+        nz = n3 + m
         lo, hi = -it.sj, it.sj
+        sx = it.sx
         pattern = it.pattern
         cos, sin = self.cos, self.sin
         key, state = self.key, self.state
         Phi, G = pattern(key, state, cos, sin)
-        limit = 2 * it.m + 4
+        limit = 2 * (m + it.mc) + 4
         iterations = 0
         for j in range(len(cos)):
             for _ in range(limit):
                 iterations += 1
                 Y = Phi @ Z
                 Y += G[j]
-                trial = Y[n3:]
+                trial = Y[n3:nz]
                 fc = np.minimum(np.maximum(trial, lo), hi)
                 new = np.sign(trial - fc)
+                if it.mc:
+                    c, sc = Y[nz:], state[m:]
+                    cn = np.where(sc == 0, np.where(np.abs(c) > sx, np.sign(c), 0.0),
+                                  np.where(sc * c < 0, 0.0, sc))
+                    new = np.concatenate([new, cn])
                 nkey = new.tobytes()
                 if nkey == key:
                     break
@@ -315,8 +359,8 @@ class _PiecewiseLinearPeriod:
                 Phi, G = pattern(key, state, cos, sin)
             else:
                 self.unresolved += 1  # cycling at a slip threshold: accept the return mapping
-            Y[n3:] = fc
-            Z = Y
+            Y[n3:nz] = fc
+            Z = Y[:nz]
             qs[j] = Z[:n]
             if Zs is not None:
                 Zs[j] = Z
@@ -393,7 +437,7 @@ def periodic_steady_state(system: System, omega: float, *, steps: int = 256, har
     steps = int(steps)
     if harmonics < 1 or 2 * harmonics + 2 > steps:
         raise ValueError("need 1 <= harmonics and 2 harmonics + 2 <= steps")
-    system = equivalent_viscous_system(resolve_system(system, omega), omega)
+    system = equivalent_viscous_system(system, omega)
     it = _Integrator(system, omega, steps)
     n, m = it.n, it.m
     q0, v0 = _initial_state(initial, omega, n)

@@ -8,6 +8,7 @@ import pytest
 
 from sbcore import hbm
 from sbcore.hbm.reference import steady_state
+from sbcore.hbm.timeint import periodic_steady_state
 
 
 def coulomb_sdof(vs=None, Fs=0.02, F=0.1, c=0.01):
@@ -28,18 +29,38 @@ def test_coulomb_h1_matches_closed_form_describing_function(w):
     assert sol.amplitude(0) == pytest.approx(X, rel=5e-3)
 
 
-def test_coulomb_against_time_integration():
-    s = coulomb_sdof()
+def test_regularised_coulomb_against_time_integration():
+    s = hbm.regularised_system(coulomb_sdof(), 0.5)  # tanh at 1 % of the free-sliding velocity
+    assert s.elements[0].velocity_scale > 0
     b = hbm.continuation(s, 0.5, 1.5, harmonics=15, samples=512, stability=False)
     assert b.converged.all()
     a = b.amplitude(0)
     j_peak = int(np.argmax(a))
     for j in (j_peak, len(b) // 4, 3 * len(b) // 4):
-        sys_r = hbm.resolve_system(s, 0.5)  # the same regularisation as the branch
-        ref = steady_state(sys_r, b.omega[j], harmonics=7, initial=b.coefficients[j],
+        ref = steady_state(s, b.omega[j], harmonics=7, initial=b.coefficients[j],
                            rtol_steady=1e-6, rtol=1e-8, method="LSODA")
         assert ref.settled
         assert abs(ref.harmonic(1)[0] - b.harmonic(1)[j, 0]) < 2e-3 * abs(ref.harmonic(1)[0])
+
+
+def test_exact_coulomb_oscillator_against_exact_time_integration():
+    """Default (exact) Coulomb friction: HB by the dynamic Lagrangian against Newmark with
+    exact stick/slip switching, within 1 % of the response range (H = 15)."""
+    s = coulomb_sdof()
+    b = hbm.continuation(s, 0.5, 1.5, harmonics=15, stability=False)
+    assert b.converged.all()
+    a = b.amplitude(0)
+    span = a.max() - a.min()
+    for j in (int(np.argmax(a)), len(b) // 4, 3 * len(b) // 4):
+        ref = periodic_steady_state(s, b.omega[j], steps=1024, harmonics=5, rtol_steady=1e-9,
+                                    initial=b.coefficients[j])
+        assert ref.settled and ref.unresolved_steps == 0
+        assert abs(abs(ref.harmonic(1)[0]) - a[j]) < 1e-2 * span
+
+
+def test_steady_state_refuses_exact_coulomb():
+    with pytest.raises(ValueError, match="velocity_scale"):
+        steady_state(coulomb_sdof(), 1.0)
 
 
 def jenkins_sdof():

@@ -1,0 +1,276 @@
+"""Benchmark: sbcore.hbm against NLvib 1.3 (Octave) on NLvib's own two examples, side by side.
+
+Systems (``/work/shared/peers/nlvib/README.md``), rebuilt in sbcore:
+
+* example 02, two-DOF chain with cubic springs, H = 7, Omega 0.8 -> 1.4 rad/s; amplitude: the
+  fundamental of DOF 2;
+* example 08, clamped beam (8 Hermite elements) with dry friction at node 4, H = 7 and 13,
+  tip force 0.2 N and 1.0 N, Omega 370 -> 110 rad/s; amplitude: the tip fundamental.
+
+NLvib runs through ``octave-cli`` when it is on the PATH (otherwise only sbcore is timed):
+a driver script written to a temporary folder calls NLvib's ``solve_and_continue`` and
+``HB_residual`` with the settings of its examples (chain: arc length ds = 0.02; beam:
+sequential continuation, fixed 5 rad/s steps, tanh friction eps = 6e-7 m/s, N = 128), times
+the continuation with tic/toc inside Octave and writes the curve.  sbcore runs in this
+process, single-threaded BLAS, best of ``--repeat`` runs, without stability (NLvib computes
+none either).
+
+sbcore laws on the beam: ``tanh`` = NLvib's regularised law (same eps) and ``exact`` = the
+default ``CoulombFriction(1.5, dof=4)`` (dynamic Lagrangian, :mod:`sbcore.hbm.coulomb`).
+
+Accuracy:
+* chain -- against a dense, converged sbcore curve (H = 15, max_step 0.01): peak amplitude and
+  frequency, turning points, and the largest amplitude error at the reference's frequencies
+  on the first branch (relative to the response range);
+* beam -- against exact-Coulomb time integration (:func:`sbcore.hbm.timeint.periodic_steady_state`,
+  512 steps per period, fundamental settled to 1e-8) at ``--ti-points`` frequencies including
+  the peak region: each curve is interpolated there; errors relative to the response range.
+
+Run:  OPENBLAS_NUM_THREADS=1 python benchmarks/bench_nlvib.py [--repeat R] [--no-octave]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import scipy.linalg as sla
+
+from sbcore import hbm
+from sbcore.fe import beam_mass, beam_stiffness
+from sbcore.hbm.timeint import periodic_steady_state, stuck_linear_response
+
+NLVIB = Path(os.environ.get("NLVIB_DIR", "/work/shared/peers/nlvib"))
+
+
+def chain_system() -> hbm.System:
+    """NLvib example 02: M = diag(1, 0.05), springs/dampers ground-1-2, cubic springs."""
+    M = np.diag([1.0, 0.05])
+    K = np.array([[1.0 + 0.0453, -0.0453], [-0.0453, 0.0453]])
+    C = np.array([[0.002 + 0.013, -0.013], [-0.013, 0.013]])
+    s = hbm.System(M, K, C=C, force=[0.11, 0.0])
+    s.add(hbm.CubicSpring(1.0, dof=0))
+    s.add(hbm.CubicSpring(0.0042, dof=0, dof2=1))
+    return s
+
+
+@dataclass(frozen=True)
+class Beam:
+    system: hbm.System  # exact Coulomb friction (the default law)
+    tanh: hbm.System  # NLvib's regularised law
+    tip: int
+    contact: int
+    M: np.ndarray
+    K: np.ndarray
+    C: np.ndarray
+
+
+def beam_system(tip_force: float) -> Beam:
+    """NLvib example 08: clamped-free beam, friction 1.5 N grounded at node 4, tip force."""
+    length, height, thickness, E, rho, nodes = 2.0, 0.1, 0.3, 185e9, 7830.0, 9
+    EI, rhoA, le = E * thickness * height**3 / 12, rho * thickness * height, length / (nodes - 1)
+    N = 2 * nodes
+    K, M = np.zeros((N, N)), np.zeros((N, N))
+    for e in range(nodes - 1):
+        i = slice(2 * e, 2 * e + 4)
+        K[i, i] += EI * beam_stiffness(le)
+        M[i, i] += rhoA * beam_mass(le)
+    K, M = K[2:, 2:], M[2:, 2:]
+    n = N - 2
+    contact, tip = 4, n - 2
+    keep = [i for i in range(n) if i != contact]
+    om_fixed = np.sqrt(sla.eigh(K[np.ix_(keep, keep)], M[np.ix_(keep, keep)], eigvals_only=True))
+    C = 2e-2 / om_fixed[0] * K
+    F = np.zeros(n)
+    F[tip] = tip_force
+    exact = hbm.System(M, K, C=C, force=F).add(hbm.CoulombFriction(1.5, dof=contact))
+    tanh = hbm.System(M, K, C=C, force=F).add(hbm.CoulombFriction(1.5, dof=contact, velocity_scale=6e-7))
+    return Beam(exact, tanh, tip, contact, M, K, C)
+
+
+# -- NLvib under Octave ------------------------------------------------------------------------
+
+_CHAIN_M = """
+addpath('{src}'); addpath('{src}/MechanicalSystems');
+mi = [1 .05]; ki = [1 .0453 0]; di = [.002 .013 0]; Fex1 = [.11;0];
+nonlinear_elements{{1}} = struct('type','cubicSpring','stiffness',1,'force_direction',[1;0]);
+nonlinear_elements{{2}} = struct('type','cubicSpring','stiffness',.0042,'force_direction',[1;-1]);
+oscillator = ChainOfOscillators(mi,di,ki,nonlinear_elements,Fex1);
+n = oscillator.n; H = 7; N = 4*H+1; Om_s = .8; Om_e = 1.4;
+Q1 = (-Om_s^2*oscillator.M + 1i*Om_s*oscillator.D + oscillator.K)\\Fex1;
+y0 = zeros((2*H+1)*length(Q1),1); y0(length(Q1)+(1:2*length(Q1))) = [real(Q1);-imag(Q1)];
+Sopt = struct('Dscale',[1e-0*ones(size(y0));Om_s]);
+tic; X = solve_and_continue(y0,@(X) HB_residual(X,oscillator,H,N,'FRF'),Om_s,Om_e,.02,Sopt); t = toc;
+a = sqrt(X(n+2,:).^2 + X(2*n+2,:).^2);
+dlmwrite('{out}', [t*ones(1,size(X,2)); X(end,:); a]', 'precision', 12);
+"""
+
+_BEAM_M = """
+addpath('{src}'); addpath('{src}/MechanicalSystems');
+load('{mat}','M','D','K','Fex1','W','T_tip');
+nonlinear_elements{{1}} = struct('type','tanhDryFriction','friction_limit_force',1.5,'eps',6e-7,'force_direction',W);
+beam = MechanicalSystem(M,D,K,nonlinear_elements,Fex1*{scale});
+H = {H}; N = 2^7; Om_s = 370; Om_e = 110; x0 = zeros((2*H+1)*length(M),1);
+Sopt = struct('flag',0,'stepadapt',0,'Dscale',[1e-7*ones(size(x0));Om_s]);
+tic; X = solve_and_continue(x0,@(X) HB_residual(X,beam,H,N,'FRF'),Om_s,Om_e,5,Sopt); t = toc;
+Q = X(1:end-1,:); Qtip = kron(eye(2*H+1),T_tip)*Q; a = sqrt(Qtip(2,:).^2+Qtip(3,:).^2);
+dlmwrite('{out}', [t*ones(1,size(X,2)); X(end,:); a]', 'precision', 12);
+"""
+
+
+@dataclass(frozen=True)
+class Curve:
+    seconds: float
+    omega: np.ndarray
+    amplitude: np.ndarray
+
+
+def run_octave(script: str) -> Curve | None:
+    """Run an NLvib driver under octave-cli (single-threaded BLAS); None if it failed."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "curve.csv"
+        path = Path(tmp) / "run.m"
+        path.write_text(script.replace("{out}", str(out)))
+        env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
+        proc = subprocess.run(["octave-cli", "-q", str(path)], env=env, capture_output=True,
+                              text=True, timeout=900, check=False)
+        if not out.exists():
+            print("  NLvib failed:", proc.stderr.strip()[-300:])
+            return None
+        data = np.loadtxt(out, delimiter=",", ndmin=2)
+    return Curve(float(data[0, 0]), data[:, 1], data[:, 2])
+
+
+def nlvib_chain() -> Curve | None:
+    src = NLVIB / "SRC"
+    return run_octave(_CHAIN_M.format(src=src, out="{out}"))
+
+
+def nlvib_beam(H: int, scale: float) -> Curve | None:
+    src = NLVIB / "SRC"
+    return run_octave(_BEAM_M.format(src=src, mat=NLVIB / "examples" / "beam.mat", H=H,
+                                     scale=scale, out="{out}"))
+
+
+# -- sbcore ---------------------------------------------------------------------------------------
+
+def sbcore_curve(system: hbm.System, w0: float, w1: float, H: int, dof: int, repeat: int,
+                 **options) -> tuple[Curve, hbm.Branch]:
+    best, branch = np.inf, None
+    for _ in range(repeat):
+        t = time.perf_counter()
+        branch = hbm.continuation(system, w0, w1, harmonics=H, stability=False, **options)
+        best = min(best, time.perf_counter() - t)
+    return Curve(best, branch.omega, branch.amplitude(dof)), branch
+
+
+def first_branch_interp(c: Curve, w: np.ndarray) -> np.ndarray:
+    """Amplitude at frequencies ``w`` along the curve up to its first turning point."""
+    d = np.diff(c.omega)
+    turn = np.nonzero(d[:-1] * d[1:] < 0)[0]
+    end = turn[0] + 2 if len(turn) else len(c.omega)
+    om, a = c.omega[:end], c.amplitude[:end]
+    order = np.argsort(om)
+    out = np.interp(w, om[order], a[order], left=np.nan, right=np.nan)
+    return out
+
+
+def peak(c: Curve) -> tuple[float, float]:
+    j = int(np.argmax(c.amplitude))
+    return float(c.amplitude[j]), float(c.omega[j])
+
+
+def report(name: str, c: Curve | None, ref_w: np.ndarray, ref_a: np.ndarray, span: float,
+           ref_peak: tuple[float, float]) -> None:
+    if c is None:
+        print(f"  {name:28s} (not run)")
+        return
+    a = first_branch_interp(c, ref_w)
+    err = np.nanmax(np.abs(a - ref_a)) / span
+    pa, pw = peak(c)
+    print(f"  {name:28s} {c.seconds:8.3f} s {len(c.omega):5d} pts {1e3 * c.seconds / len(c.omega):7.2f} ms/pt"
+          f"   peak {pa:.5e} ({100 * (pa / ref_peak[0] - 1):+6.2f} %) at {pw:8.3f}"
+          f"   max err {100 * err:6.2f} % of range")
+
+
+def chain_benchmark(repeat: int, octave: bool) -> None:
+    print("\n== NLvib 02: two-DOF chain, cubic springs, H = 7, 0.8 -> 1.4 rad/s ==")
+    s = chain_system()
+    ref_c, ref_b = sbcore_curve(s, 0.8, 1.4, 15, 1, 1, max_step=0.01, step=0.005)
+    tp = ref_b.omega[ref_b.turning_points()]
+    ref_peak = peak(ref_c)
+    print(f"  reference: H = 15 dense ({len(ref_b)} pts), peak {ref_peak[0]:.6f} at {ref_peak[1]:.5f},"
+          f" turning points {np.round(tp, 5)}")
+    d = np.diff(ref_c.omega)
+    first = np.nonzero(d[:-1] * d[1:] < 0)[0][0] + 1
+    ref_w, ref_a = ref_c.omega[:first:3], ref_c.amplitude[:first:3]
+    span = float(ref_c.amplitude.max() - ref_c.amplitude.min())
+    nl = nlvib_chain() if octave else None
+    sb, b = sbcore_curve(s, 0.8, 1.4, 7, 1, repeat)
+    report("NLvib (Octave)", nl, ref_w, ref_a, span, ref_peak)
+    report("sbcore", sb, ref_w, ref_a, span, ref_peak)
+    print(f"  sbcore turning points {np.round(b.omega[b.turning_points()], 5)}")
+    if nl is not None:
+        print(f"  ratio NLvib / sbcore per curve: {nl.seconds / sb.seconds:.1f}x;"
+              f" per point: {(nl.seconds / len(nl.omega)) / (sb.seconds / len(sb.omega)):.1f}x")
+
+
+def beam_benchmark(repeat: int, octave: bool, ti_points: int, harmonics: tuple[int, ...]) -> None:
+    for fex in (0.2, 1.0):
+        bm = beam_system(fex)
+        print(f"\n== NLvib 08: beam with dry friction, tip force {fex} N, 370 -> 110 rad/s ==")
+        # where to integrate: spread over the band plus the peak region of the exact H = 13 curve
+        guide, _ = sbcore_curve(bm.system, 370.0, 110.0, 13, bm.tip, 1)
+        wp = peak(guide)[1]
+        ref_w = np.unique(np.round(np.concatenate([
+            np.linspace(130.0, 350.0, max(ti_points - 5, 2)), wp + np.array([-6, -3, 0, 3, 6])]), 3))
+        t = time.perf_counter()
+        ref_a = np.array([abs(periodic_steady_state(
+            bm.system, w, steps=512, harmonics=7, initial=stuck_linear_response(bm.system, w),
+            rtol_steady=1e-8, max_periods=4000).harmonic(1)[bm.tip]) for w in ref_w])
+        t_ti = time.perf_counter() - t
+        span = float(ref_a.max() - ref_a.min())
+        ref_peak = (float(ref_a.max()), float(ref_w[np.argmax(ref_a)]))
+        print(f"  reference: exact-Coulomb time integration, 512 steps/period, {len(ref_w)} frequencies"
+              f" ({t_ti:.1f} s): peak {ref_peak[0]:.5e} at {ref_peak[1]:.2f}")
+        for H in harmonics:
+            nl = nlvib_beam(H, fex / 0.2) if octave else None
+            tanh, _ = sbcore_curve(bm.tanh, 370.0, 110.0, H, bm.tip, repeat)
+            exact, _ = sbcore_curve(bm.system, 370.0, 110.0, H, bm.tip, repeat)
+            print(f" H = {H}")
+            report("NLvib (Octave, tanh)", nl, ref_w, ref_a, span, ref_peak)
+            report("sbcore tanh (NLvib's law)", tanh, ref_w, ref_a, span, ref_peak)
+            report("sbcore exact (default)", exact, ref_w, ref_a, span, ref_peak)
+            if nl is not None:
+                print(f"  ratio NLvib / sbcore per curve: tanh {nl.seconds / tanh.seconds:.1f}x,"
+                      f" exact {nl.seconds / exact.seconds:.1f}x")
+                pa, pw = peak(nl)
+                ta = first_branch_interp(tanh, nl.omega)
+                ok = np.isfinite(ta)
+                print(f"  sbcore tanh vs NLvib's own curve: max diff"
+                      f" {100 * np.max(np.abs(ta[ok] - nl.amplitude[ok])) / pa:.2f} % of NLvib's peak")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--ti-points", type=int, default=12)
+    ap.add_argument("--no-octave", action="store_true")
+    ap.add_argument("--harmonics", type=int, nargs="+", default=[7, 13])
+    args = ap.parse_args()
+    octave = not args.no_octave and shutil.which("octave-cli") is not None
+    print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}; NLvib: "
+          f"{'octave-cli' if octave else 'not run'}")
+    chain_benchmark(args.repeat, octave)
+    beam_benchmark(args.repeat, octave, args.ti_points, tuple(args.harmonics))
+
+
+if __name__ == "__main__":
+    main()

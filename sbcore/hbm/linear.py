@@ -1,0 +1,226 @@
+"""The linear part of the harmonic-balance equations: full, or condensed onto the nonlinear DOFs.
+
+Harmonic k of the linear system acts through the complex dynamic stiffness
+
+    S_k(Omega) = K - (k Omega)^2 M + i (k Omega C + sign(k Omega) D(|k Omega|)),  S_0 = K,
+
+and on the real coefficient pair (c_k, s_k) of :mod:`sbcore.hbm.aft` as
+``[[Re S_k, Im S_k], [-Im S_k, Re S_k]]``.
+
+* :class:`FullLinear` keeps all ``n`` DOFs: ``n (2H+1)`` unknowns.
+* :class:`CondensedLinear` keeps only the ``n_nl`` DOFs that nonlinear elements touch (set N;
+  the others L are linear).  Per harmonic, the linear DOFs are eliminated exactly:
+
+      Z_k = S_NN - S_NL S_LL^-1 S_LN = [(S_k^-1)_NN]^-1,   b_k = F_N - S_NL S_LL^-1 F_L,
+
+  Z_k is the inverse of the receptance at the nonlinear DOFs (the seed paper's eqs. 27--30
+  for many harmonics).  It is one batched solve of all harmonics' S_LL with the right-hand
+  sides [S_LN, F_L] per frequency; the Newton system then has ``n_nl (2H+1)`` unknowns and its
+  residual equals the full residual at the nonlinear DOFs (the linear DOFs' rows are met
+  exactly), so tolerances mean the same in both forms.  The linear DOFs are recovered as
+  q_L = S_LL^-1 (F_L - S_LN q_N).
+
+:func:`choose_condensation` picks the form from the DOF counts.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .system import System
+
+__all__ = ["FullLinear", "CondensedLinear", "nonlinear_dofs", "choose_condensation",
+           "dynamic_stiffnesses"]
+
+
+def nonlinear_dofs(system: System) -> np.ndarray:
+    """Sorted indices of the DOFs that any nonlinear element acts on."""
+    dofs = set()
+    for e in system.elements:
+        dofs.add(int(e.dof))
+        if e.dof2 is not None:
+            dofs.add(int(e.dof2))
+    return np.array(sorted(dofs), dtype=int)
+
+
+def choose_condensation(n: int, n_nonlinear: int) -> bool:
+    """Whether to condense: at least one nonlinear DOF and at most half of all DOFs.
+
+    The full Newton step costs ~ (n (2H+1))^3, the condensed one (n_nl (2H+1))^3 plus a
+    batched solve of H+1 matrices of size n - n_nl per frequency; with more than half the
+    DOFs nonlinear (distributed strand friction) condensing saves little and the full form
+    is kept.
+    """
+    return 0 < n_nonlinear <= n // 2
+
+
+def dynamic_stiffnesses(system: System, harmonics: int, omega: float, derivative: bool = False
+                        ) -> np.ndarray:
+    """S_k(Omega) for k = 0..H as a complex array (H+1, n, n) (or dS_k/dOmega)."""
+    H, n = harmonics, system.n
+    k = np.arange(H + 1)
+    out = np.empty((H + 1, n, n), dtype=complex)
+    callable_D = callable(system.D)
+    for kk in k:
+        w = kk * omega
+        if derivative:
+            dD = _dD(system, abs(w)) * np.sign(w) if (callable_D and kk) else 0.0
+            out[kk] = -2.0 * kk * kk * omega * system.M + 1j * (kk * system.C + kk * dD)
+        else:
+            D = system.hysteretic(abs(w)) if kk else 0.0
+            out[kk] = system.K - w * w * system.M + 1j * (w * system.C + np.sign(w) * D)
+    return out
+
+
+def _dD(system: System, w: float) -> np.ndarray:
+    """dD/domega of a callable D by central difference."""
+    h = 1e-6 * max(abs(w), 1e-3)
+    lo = max(w - h, 0.0)
+    return (np.asarray(system.D(w + h)) - np.asarray(system.D(lo))) / (w + h - lo)
+
+
+def _real_blocks(Z: np.ndarray) -> np.ndarray:
+    """Real (nc, m, nc, m) operator of complex per-harmonic blocks Z (H+1, m, m)."""
+    H = Z.shape[0] - 1
+    m = Z.shape[1]
+    nc = 2 * H + 1
+    S = np.zeros((nc, m, nc, m))
+    S[0, :, 0, :] = Z[0].real
+    for k in range(1, H + 1):
+        A, B = Z[k].real, Z[k].imag
+        c, s = 2 * k - 1, 2 * k
+        S[c, :, c, :] = A
+        S[s, :, s, :] = A
+        S[c, :, s, :] = B
+        S[s, :, c, :] = -B
+    return S.reshape(nc * m, nc * m)
+
+
+def _load_vector(b1: np.ndarray, nc: int) -> np.ndarray:
+    """Real coefficient vector (nc * m,) of a first-harmonic complex load b1 (m,)."""
+    out = np.zeros((nc, b1.shape[0]))
+    out[1] = b1.real
+    out[2] = -b1.imag
+    return out.reshape(-1)
+
+
+class FullLinear:
+    """The linear part on all DOFs (unknowns: every DOF's coefficients)."""
+
+    condensed = False
+
+    def __init__(self, system: System, harmonics: int) -> None:
+        self.system, self.H = system, int(harmonics)
+        self.nc = 2 * self.H + 1
+        self.dofs = np.arange(system.n)
+        self.nv = system.n
+        self._load = _load_vector(system.force, self.nc)
+
+    def operator(self, omega: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(L, dL/dOmega, b, db/dOmega) of the residual L x - b in the unknowns."""
+        S = _real_blocks(dynamic_stiffnesses(self.system, self.H, omega))
+        dS = _real_blocks(dynamic_stiffnesses(self.system, self.H, omega, derivative=True))
+        return S, dS, self._load, np.zeros_like(self._load)
+
+    def expand(self, x: np.ndarray, omega: float, load_factor: float = 1.0) -> np.ndarray:
+        """Coefficients (nc, n) of all DOFs from the unknowns."""
+        return np.asarray(x).reshape(self.nc, self.nv)
+
+    def restrict(self, Q: np.ndarray) -> np.ndarray:
+        """Unknowns (size,) from the coefficients (nc, n) of all DOFs."""
+        return np.asarray(Q, float).reshape(-1)
+
+
+class CondensedLinear:
+    """The linear part condensed onto the nonlinear DOFs (see the module notes)."""
+
+    condensed = True
+
+    def __init__(self, system: System, harmonics: int, dofs: np.ndarray) -> None:
+        self.system, self.H = system, int(harmonics)
+        self.nc = 2 * self.H + 1
+        n = system.n
+        self.dofs = np.asarray(dofs, int)
+        self.nv = len(self.dofs)
+        mask = np.ones(n, bool)
+        mask[self.dofs] = False
+        self.lin = np.nonzero(mask)[0]
+        self.symmetric = all(
+            np.allclose(A, A.T, rtol=1e-13, atol=0.0) for A in (system.M, system.K, system.C)
+        ) and (system.D is None or callable(system.D) or np.allclose(system.D, system.D.T))
+        self._cache: tuple[float, tuple] | None = None
+
+    def _parts(self, omega: float) -> tuple:
+        key = float(omega)
+        if self._cache is not None and self._cache[0] == key:
+            return self._cache[1]
+        N, L = self.dofs, self.lin
+        S = dynamic_stiffnesses(self.system, self.H, omega)
+        dS = dynamic_stiffnesses(self.system, self.H, omega, derivative=True)
+        F = np.zeros((self.H + 1, self.system.n), dtype=complex)
+        F[1] = self.system.force
+        SNN, SNL = S[:, N][:, :, N], S[:, N][:, :, L]
+        SLN, SLL = S[:, L][:, :, N], S[:, L][:, :, L]
+        if len(L):
+            rhs = np.concatenate([SLN, F[:, L, None]], axis=2)  # (H+1, nL, nv+1)
+            sol = np.linalg.solve(SLL, rhs)
+            T, g = sol[:, :, :-1], sol[:, :, -1]
+            if self.symmetric:
+                U = np.transpose(T, (0, 2, 1))  # S_NL S_LL^-1 = (S_LL^-1 S_LN)^T
+            else:
+                U = np.transpose(np.linalg.solve(np.transpose(SLL, (0, 2, 1)),
+                                                 np.transpose(SNL, (0, 2, 1))), (0, 2, 1))
+            Z = SNN - SNL @ T
+            b = F[:, N] - np.einsum("kij,kj->ki", SNL, g)
+            dSNN, dSNL = dS[:, N][:, :, N], dS[:, N][:, :, L]
+            dSLN, dSLL = dS[:, L][:, :, N], dS[:, L][:, :, L]
+            dZ = dSNN - dSNL @ T - U @ dSLN + U @ dSLL @ T
+            db = -np.einsum("kij,kj->ki", dSNL, g) + np.einsum("kij,kj->ki", U @ dSLL, g)
+        else:
+            T = g = None
+            Z, b = SNN, F[:, N]
+            dZ, db = dS[:, N][:, :, N], np.zeros_like(b)
+        dZ[0] = 0.0
+        Lr = _real_blocks(Z)
+        dLr = _real_blocks(dZ)
+        parts = (Lr, dLr, _load_vector(b[1], self.nc), _load_vector(db[1], self.nc), T, g)
+        self._cache = (key, parts)
+        return parts
+
+    def operator(self, omega: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(L, dL/dOmega, b, db/dOmega) of the condensed residual L x - b."""
+        Lr, dLr, b, db, _, _ = self._parts(omega)
+        return Lr, dLr, b, db
+
+    def static_stiffness(self) -> np.ndarray:
+        """The condensed static stiffness Z_0 (n_nl, n_nl) [N/m]."""
+        return self._parts_static()
+
+    def _parts_static(self) -> np.ndarray:
+        N, L = self.dofs, self.lin
+        K = self.system.K
+        if not len(L):
+            return K[np.ix_(N, N)]
+        return K[np.ix_(N, N)] - K[np.ix_(N, L)] @ np.linalg.solve(K[np.ix_(L, L)], K[np.ix_(L, N)])
+
+    def expand(self, x: np.ndarray, omega: float, load_factor: float = 1.0) -> np.ndarray:
+        """Coefficients (nc, n) of all DOFs: q_L = S_LL^-1 (F_L - S_LN q_N) per harmonic
+        (F times ``load_factor``)."""
+        Xn = np.asarray(x, float).reshape(self.nc, self.nv)
+        out = np.zeros((self.nc, self.system.n))
+        out[:, self.dofs] = Xn
+        if not len(self.lin):
+            return out
+        _, _, _, _, T, g = self._parts(omega)
+        qn = np.empty((self.H + 1, self.nv), dtype=complex)
+        qn[0] = Xn[0]
+        qn[1:] = Xn[1::2] - 1j * Xn[2::2]
+        ql = load_factor * g - np.einsum("kij,kj->ki", T, qn)
+        out[0, self.lin] = ql[0].real
+        out[1::2, self.lin] = ql[1:].real
+        out[2::2, self.lin] = -ql[1:].imag
+        return out
+
+    def restrict(self, Q: np.ndarray) -> np.ndarray:
+        """Unknowns (size,) from the coefficients (nc, n) of all DOFs."""
+        return np.asarray(Q, float)[:, self.dofs].reshape(-1)
