@@ -21,10 +21,11 @@ prediction violates the law:
 
 eps is a numerical parameter, not a contact stiffness: it only couples the harmonics above
 H of lambda and x_hat (which the Galerkin projection does not see), so the answer depends on
-it only through the truncation (tests: 1e-3 of the response range over two decades of eps
-on NLvib's beam at H = 7).  The default (:func:`default_penalties`) is the static stiffness
-of the structure at the contact coordinate, 1 / (w K^-1 w), which keeps the Newton iteration
-as well conditioned as the linear problem.
+it only through the truncation and converges to the exact answer as H grows (NLvib's beam at
+0.2 N, peak vs exact time integration: +12.6 % at H = 7, +3.3 % at 13, +1.7 % at 25, +0.6 %
+at 37; at 1.0 N within 0.1 % from H = 7 for eps over three decades).  The default
+(:func:`default_penalties`) is the stiffness of the structure at the contact coordinate with
+all other DOFs held, w K w / |w|^2.
 """
 
 from __future__ import annotations
