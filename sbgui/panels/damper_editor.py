@@ -10,11 +10,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-from PySide6.QtCore import Qt, QTimer, Signal
+from PySide6.QtCore import Qt, QTimer
 from PySide6.QtWidgets import (
     QCheckBox,
     QComboBox,
-    QDoubleSpinBox,
     QFormLayout,
     QGroupBox,
     QHBoxLayout,
@@ -42,6 +41,7 @@ from ..components.nonlinear_text import (
     parse_thresholds,
 )
 from ..project import Project
+from .number_field import NumberField
 
 __all__ = ["DamperEditor", "FieldSpec", "MAX_ARMS"]
 
@@ -89,28 +89,10 @@ SENSOR_FIELDS = (
 )
 
 
-class _NumberField(QDoubleSpinBox):
-    """A spin box bound to parameter ``name``; emits (name, value) when edited."""
-
-    edited = Signal(str, float)
-
-    def __init__(self, name: str, spec: FieldSpec, parent: QWidget | None = None) -> None:
-        super().__init__(parent)
-        self.name = name
-        self.setObjectName(name)
-        self.setDecimals(spec.decimals)
-        self.setRange(spec.minimum, spec.maximum)
-        self.setSingleStep(spec.step)
-        if spec.unit:
-            self.setSuffix(f" {spec.unit}")
-        self.setKeyboardTracking(False)
-        self.setToolTip(name)
-        self.valueChanged.connect(lambda v: self.edited.emit(self.name, float(v)))
-
-    def show_value(self, value: float) -> None:
-        self.blockSignals(True)
-        self.setValue(value)
-        self.blockSignals(False)
+def _number_field(name: str, spec: FieldSpec) -> NumberField:
+    """The field of parameter ``name``: typed text, refused visibly, never clamped."""
+    return NumberField(name, spec.unit, spec.minimum, spec.maximum, spec.step,
+                       digits=max(spec.decimals + 2, 6), tooltip=spec.label)
 
 
 class DamperEditor(QScrollArea):
@@ -120,7 +102,7 @@ class DamperEditor(QScrollArea):
         super().__init__(parent)
         self.setWidgetResizable(True)
         self._project = project
-        self._fields: dict[str, _NumberField] = {}
+        self._fields: dict[str, NumberField] = {}
         self._structure: tuple[object, ...] = ()
         self.message = QLabel()
         self.message.setObjectName("validation_message")
@@ -138,10 +120,10 @@ class DamperEditor(QScrollArea):
                 tuple((type(e).__name__, e.arm, 0 if isinstance(e, StrandFriction)
                        else elements.get(e.arm, 0)) for e in d.nonlinear))
 
-    def _field(self, name: str, spec: FieldSpec, form: QFormLayout) -> _NumberField:
-        field = _NumberField(name, spec)
+    def _field(self, name: str, spec: FieldSpec, form: QFormLayout) -> NumberField:
+        field = _number_field(name, spec)
         field.edited.connect(self._on_number)
-        field.editingFinished.connect(self._project.end_gesture)
+        field.edit.editingFinished.connect(self._project.end_gesture)
         self._fields[name] = field
         form.addRow(spec.label, field)
         return field
@@ -271,16 +253,13 @@ class DamperEditor(QScrollArea):
             self._nl_labels.append(label)
             widgets: dict[str, QWidget] = {}
             if isinstance(e, StrandFriction):
-                frac = QDoubleSpinBox()
-                frac.setRange(0.0, 1.0)
-                frac.setDecimals(3)
-                frac.setSingleStep(0.01)
-                frac.setKeyboardTracking(False)
-                frac.setToolTip("fraction α of the bending stiffness EI carried through "
-                                "friction (0..1); fully slipped the cable keeps (1 − α) EI")
-                frac.valueChanged.connect(
-                    lambda v, k=i: self.edit_nonlinear(k, "slip_fraction", str(v)))
-                frac.editingFinished.connect(self._project.end_gesture)
+                frac = NumberField(f"nonlinear[{i}].slip_fraction", "", 0.0, 1.0, 0.01,
+                                   tooltip="fraction α of the bending stiffness EI carried "
+                                   "through friction (0..1); fully slipped the cable keeps "
+                                   "(1 − α) EI")
+                frac.edited.connect(
+                    lambda _n, v, k=i: self.edit_nonlinear(k, "slip_fraction", repr(v)))
+                frac.edit.editingFinished.connect(self._project.end_gesture)
                 form.addRow("Slip fraction α of EI", frac)
                 widgets["slip_fraction"] = frac
                 thresholds = QLineEdit()
@@ -352,7 +331,7 @@ class DamperEditor(QScrollArea):
             for name, w in widgets.items():
                 w.blockSignals(True)
                 if name == "slip_fraction":
-                    w.setValue(e.slip_fraction)
+                    w.show_value(e.slip_fraction)
                 elif name == "thresholds":
                     w.setText("/".join(f"{k:g}" for k in e.thresholds))
                 elif name in ("k3", "slip_force"):
@@ -363,7 +342,7 @@ class DamperEditor(QScrollArea):
                     w.setChecked(e.rotation)
                 w.blockSignals(False)
 
-    def field(self, name: str) -> QDoubleSpinBox:
+    def field(self, name: str) -> NumberField:
         """The spin box of parameter ``name`` (for tests and keyboard focus)."""
         return self._fields[name]
 
@@ -387,12 +366,19 @@ class DamperEditor(QScrollArea):
         self._refresh_nonlinear(d)
 
     # --- view -> model ---------------------------------------------------------------
-    def _propose(self, damper: Damper, label: str, merge_key: str | None = None) -> bool:
+    def _propose(self, damper: Damper, label: str, merge_key: str | None = None,
+                 field: NumberField | None = None) -> bool:
+        """Put ``damper`` into the project if it is valid; else say why — beside ``field``
+        (the one edited, its typed text kept) and below the forms — and keep the model."""
+        typed = None if field is None else field.edit.text()
         try:
             validate_damper(damper)
         except ModelError as err:
             self.message.setText(str(err))
             self.refresh()
+            if field is not None:
+                field.show_error(f"refused: {err.message}"
+                                 + (f" ({err.field})" if err.field else ""), typed)
             return False
         self.message.clear()
         self._project.set_damper(damper, label, merge_key)
@@ -402,7 +388,7 @@ class DamperEditor(QScrollArea):
         if name == f"clamp.{CLAMP_STIFFNESS.key}" and not self._project.damper.clamp.pitching:
             return
         self._propose(with_parameters(self._project.damper, {name: value}), f"edit {name}",
-                      merge_key=name)
+                      merge_key=name, field=self._fields.get(name))
 
     def _on_name(self) -> None:
         text = self.name_edit.text().strip()

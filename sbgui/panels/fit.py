@@ -32,10 +32,12 @@ from superqt.utils import GeneratorWorker
 
 from sbcore.errors import InputError
 
+from ..components.decimal_input import parse_decimal
 from ..components.fit_setup import FitParameterRow, GASettings
 from ..components.results import FitRecord
 from ..project import Project
 from ..workers import FitJob, FitUpdate, start
+from .number_field import decimal_point
 from .plots import TEXT_COLOR, ResponsePlots, style_plot
 
 __all__ = ["FitPanel", "PARAMETER_COLUMNS"]
@@ -213,12 +215,9 @@ class FitPanel(QWidget):
         row = setup.rows[item.row()]
         col = item.column()
         try:
-            if col in (2, 3):
-                try:
-                    number = float(item.text())
-                except ValueError:
-                    raise InputError(f"{item.text()!r} is not a number",
-                                     field=f"{row.name} {PARAMETER_COLUMNS[col]}") from None
+            if col in (2, 3):  # as typed (locale decimal separator or point), never rescaled
+                number = parse_decimal(item.text(), decimal_point=decimal_point(),
+                                       field=f"{row.name} {PARAMETER_COLUMNS[col]}")
                 row = replace(row, **{"lower" if col == 2 else "upper": number})
             elif col == 4:
                 row = replace(row, free=item.checkState() == Qt.CheckState.Checked)

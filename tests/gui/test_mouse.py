@@ -10,7 +10,7 @@ import textwrap
 from pathlib import Path
 
 import pytest
-from PySide6.QtCore import Qt
+from PySide6.QtCore import QPoint, Qt
 from PySide6.QtTest import QTest
 
 from sbgui.project import Project
@@ -72,3 +72,85 @@ def test_drag_a_sensor_with_the_mouse(make_window, half_model, qtbot) -> None:
     assert after - before == pytest.approx(direction * 0.020, abs=0.0015)
     window.project.undo()
     assert window.project.damper.sensor(name).position_m == pytest.approx(before)
+
+
+def _wheel(widget, pos: QPoint, delta: int) -> None:
+    from PySide6.QtCore import QPointF
+    from PySide6.QtGui import QWheelEvent
+    from PySide6.QtWidgets import QApplication
+
+    local = QPointF(pos)
+    event = QWheelEvent(local, QPointF(widget.mapToGlobal(pos)), QPoint(0, 0),
+                        QPoint(0, delta), Qt.MouseButton.NoButton,
+                        Qt.KeyboardModifier.NoModifier, Qt.ScrollPhase.NoScrollPhase, False)
+    QApplication.sendEvent(widget, event)
+
+
+def _tooltip(widget, pos: QPoint) -> None:
+    from PySide6.QtCore import QEvent
+    from PySide6.QtGui import QHelpEvent
+    from PySide6.QtWidgets import QApplication
+
+    QApplication.sendEvent(widget, QHelpEvent(QEvent.Type.ToolTip, pos, widget.mapToGlobal(pos)))
+
+
+def _sweep(view, qtbot) -> int:
+    """Hover, tooltip, click, drag and wheel over a grid of points of ``view``'s viewport."""
+    vp = view.viewport()
+    w, h = vp.width(), vp.height()
+    n = 0
+    for fx in (0.08, 0.3, 0.5, 0.7, 0.92):
+        for fy in (0.1, 0.4, 0.6, 0.9):
+            p = QPoint(int(fx * w), int(fy * h))
+            QTest.mouseMove(vp, p)
+            _tooltip(vp, p)
+            QTest.mouseClick(vp, Qt.MouseButton.LeftButton, Qt.KeyboardModifier.NoModifier, p)
+            n += 1
+    for fx, fy in ((0.3, 0.4), (0.6, 0.5)):
+        p = QPoint(int(fx * w), int(fy * h))
+        QTest.mousePress(vp, Qt.MouseButton.LeftButton, Qt.KeyboardModifier.NoModifier, p)
+        for k in range(1, 6):
+            QTest.mouseMove(vp, p + QPoint(8 * k, 3 * k))
+        QTest.mouseRelease(vp, Qt.MouseButton.LeftButton, Qt.KeyboardModifier.NoModifier,
+                           p + QPoint(40, 15))
+        _wheel(vp, p, 120)
+        _wheel(vp, p, -120)
+        n += 1
+    qtbot.wait(5)
+    return n
+
+
+def test_mouse_sweep_over_every_view_of_every_page(make_window, qtbot) -> None:
+    """Every graphics view of every page (and of every sub-tab) of the demo survives a
+    mouse sweep: hover, tooltip, click, drag, wheel."""
+    from PySide6.QtWidgets import QGraphicsView, QTabWidget
+
+    from sbgui.demo import demo_project
+
+    project, _ = demo_project()
+    window = make_window(project)
+    swept: list[str] = []
+    for index in range(window.tabs.count()):
+        window.tabs.setCurrentIndex(index)
+        page = window.tabs.widget(index)
+        inner = [t for t in page.findChildren(QTabWidget)]
+        choices = [(None, None)] + [(t, i) for t in inner for i in range(t.count())]
+        for tabs, sub in choices:
+            if tabs is not None:
+                tabs.setCurrentIndex(sub)
+            qtbot.wait(20)
+            for view in page.findChildren(QGraphicsView):
+                if view.isVisible() and view.viewport().width() > 20:
+                    name = f"{window.tabs.tabText(index)}/{view.__class__.__name__}"
+                    if tabs is not None:
+                        name += f"/{tabs.tabText(sub)}"
+                    if name in swept:
+                        continue
+                    _sweep(view, qtbot)
+                    swept.append(name)
+    assert window.isVisible()
+    print("swept:", swept)
+    pages = {s.split("/")[0] for s in swept}
+    assert {"Model", "Plots", "Fit", "Diagnosis"} <= pages, swept
+    assert len(swept) >= 8, swept
+    window.project.mark_clean()
