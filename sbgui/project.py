@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -23,6 +23,7 @@ from sbcore.modelfile import damper_to_dict, load_damper
 from .components.events import Event
 from .components.fit_setup import FitSetup
 from .components.json_reader import MAX_PROJECT_BYTES, JsonReader, parse_json_text
+from .components.merge import MergePlan, plan_fit_merge, plan_model_merge
 from .components.results import DiagnosisView, FitRecord, model_from_json
 from .components.span_state import SpanState
 from .components.undo import SnapshotStack
@@ -216,6 +217,7 @@ class Project:
         self.diagnosis_changed = Event()
         self.preview_changed = Event()
         self._preview: Damper | None = None
+        self.preview_label = "fit (best so far)"
         self.path_changed = Event()
         self.dirty_changed = Event()
         self._span: SpanState | None = None  # the "On the line" page's conductor library
@@ -372,17 +374,36 @@ class Project:
         self._set_dirty(True)
         self.fits_changed.emit()
 
-    def apply_fit(self, record: FitRecord) -> None:
-        """Make the fitted model the project's model (undoable)."""
-        self.set_damper(record.model, "apply fit")
+    def fit_merge_plan(self, record: FitRecord) -> MergePlan:
+        """How applying ``record`` changes the model as it is now (three-way merge against
+        the model the fit started from; see :mod:`sbgui.components.merge`)."""
+        start = record.start_model if record.start_model is not None else self.damper
+        return plan_fit_merge(start, self.damper, record.parameters)
+
+    def apply_fit(self, record: FitRecord, choices: Mapping[str, float] | None = None
+                  ) -> None:
+        """Merge the fitted parameters into the current model (undoable).
+
+        Edits made while the fit ran stay; a parameter both fitted and edited, and a
+        per-recording parameter, take the value in ``choices`` (else they keep the
+        model's value).
+        """
+        self.apply_plan(self.fit_merge_plan(record), choices, "apply fit")
+
+    def apply_plan(self, plan: MergePlan, choices: Mapping[str, float] | None, label: str,
+                   *, take_nonlinear: bool = True) -> None:
+        self.set_damper(plan.apply(self.damper, choices, take_nonlinear=take_nonlinear), label)
+        self.set_preview(None)
 
     @property
     def preview(self) -> Damper | None:
         """A transient model shown next to the project's (the fit's best so far)."""
         return self._preview
 
-    def set_preview(self, damper: Damper | None) -> None:
+    def set_preview(self, damper: Damper | None, label: str = "fit (best so far)") -> None:
+        """Show ``damper`` next to the model, named ``label`` in the legends."""
         self._preview = damper
+        self.preview_label = label
         self.preview_changed.emit()
 
     # --- diagnosis ----------------------------------------------------------------
@@ -395,12 +416,20 @@ class Project:
         self._set_dirty(True)
         self.diagnosis_changed.emit()
 
-    def apply_diagnosis(self) -> None:
-        """Add the physics the diagnosis found to the model (undoable)."""
+    def diagnosis_merge_plan(self) -> MergePlan:
+        """How applying the diagnosis' best model changes the model as it is now."""
         view = self._diagnosis
         if view is None or view.best_model is None:
             raise InputError("the diagnosis has no extended model to apply", field="verdict")
-        self.set_damper(view.best_model, f"apply {view.verdict}")
+        start = view.start_model if view.start_model is not None else self.damper
+        return plan_model_merge(start, self.damper, view.best_model)
+
+    def apply_diagnosis(self, choices: Mapping[str, float] | None = None, *,
+                        take_nonlinear: bool = True) -> None:
+        """Merge the physics the diagnosis found into the current model (undoable)."""
+        view = self._diagnosis
+        plan = self.diagnosis_merge_plan()
+        self.apply_plan(plan, choices, f"apply {view.verdict}", take_nonlinear=take_nonlinear)
 
     # --- file ---------------------------------------------------------------------
     @property

@@ -11,7 +11,7 @@ from __future__ import annotations
 import gc
 import sys
 from collections.abc import Generator, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 from pyqtgraph.util.garbage_collector import GarbageCollector
@@ -72,7 +72,7 @@ class FitJob:
             shared = {k: v for k, v in p.best_parameters.items() if "[" not in k}
             yield FitUpdate(p.stage, p.generation, self.generations, p.best_cost,
                             p.evaluations, p.elapsed_s, with_parameters(self.damper, shared))
-        return FitRecord.from_result(self.fitter.result)
+        return replace(FitRecord.from_result(self.fitter.result), start_model=self.damper)
 
 
 @dataclass(frozen=True)
@@ -91,6 +91,7 @@ class DiagnosisJob:
         from sbcore.diagnosis import Diagnoser
 
         self.diagnoser = Diagnoser(damper, list(recordings), seed=seed)
+        self.damper = damper
 
     def cancel(self) -> None:
         self.diagnoser.stop()
@@ -99,7 +100,9 @@ class DiagnosisJob:
         for p in self.diagnoser:
             yield DiagnosisUpdate(str(p.stage), float(p.fraction), str(p.message))
         result = self.diagnoser.outcome  # None when cancelled
-        return None if result is None or result.cancelled else diagnosis_view(result)
+        if result is None or result.cancelled:
+            return None
+        return replace(diagnosis_view(result), start_model=self.damper)
 
 
 def diagnosis_view(result: Any) -> DiagnosisView:

@@ -65,6 +65,7 @@ class FitRecord:
     stopped: bool = False
     history: tuple[float, ...] = ()
     paper_error: float = math.nan
+    start_model: Damper | None = None  # the model the fit started from (three-way Apply)
 
     @classmethod
     def from_result(cls, result: Any) -> FitRecord:
@@ -93,6 +94,8 @@ class FitRecord:
             "history": list(self.history),
             "paper_error": _json_float(self.paper_error),
             "model": damper_to_dict(self.model),
+            **({} if self.start_model is None
+               else {"start_model": damper_to_dict(self.start_model)}),
         }
 
     @classmethod
@@ -113,6 +116,8 @@ class FitRecord:
             history=tuple(rd.number({"h": h}, "h", f"{field}.history[{i}]", nullable=True)
                           for i, h in enumerate(history)),
             paper_error=rd.number(d, "paper_error", field, None, nullable=True),
+            start_model=None if d.get("start_model") is None else model_from_json(
+                rd, d["start_model"], f"{field}.start_model"),
         )
 
 
@@ -227,6 +232,7 @@ class DiagnosisView:
     headline: str = ""
     step_models: tuple[Damper, ...] = ()
     best_error: float = math.nan
+    start_model: Damper | None = None  # the model the diagnosis started from (Apply merges)
 
     def model_after(self, steps: int) -> Damper | None:
         """The model with the first ``steps`` adopted effects (``None`` if not known)."""

@@ -435,19 +435,23 @@ class DiagnosisPanel(QWidget):
             self.status.setText("finished" if self._project.diagnosis is not None else "")
 
     def _apply(self) -> None:
-        view = self._project.diagnosis
-        n = self.ticked_steps()
+        """Merge the found physics into the model as it is now (asks about conflicts)."""
+        from .merge_dialog import MergeDialog
+
         try:
-            if view is None or n >= len(view.steps):
-                self._project.apply_diagnosis()  # the whole ladder
-                return
-            model = view.model_after(n)
-            if model is None:
-                raise InputError("tick at least the first step to apply", field="steps")
-            names = ", ".join(e.effect for e in view.steps[:n])
-            self._project.set_damper(model, f"apply diagnosis steps 1-{n} ({names})")
+            plan = self._project.diagnosis_merge_plan()
         except InputError as err:
             self.status.setText(str(err))
+            return
+        label = f"apply {self._project.diagnosis.verdict}"
+        if not plan.needs_questions:
+            self._project.apply_plan(plan, {}, label)
+            return
+        self.merge_dialog = MergeDialog(
+            plan, "Apply the diagnosis",
+            lambda choices, nl: self._project.apply_plan(plan, choices, label,
+                                                         take_nonlinear=nl), self)
+        self.merge_dialog.open()
 
     def _load_report(self) -> None:
         path, _ = QFileDialog.getOpenFileName(self, "Diagnosis report", "",

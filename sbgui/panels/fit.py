@@ -54,6 +54,7 @@ class FitPanel(QWidget):
         super().__init__(parent)
         self._project = project
         self._job: FitJob | None = None
+        self._finished_record: FitRecord | None = None
         self._worker: GeneratorWorker | None = None
         self._latest: FitUpdate | None = None
         self._history: list[tuple[int, float]] = []
@@ -320,6 +321,7 @@ class FitPanel(QWidget):
 
     def _on_done(self, record: FitRecord) -> None:
         self._draw_latest()
+        self._finished_record = record
         self._project.add_fit(record)
         self.progress.setValue(self.progress.maximum())
         self.status.setText("cancelled: best parameters so far kept" if record.stopped
@@ -339,7 +341,13 @@ class FitPanel(QWidget):
         self._preview_timer.stop()
         self._worker = None
         self._job = None
-        self._project.set_preview(None)
+        record = self._project.latest_fit
+        if record is not None and self._finished_record is record:
+            # the result stays drawn until it is applied (or another fit starts)
+            self._project.set_preview(record.model, "cancelled fit, best so far (not applied)"
+                                      if record.stopped else "fit result (not applied)")
+        else:
+            self._project.set_preview(None)
         self.start_button.setEnabled(True)
         self.cancel_button.setEnabled(False)
 
@@ -366,6 +374,22 @@ class FitPanel(QWidget):
                                            [max(x, 1e-300) for x in record.history])
 
     def _apply(self) -> None:
+        """Merge the fitted parameters into the model as it is now; ask about a parameter
+        edited while the fit ran and about per-recording results."""
+        from .merge_dialog import MergeDialog
+
         record = self._project.latest_fit
-        if record is not None:
-            self._project.apply_fit(record)
+        if record is None:
+            return
+        plan = self._project.fit_merge_plan(record)
+        if not plan.needs_questions:
+            self._project.apply_plan(plan, {}, "apply fit")
+            self.status.setText("fit applied to the model")
+            return
+
+        def accept(choices: dict[str, float], _take_nonlinear: bool) -> None:
+            self._project.apply_plan(plan, choices, "apply fit")
+            self.status.setText("fit applied to the model")
+
+        self.merge_dialog = MergeDialog(plan, "Apply the fit", accept, self)
+        self.merge_dialog.open()

@@ -313,7 +313,7 @@ class ResponsePlots(QWidget):
                 if legend is not None:
                     legend.removeItem(item)
                     if len(x):
-                        legend.addItem(item, "fit (best so far)")
+                        legend.addItem(item, self._project.preview_label)
 
     def _curve(self, plot: pg.PlotItem, key: str, pen: object, name: str | None = None,
                predicted: bool = False, **style: object) -> None:
@@ -380,7 +380,7 @@ class ResponsePlots(QWidget):
                         plot.legend.removeItem(item)
                 first = legend_items.get(name)
                 if first is not None:
-                    plot.legend.addItem(first, "fit (best so far)")
+                    plot.legend.addItem(first, self._project.preview_label)
 
     def _show_runner_state(self) -> None:
         p = self._project

@@ -47,7 +47,7 @@ def test_nonlinear_curves_on_a_worker_equal_predict(make_window, small_model, sh
     model = _nonlinear(small_model)
     # the event loop keeps ticking while the harmonic balance runs
     ticks = []
-    from PySide6.QtCore import QTimer
+    from PySide6.QtCore import Qt, QTimer
 
     timer = QTimer()
     timer.setInterval(5)
@@ -235,7 +235,7 @@ def test_fit_of_a_nonlinear_model_runs_on_harmonic_balance(make_window, small_mo
     assert panel.model_kind.text().startswith("Model: harmonic balance")
     assert "strand friction on large" in panel.model_kind.text()
     ticks = []
-    from PySide6.QtCore import QTimer
+    from PySide6.QtCore import Qt, QTimer
 
     timer = QTimer()
     timer.setInterval(10)
@@ -259,4 +259,13 @@ def test_fit_of_a_nonlinear_model_runs_on_harmonic_balance(make_window, small_mo
     panel.live.runner.wait()
     qtbot.wait(50)
     _, y = _data(panel.live._items["acc2.magnitude/pnl0"])
-    assert len(y) == 0  # the preview is gone when the fit ends
+    # the fitted curve stays drawn when the fit ends, named as not applied (issue 12)
+    assert len(y) > 0
+    assert project.preview == record.model
+    assert project.preview_label == "fit result (not applied)"
+    qtbot.mouseClick(panel.apply_button, Qt.MouseButton.LeftButton)
+    assert project.preview is None and project.damper == record.model
+    panel.live.preview_runner.wait()
+    qtbot.wait(50)
+    _, y = _data(panel.live._items["acc2.magnitude/pnl0"])
+    assert len(y) == 0  # applied: the model's own curves show it
