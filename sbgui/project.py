@@ -416,13 +416,18 @@ class Project:
         self._set_dirty(True)
         self.diagnosis_changed.emit()
 
-    def diagnosis_merge_plan(self) -> MergePlan:
-        """How applying the diagnosis' best model changes the model as it is now."""
+    def diagnosis_merge_plan(self, steps: int | None = None) -> MergePlan:
+        """How applying the diagnosis' model (its first ``steps`` steps; None: all of
+        them) changes the model as it is now."""
         view = self._diagnosis
         if view is None or view.best_model is None:
             raise InputError("the diagnosis has no extended model to apply", field="verdict")
+        proposed = view.best_model if steps is None or steps >= len(view.steps) \
+            else view.model_after(steps)
+        if proposed is None:
+            raise InputError("tick at least the first step to apply", field="steps")
         start = view.start_model if view.start_model is not None else self.damper
-        return plan_model_merge(start, self.damper, view.best_model)
+        return plan_model_merge(start, self.damper, proposed)
 
     def apply_diagnosis(self, choices: Mapping[str, float] | None = None, *,
                         take_nonlinear: bool = True) -> None:

@@ -438,12 +438,18 @@ class DiagnosisPanel(QWidget):
         """Merge the found physics into the model as it is now (asks about conflicts)."""
         from .merge_dialog import MergeDialog
 
+        view = self._project.diagnosis
+        n = self.ticked_steps()
         try:
-            plan = self._project.diagnosis_merge_plan()
+            plan = self._project.diagnosis_merge_plan(n)
         except InputError as err:
             self.status.setText(str(err))
             return
-        label = f"apply {self._project.diagnosis.verdict}"
+        if view is None or n >= len(view.steps):
+            label = f"apply {view.verdict if view is not None else 'diagnosis'}"
+        else:
+            label = (f"apply diagnosis steps 1-{n} "
+                     f"({', '.join(e.effect for e in view.steps[:n])})")
         if not plan.needs_questions:
             self._project.apply_plan(plan, {}, label)
             return

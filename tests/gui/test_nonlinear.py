@@ -47,7 +47,7 @@ def test_nonlinear_curves_on_a_worker_equal_predict(make_window, small_model, sh
     model = _nonlinear(small_model)
     # the event loop keeps ticking while the harmonic balance runs
     ticks = []
-    from PySide6.QtCore import Qt, QTimer
+    from PySide6.QtCore import QTimer
 
     timer = QTimer()
     timer.setInterval(5)
