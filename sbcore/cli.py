@@ -15,7 +15,8 @@ from collections.abc import Sequence
 from .errors import InputError
 
 # Subcommand modules; a missing one (not yet written) is skipped, not fatal.
-COMMANDS = ("response", "info", "fit", "diagnose", "span", "importcmd", "characteristic")
+COMMANDS = ("response", "info", "fit", "diagnose", "span", "importcmd", "characteristic",
+            "batch", "study")
 
 
 class _Parser(argparse.ArgumentParser):

@@ -26,19 +26,38 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--report", required=True, metavar="REPORT.json", help="report to write")
     p.add_argument("--curves", metavar="CURVES.csv", help="data/baseline/best curves to write")
     p.add_argument("--seed", type=int, default=None, metavar="N", help="random seed")
+    p.add_argument("--population", type=int, default=None, metavar="N",
+                   help="GA population of each fit (default 20)")
+    p.add_argument("--generations", type=int, default=None, metavar="N",
+                   help="GA generations of each fit (default 15)")
+    p.add_argument("--linear-only", action="store_true",
+                   help="do not try the harmonic-balance effects (friction, cubic stiffness)")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Load, diagnose, write; print the verdict and the explanation."""
-    from ..diagnosis import Diagnosis, diagnose_iter
+    from dataclasses import replace
+
+    from ..diagnosis import Diagnosis, DiagnosisOptions, diagnose_iter
     from ..errors import InputError
     from ..modelfile import load_damper
     from ..recordings import load_steppedsine
 
     if args.seed is not None and args.seed < 0:
         raise InputError(f"--seed must be a non-negative integer, got {args.seed}")
+    options = DiagnosisOptions()
+    if getattr(args, "population", None) is not None:
+        if args.population < 4:
+            raise InputError("--population must be at least 4")
+        options = replace(options, population=args.population)
+    if getattr(args, "generations", None) is not None:
+        if args.generations < 0:
+            raise InputError("--generations must be >= 0")
+        options = replace(options, generations=args.generations)
+    if getattr(args, "linear_only", False):
+        options = replace(options, nonlinear=False)
     for out in [args.report] + ([args.curves] if args.curves else []):
         parent = Path(out).resolve().parent
         if not parent.is_dir():
@@ -46,7 +65,7 @@ def run(args: argparse.Namespace) -> int:
     damper = load_damper(args.model)
     recordings = [load_steppedsine(Path(f), damper) for f in args.data]
     result = None
-    for item in diagnose_iter(damper, recordings, seed=args.seed):
+    for item in diagnose_iter(damper, recordings, seed=args.seed, options=options):
         if isinstance(item, Diagnosis):
             result = item
         elif not args.quiet:
