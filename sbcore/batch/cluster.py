@@ -52,7 +52,7 @@ def connect(scheduler: str | None = None, workers: int | None = None) -> Iterato
         raise InputError(f"--workers must be at least 1, got {workers}")
     if scheduler is None:
         cluster = LocalCluster(n_workers=workers or default_workers(), threads_per_worker=1,
-                               processes=True, dashboard_address=None,
+                               processes=True, dashboard_address=":0",
                                silence_logs=logging.ERROR)
         try:
             with Client(cluster) as client:

@@ -9,6 +9,7 @@ it has killed ``distributed.scheduler.allowed-failures`` workers does it count a
 
 from __future__ import annotations
 
+import shutil
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -183,6 +184,9 @@ def batch_iter(manifest: Manifest, out_dir: str | Path, *, scheduler: str | None
                 for f, _, _ in futures.values():
                     if not f.done():
                         f.cancel()
+    for spec, _ in pending:  # staging folders left behind by workers that died
+        for stale in list(out.glob(f".{spec.name}.*.tmp")) + list(out.glob(f".{spec.name}.*.old")):
+            shutil.rmtree(stale, ignore_errors=True)
     ordered = tuple(outcomes[j.name] for j in manifest.jobs)
     csv_path, parquet_path = write_summary(ordered, out, manifest)
     yield BatchResult(ordered, out, csv_path, parquet_path, time.perf_counter() - start)
