@@ -69,12 +69,27 @@ def _response(folder: Path) -> Figures:
 
 
 def _characteristic(folder: Path) -> Figures:
-    path = folder / "CHARACTERISTIC.json"
-    if not path.is_file():
-        return {}
-    data = _json(path)
-    return {k: v for k, v in data.items()
-            if isinstance(v, (int, float, str)) and not isinstance(v, bool) and k != "format"}
+    """From TABLE.csv's ``# key: value`` header (sbcore-characteristic/1) and CHECKS.csv."""
+    out: Figures = {}
+    for line in (folder / "TABLE.csv").read_text(encoding="utf-8").splitlines():
+        if not line.startswith("#"):
+            break
+        key, sep, value = line[1:].partition(":")
+        key, value = key.strip(), value.strip()
+        if not sep:
+            continue
+        if key == "verdict":
+            out["verdict"] = value
+        elif key == "nominal_velocity_m_s":
+            out[key] = float(value)
+        elif key.endswith("_peak_" + key.split("_peak_")[-1]) and key.endswith("_hz"):
+            number, _, rest = value.partition("±")
+            out[key] = float(number)
+            out[f"{key}_u"] = float(rest.split()[0]) if rest.strip() else None
+    checks = pd.read_csv(folder / "CHECKS.csv")
+    out["checks"] = int(len(checks))
+    out["checks_failed"] = int((checks["result"] == "FAIL").sum())
+    return out
 
 
 _READERS: dict[str, Callable[[Path], Figures]] = {
@@ -90,6 +105,8 @@ def job_figures(kind: str, folder: str | Path) -> Figures:
     error_after, bic_before, bic_after`` (and ``unexplained_regions`` from
     ``sbcore-diagnosis/2``); fit: ``cost, evaluations, seed`` and each parameter with its
     standard error as ``<name>_se``; response: each sensor's peak transmissibility on the
-    written grid and its frequency [Hz].
+    written grid and its frequency [Hz]; characteristic: ``verdict`` (PASS/FAIL),
+    ``nominal_velocity_m_s``, every ``impedance_peak_<k>_hz`` and ``power_peak_<k>_hz`` with
+    its expanded uncertainty ``…_u``, ``checks`` and ``checks_failed``.
     """
     return _READERS[kind](Path(folder))

@@ -52,7 +52,7 @@ class JobInputs:
     checksum: a job whose fingerprint is unchanged has nothing new to compute.
     """
 
-    model: Path
+    model: Path | None
     recordings: tuple[Path, ...]
     checksums: tuple[tuple[str, str], ...]
     fingerprint: str
@@ -66,10 +66,10 @@ def job_inputs(spec: JobSpec) -> JobInputs:
     InputError
         The model or a recording is missing, or a glob matches nothing.
     """
-    if not spec.model.is_file():
+    if spec.model is not None and not spec.model.is_file():
         raise InputError("model not found", file=spec.model)
     recordings = tuple(expand_recordings(spec.recordings))
-    files = (spec.model, *recordings)
+    files = ((spec.model,) if spec.model is not None else ()) + recordings
     try:
         checksums = tuple((str(p), _sha256(p)) for p in files)
     except OSError as exc:
@@ -164,7 +164,8 @@ def execute_job(spec: JobSpec, inputs: JobInputs, out_dir: str) -> JobOutcome:
         start = time.perf_counter()
         status, message, figures = "ok", "", {}
         try:
-            args = parse_job_args(spec.kind, spec.options, str(inputs.model),
+            model = None if inputs.model is None else str(inputs.model)
+            args = parse_job_args(spec.kind, spec.options, model,
                                   [str(p) for p in inputs.recordings], str(tmp))
             if hasattr(args, "quiet"):
                 args.quiet = True

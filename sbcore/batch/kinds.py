@@ -31,17 +31,24 @@ class JobKind:
     name : str
         The kind as written in the manifest (the command's name).
     takes_recordings : bool
-        The command takes recordings after the model.
+        The command takes recordings (after the model, or alone).
     outputs : tuple of (str, str)
         (option dest, file name) the batch always gives, in the job's folder.
     optional_outputs : tuple of (str, str)
         (option dest, file name) written when the job's options set that dest to ``true``.
+    model_option : str or None
+        The model is this option of the command (optional, ``characteristic``), not its
+        first positional argument.
+    single_recording : bool
+        The command takes exactly one recording.
     """
 
     name: str
     takes_recordings: bool
     outputs: tuple[tuple[str, str], ...]
     optional_outputs: tuple[tuple[str, str], ...] = ()
+    model_option: str | None = None
+    single_recording: bool = False
 
     @property
     def output_dests(self) -> frozenset[str]:
@@ -54,11 +61,14 @@ KINDS: dict[str, JobKind] = {
                    (("table", "TABLE.csv"), ("curves", "CURVES.csv"))),
     "response": JobKind("response", False, (("out", "RESPONSE.csv"),)),
     "characteristic": JobKind("characteristic", True,
-                              (("out", "CHARACTERISTIC.csv"), ("report", "CHARACTERISTIC.json"))),
+                              (("table", "TABLE.csv"), ("report", "REPORT.pdf"),
+                               ("checks", "CHECKS.csv")), model_option="model",
+                              single_recording=True),
 }
 
 # set by the batch, never by a job's options
-_RESERVED = frozenset({"help", "quiet", "model", "data", "files", "run", "command"})
+_RESERVED = frozenset({"help", "quiet", "model", "data", "files", "recording", "run",
+                       "command"})
 
 
 class _RaisingParser(argparse.ArgumentParser):
@@ -105,7 +115,7 @@ def _scalar(value: Any, key: str) -> str:
 
 
 def command_arguments(kind: JobKind, parser: argparse.ArgumentParser, options: Mapping[str, Any],
-                      model: str, recordings: Sequence[str], folder: str) -> list[str]:
+                      model: str | None, recordings: Sequence[str], folder: str) -> list[str]:
     """The command line (after the command's name) that runs one job.
 
     Parameters
@@ -117,8 +127,10 @@ def command_arguments(kind: JobKind, parser: argparse.ArgumentParser, options: M
         The job's options: option names (``seed``, ``per_recording`` or ``per-recording``)
         to a number or string, ``true``/``false`` for a flag, a list (or one value) for a
         repeatable option.
-    model, recordings : str
-        Input paths.
+    model : str or None
+        The model's path (None: none, for a kind whose model is an option).
+    recordings : sequence of str
+        The recordings' paths.
     folder : str
         The job's output folder.
 
@@ -128,7 +140,16 @@ def command_arguments(kind: JobKind, parser: argparse.ArgumentParser, options: M
         An option the command does not have, a value of the wrong kind, an output path.
     """
     actions = _options_of(parser)
-    argv: list[str] = [model, *recordings] if kind.takes_recordings else [model]
+    if kind.model_option is not None:
+        argv: list[str] = list(recordings)
+        if model is not None:
+            argv += [actions[kind.model_option].option_strings[-1], model]
+    elif model is None:
+        raise OptionError(f"a '{kind.name}' job needs a model")
+    else:
+        argv = [model, *recordings] if kind.takes_recordings else [model]
+    if kind.single_recording and len(recordings) != 1:
+        raise OptionError(f"a '{kind.name}' job takes one recording, got {len(recordings)}")
     optional = dict(kind.optional_outputs)
     for dest, filename in kind.outputs:
         argv += [actions[dest].option_strings[-1], f"{folder}/{filename}"]
@@ -165,7 +186,7 @@ def command_arguments(kind: JobKind, parser: argparse.ArgumentParser, options: M
     return argv
 
 
-def parse_job_args(kind_name: str, options: Mapping[str, Any], model: str,
+def parse_job_args(kind_name: str, options: Mapping[str, Any], model: str | None,
                    recordings: Sequence[str], folder: str) -> argparse.Namespace:
     """The parsed arguments of one job, as its command's parser makes them.
 

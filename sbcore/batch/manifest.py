@@ -31,7 +31,7 @@ __all__ = ["COLUMNS", "JobSpec", "Manifest", "ManifestError", "expand_recordings
            "load_manifest", "manifest_from_folders", "parse_manifest_rows"]
 
 COLUMNS = ("job", "kind", "model", "recordings", "options")
-_REQUIRED = ("job", "kind", "model")
+_REQUIRED = ("job", "kind")
 _NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.-]*$")
 
 
@@ -49,8 +49,9 @@ class JobSpec:
         Unique job name, the folder ``DIR/<name>/`` of its outputs.
     kind : str
         ``fit``, ``diagnose``, ``response`` or ``characteristic``.
-    model : Path
-        The damper model (absolute).
+    model : Path or None
+        The damper model (absolute); None only for a kind whose model is optional
+        (``characteristic``).
     recordings : tuple of str
         Absolute paths or glob patterns, in manifest order.
     options : mapping
@@ -61,7 +62,7 @@ class JobSpec:
 
     name: str
     kind: str
-    model: Path
+    model: Path | None
     recordings: tuple[str, ...] = ()
     options: Mapping[str, Any] = field(default_factory=dict)
     row: int = 0
@@ -99,7 +100,7 @@ class Manifest:
         w = csv.writer(buf, lineterminator="\n")
         w.writerow(COLUMNS)
         for j in self.jobs:
-            w.writerow([j.name, j.kind, rel(j.model), ";".join(rel(r) for r in j.recordings),
+            w.writerow([j.name, j.kind, "" if j.model is None else rel(j.model), ";".join(rel(r) for r in j.recordings),
                         j.options_json if j.options else ""])
         write_text_atomic(path, buf.getvalue())
 
@@ -199,7 +200,12 @@ def parse_manifest_rows(rows: Sequence[tuple[int, Mapping[str, Any]]], source: s
             kind = job_kind(kind_name)
         except OptionError as exc:
             raise ManifestError(exc.message, **where("kind")) from None
-        model = Path(folder / values["model"].strip())
+        model_text = values.get("model")
+        if model_text is not None and not isinstance(model_text, str):
+            raise ManifestError("model must be text", **where("model"))
+        model = Path(folder / model_text.strip()) if model_text and model_text.strip() else None
+        if model is None and kind.model_option is None:
+            raise ManifestError("model is empty", **where("model"))
         recordings = _recording_patterns(values.get("recordings"), folder, where("recordings"))
         if kind.takes_recordings and not recordings:
             raise ManifestError(f"a '{kind.name}' job needs recordings", **where("recordings"))
@@ -211,7 +217,8 @@ def parse_manifest_rows(rows: Sequence[tuple[int, Mapping[str, Any]]], source: s
         parser = parsers[kind.name]
         if parser is not None:  # a kind this build lacks fails when it runs, not here
             try:
-                argv = command_arguments(kind, parser, options, "MODEL.json",
+                argv = command_arguments(kind, parser, options,
+                                         None if model is None else "MODEL.json",
                                          ["DATA.csv"] if kind.takes_recordings else [], "OUT")
                 parser.parse_args(argv)
             except OptionError as exc:
@@ -245,7 +252,7 @@ def _csv_rows(text: str, source: str) -> list[tuple[int, dict[str, Any]]]:
         header = [h.strip() for h in next(reader)]
     except csv.Error as exc:
         raise ManifestError(f"unreadable header ({exc})", file=source, line=numbers[0]) from None
-    for column in _REQUIRED:
+    for column in (*_REQUIRED, "model"):
         if column not in header:
             raise ManifestError(f"missing column '{column}'; the header must name "
                                 + ",".join(COLUMNS), file=source, line=numbers[0])

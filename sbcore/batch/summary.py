@@ -32,7 +32,7 @@ def summary_table(outcomes: Sequence[JobOutcome], manifest: Manifest | None = No
         spec = manifest.job(o.job) if manifest is not None else None
         row = {"job": o.job, "kind": o.kind, "status": o.status, "message": o.message,
                "seconds": round(o.seconds, 3), "attempts": o.attempts,
-               "model": str(spec.model) if spec else "",
+               "model": str(spec.model) if spec and spec.model else "",
                "recordings": ";".join(spec.recordings) if spec else "",
                "folder": o.job}
         for k, v in o.figures.items():
@@ -44,7 +44,7 @@ def summary_table(outcomes: Sequence[JobOutcome], manifest: Manifest | None = No
         rows.append(row)
     table = pd.DataFrame(rows, columns=[*BASE_COLUMNS, *figure_columns])
     for column in figure_columns:  # numbers stay numbers (None -> NaN); text stays text
-        values = [v for v in table[column] if v is not None and v == v]
+        values = [r[column] for r in rows if r.get(column) is not None]
         if values and all(isinstance(v, int) and not isinstance(v, bool) for v in values):
             table[column] = table[column].astype("Int64")
         elif values and all(isinstance(v, (int, float)) and not isinstance(v, bool)

@@ -12,7 +12,8 @@ SAMPLE = Path(__file__).resolve().parents[2] / "sample_data"
 FAST_DIAGNOSE = {"seed": 1, "population": 6, "generations": 1, "linear_only": True}
 FAST_FIT = {"seed": 2, "population": 6, "generations": 2}
 
-GOOD = ("d_lot1", "d_lot2", "d_slow", "f_lot1", "f_lot2", "f_table", "r_full", "r_half")
+GOOD = ("d_lot1", "d_lot2", "d_slow", "f_lot1", "f_lot2", "f_table", "r_full", "r_half",
+        "c_shaker")
 BAD = {  # job -> a fragment of its failure message
     "bad_ragged": "ragged row",
     "bad_number": "not a number",
@@ -20,6 +21,7 @@ BAD = {  # job -> a fragment of its failure message
     "bad_glob": "matches no file",
     "bad_sensor": "acc9",
     "bad_empty": "empty.csv",
+    "bad_two": "takes one recording, got 2",
 }
 
 
@@ -41,6 +43,8 @@ def make_lot(root: Path) -> Path:
         (root / lot).mkdir()
         for f in files:
             shutil.copy(SAMPLE / f, root / lot / f)
+    (root / "shaker").mkdir()
+    shutil.copy(SAMPLE / "shaker_0p1ms.csv", root / "shaker" / "shaker_0p1ms.csv")
     broken = root / "broken"
     broken.mkdir()
     src = SAMPLE / "cam_0p75mm.csv"
@@ -74,6 +78,8 @@ def make_lot(root: Path) -> Path:
         ("bad_glob", "fit", "models/sample_half_model.json", "lot3/*.csv", FAST_FIT),
         ("bad_sensor", "fit", "models/sample_half_model.json", "broken/sensor.csv", FAST_FIT),
         ("bad_empty", "fit", "models/sample_half_model.json", "broken/empty.csv", FAST_FIT),
+        ("c_shaker", "characteristic", "", "shaker/shaker_0p1ms.csv", {"declared": "8.2"}),
+        ("bad_two", "characteristic", "models/sample_damper.json", "lot1/*.csv", {}),
     ]
     lines = ["job,kind,model,recordings,options"]
     lines += [f'{j},{k},{m},{r},"{opts(o)}"' if o else f"{j},{k},{m},{r}," for j, k, m, r, o in rows]

@@ -106,6 +106,12 @@ def test_summary_equals_the_jobs_own_outputs(lot):
         assert frame.loc["r_full", "acc2_peak_transmissibility"] == resp.loc[
             k, "acc2_transmissibility"]
         assert frame.loc["r_full", "acc2_peak_hz"] == resp.loc[k, "frequency_hz"]
+        table_csv = (out / "c_shaker" / "TABLE.csv").read_text()
+        assert f"# verdict: {frame.loc['c_shaker', 'verdict']}" in table_csv
+        checks = pd.read_csv(out / "c_shaker" / "CHECKS.csv")
+        assert frame.loc["c_shaker", "checks_failed"] == (checks["result"] == "FAIL").sum()
+        assert f"impedance_peak_1_hz: {frame.loc['c_shaker', 'impedance_peak_1_hz']:.4f}" in \
+            table_csv
         for job in BAD:
             assert frame.loc[job, "status"] == "failed"
             assert frame.loc[job, "message"] == result.outcome(job).message
@@ -158,6 +164,12 @@ def test_each_good_job_equals_the_command_run_alone(lot, tmp_path):
             _alone(argv)
             assert _without_timings(json.loads((alone / "RESULT.json").read_text())) == \
                 _without_timings(json.loads((out / job / "RESULT.json").read_text()))
+        elif j.kind == "characteristic":
+            _alone(["characteristic", *recs, "--declared", o["declared"], "--report",
+                    str(alone / "REPORT.pdf"), "--table", str(alone / "TABLE.csv"),
+                    "--checks", str(alone / "CHECKS.csv")])
+            for name in ("TABLE.csv", "CHECKS.csv"):
+                assert (alone / name).read_text() == (out / job / name).read_text()
         else:
             argv = ["response", str(j.model), "--out", str(alone / "RESPONSE.csv")]
             argv += ["--points", str(o["points"])] if "points" in o else []

@@ -24,7 +24,8 @@ def _write(tmp_path, text, name="m.csv"):
 
 def test_a_good_manifest_resolves_paths_and_options(tmp_path):
     manifest = load_manifest(make_lot(tmp_path))
-    assert len(manifest.jobs) == 14
+    assert len(manifest.jobs) == 16
+    assert manifest.job("c_shaker").model is None
     j = manifest.job("f_table")
     assert j.kind == "fit" and j.model == tmp_path / "models" / "sample_half_model.json"
     assert j.recordings == (str(tmp_path / "lot2" / "*.csv"),)
@@ -58,6 +59,9 @@ def test_comments_blank_lines_and_json_manifests(tmp_path):
     (HEADER + ",fit,m.json,x.csv,\n", 2, "job", "job is empty"),
     (HEADER + "a,fitt,m.json,x.csv,\n", 2, "kind", "unknown kind 'fitt'"),
     (HEADER + "a,fit,,x.csv,\n", 2, "model", "model is empty"),
+    (HEADER + "a,characteristic,,,\n", 2, "recordings", "needs recordings"),
+    (HEADER + 'a,characteristic,,x.csv,"{""model"": ""m.json""}"\n', 2, "options",
+     "not an option"),
     (HEADER + "a,fit,m.json,,\n", 2, "recordings", "needs recordings"),
     (HEADER + "a,response,m.json,x.csv,\n", 2, "recordings", "takes no recordings"),
     (HEADER + "a,fit,m.json,x.csv;;y.csv,\n", 2, "recordings", "empty entry"),
