@@ -88,7 +88,8 @@ class JobOutcome:
     ----------
     job, kind : str
     status : str
-        ``ok``, ``failed`` or ``skipped`` (unchanged inputs and options, result kept).
+        ``ok``, ``failed``, ``skipped`` (unchanged inputs and options, result kept) or
+        ``cancelled`` (the batch was stopped before it finished).
     message : str
         Why it failed (empty when ok).
     seconds : float

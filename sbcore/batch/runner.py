@@ -12,7 +12,7 @@ from __future__ import annotations
 import shutil
 import time
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from ..errors import InputError
@@ -38,7 +38,10 @@ class BatchProgress:
         Expected time to the end [s] from the mean rate so far; None before the first job
         ends.
     outcome : JobOutcome or None
-        The job that just finished (None for the first report).
+        The job that just finished (None for the first report and for a change of
+        ``running``).
+    running : tuple of str
+        Jobs a worker has started and not yet finished.
     """
 
     total: int
@@ -48,6 +51,7 @@ class BatchProgress:
     elapsed_s: float
     eta_s: float | None
     outcome: JobOutcome | None = None
+    running: tuple[str, ...] = ()
 
     @property
     def done(self) -> int:
@@ -89,8 +93,6 @@ def _skip_or_inputs(spec: JobSpec, out_dir: Path, resume: bool
         previous = read_outcome(out_dir, spec.name)
         if (previous is not None and previous.status == "ok"
                 and previous.fingerprint == inputs.fingerprint and previous.kind == spec.kind):
-            from dataclasses import replace
-
             from .figures import job_figures
 
             try:  # the figures say what the kept outputs say
@@ -101,12 +103,21 @@ def _skip_or_inputs(spec: JobSpec, out_dir: Path, resume: bool
     return None, inputs
 
 
+def _running(out: Path, names: list[str]) -> tuple[str, ...]:
+    """Of ``names``, the jobs whose start a worker has recorded (``DIR/.attempts``)."""
+    return tuple(n for n in names if (out / ".attempts" / n).exists())
+
+
 def batch_iter(manifest: Manifest, out_dir: str | Path, *, scheduler: str | None = None,
-               workers: int | None = None, resume: bool = True
+               workers: int | None = None, resume: bool = True,
+               stop: Callable[[], bool] | None = None, poll_s: float = 0.2
                ) -> Iterator[BatchProgress | BatchResult]:
     """Run ``manifest`` into ``out_dir``: yield :class:`BatchProgress`, then the
-    :class:`BatchResult`.  Closing the generator early cancels the jobs not yet done
-    (finished jobs keep their outputs; a resume picks up the rest).
+    :class:`BatchResult`.
+
+    When ``stop()`` turns true (checked every ``poll_s`` seconds) the jobs not yet done are
+    cancelled and reported ``cancelled``; finished jobs keep their outputs and a resume
+    picks up the rest.  Closing the generator early cancels them too.
 
     Parameters
     ----------
@@ -165,21 +176,33 @@ def batch_iter(manifest: Manifest, out_dir: str | Path, *, scheduler: str | None
                                   key=f"sbcore-job-{spec.name}-{inputs.fingerprint[:12]}")
                 futures[f.key] = (f, spec, inputs)
             pre = time.perf_counter() - start
+            waiting = as_completed([f for f, _, _ in futures.values()])
+            running: tuple[str, ...] = ()
             try:
-                for future in as_completed([f for f, _, _ in futures.values()]):
-                    _, spec, inputs = futures[future.key]
-                    if future.status == "finished":
-                        outcome = future.result()
-                    else:
-                        exc = future.exception()
-                        name = type(exc).__name__
-                        message = (f"the workers running it kept dying ({exc}); the "
-                                   "scheduler gave up" if name == "KilledWorker"
-                                   else f"internal error: {name}: {exc}")
-                        outcome = failed_outcome(spec, message, out, inputs=inputs)
-                    outcomes[spec.name] = outcome
-                    ran.append(outcome.seconds)
-                    yield progress(outcome)
+                while not waiting.is_empty():
+                    if stop is not None and stop():
+                        break
+                    finished = waiting.next_batch(block=False)
+                    for future in finished:
+                        _, spec, inputs = futures[future.key]
+                        if future.status == "finished":
+                            outcome = future.result()
+                        else:
+                            exc = future.exception()
+                            name = type(exc).__name__
+                            message = (f"the workers running it kept dying ({exc}); the "
+                                       "scheduler gave up" if name == "KilledWorker"
+                                       else f"internal error: {name}: {exc}")
+                            outcome = failed_outcome(spec, message, out, inputs=inputs)
+                        outcomes[spec.name] = outcome
+                        ran.append(outcome.seconds)
+                        yield replace(progress(outcome), running=running)
+                    now = _running(out, [s.name for s, _ in pending if s.name not in outcomes])
+                    if now != running:
+                        running = now
+                        yield replace(progress(None), running=running)
+                    if not finished:
+                        time.sleep(poll_s)
             finally:
                 for f, _, _ in futures.values():
                     if not f.done():
@@ -187,6 +210,10 @@ def batch_iter(manifest: Manifest, out_dir: str | Path, *, scheduler: str | None
     for spec, _ in pending:  # staging folders left behind by workers that died
         for stale in list(out.glob(f".{spec.name}.*.tmp")) + list(out.glob(f".{spec.name}.*.old")):
             shutil.rmtree(stale, ignore_errors=True)
+    for spec, _ in pending:
+        if spec.name not in outcomes:  # stopped before it finished
+            outcomes[spec.name] = JobOutcome(spec.name, spec.kind, "cancelled",
+                                             "cancelled before it finished")
     ordered = tuple(outcomes[j.name] for j in manifest.jobs)
     csv_path, parquet_path = write_summary(ordered, out, manifest)
     yield BatchResult(ordered, out, csv_path, parquet_path, time.perf_counter() - start)
@@ -194,11 +221,12 @@ def batch_iter(manifest: Manifest, out_dir: str | Path, *, scheduler: str | None
 
 def run_batch(manifest: Manifest, out_dir: str | Path, *, scheduler: str | None = None,
               workers: int | None = None, resume: bool = True,
-              on_progress: Callable[[BatchProgress], None] | None = None) -> BatchResult:
+              on_progress: Callable[[BatchProgress], None] | None = None,
+              stop: Callable[[], bool] | None = None) -> BatchResult:
     """:func:`batch_iter` to the end; ``on_progress`` sees every progress report."""
     result = None
     for item in batch_iter(manifest, out_dir, scheduler=scheduler, workers=workers,
-                           resume=resume):
+                           resume=resume, stop=stop):
         if isinstance(item, BatchResult):
             result = item
         elif on_progress is not None:

@@ -51,7 +51,8 @@ def run(args: argparse.Namespace) -> int:
             elif bar is not None:
                 note = "" if item.outcome is None else f"{item.outcome.job}: {item.outcome.status}"
                 bar.update(item.done, item.total, {"ok": item.ok, "failed": item.failed,
-                                                   "skipped": item.skipped},
+                                                   "skipped": item.skipped,
+                                                   "running": len(item.running)},
                            item.elapsed_s, item.eta_s, note)
     finally:
         if bar is not None:

@@ -236,3 +236,24 @@ def test_options_the_command_refuses_at_run_time_fail_that_job_only(tmp_path, cl
     assert result.outcome("small").status == "failed"
     assert "--population must be at least 4" in result.outcome("small").message
     assert result.outcome("ok").status == "ok"
+
+
+def test_a_stopped_batch_cancels_the_rest_and_a_resume_finishes_it(tmp_path, cluster):
+    manifest = make_lot(tmp_path)
+    out = tmp_path / "out"
+    seen = []
+
+    def stop() -> bool:
+        return any(o is not None and o.status == "ok" for o in seen)
+
+    result = run_batch(load_manifest(manifest), out, scheduler=cluster.scheduler_address,
+                       on_progress=lambda p: seen.append(p.outcome), stop=stop)
+    statuses = [o.status for o in result.outcomes]
+    assert "cancelled" in statuses and statuses.count("ok") >= 1
+    table = pd.read_csv(out / "summary.csv")
+    assert set(table["status"]) <= {"ok", "failed", "cancelled"}
+    assert any(p is not None for p in seen)
+    again = run_batch(load_manifest(manifest), out, scheduler=cluster.scheduler_address)
+    for job in GOOD:
+        before = result.outcome(job).status
+        assert again.outcome(job).status == ("skipped" if before == "ok" else "ok"), job
