@@ -117,6 +117,8 @@ class MainWindow(QMainWindow):
             self.pages[page.title] = widget
             index = self.tabs.addTab(widget, page.title)
             self.tabs.setTabToolTip(index, page.tooltip)
+        # not in PAGES: the Batch page is not rebuilt per project (a running batch goes on)
+        self.tabs.addTab(self._batch_page(), "Batch")
         self.setCentralWidget(self.tabs)
         if old is not None:
             old.deleteLater()
@@ -374,6 +376,22 @@ class MainWindow(QMainWindow):
         if recordings:
             self.open_recordings(recordings)
 
+    # --- batch -------------------------------------------------------------------------
+    def _batch_page(self):
+        """The Batch page; it outlives the projects it opens (a running batch goes on)."""
+        if getattr(self, "batch_panel", None) is None:
+            from .panels.batch import BatchPanel
+
+            self.batch_panel = BatchPanel()
+            self.batch_panel.open_requested.connect(self._open_batch_result)
+        return self.batch_panel
+
+    def _open_batch_result(self, project: Project, tab: str) -> None:
+        if self.maybe_save():
+            self.set_project(project)
+            titles = [self.tabs.tabText(i) for i in range(self.tabs.count())]
+            self.tabs.setCurrentIndex(titles.index(tab) if tab in titles else 0)
+
     # --- autosave ----------------------------------------------------------------------
     def autosave_now(self) -> None:
         if self.project.dirty:
@@ -387,5 +405,6 @@ class MainWindow(QMainWindow):
             event.ignore()
             return
         self._cancel_pages()
+        self._batch_page().cancel()
         self.autosaver.discard_own()
         super().closeEvent(event)
