@@ -176,24 +176,28 @@ def batch_iter(manifest: Manifest, out_dir: str | Path, *, scheduler: str | None
                                   key=f"sbcore-job-{spec.name}-{inputs.fingerprint[:12]}")
                 futures[f.key] = (f, spec, inputs)
             pre = time.perf_counter() - start
-            waiting = as_completed([f for f, _, _ in futures.values()])
+            # results are fetched as each job ends: a worker that dies later cannot lose them
+            waiting = as_completed([f for f, _, _ in futures.values()], with_results=True,
+                                   raise_errors=False)
             running: tuple[str, ...] = ()
             try:
                 while not waiting.is_empty():
                     if stop is not None and stop():
                         break
                     finished = waiting.next_batch(block=False)
-                    for future in finished:
+                    for future, value in finished:
                         _, spec, inputs = futures[future.key]
-                        if future.status == "finished":
-                            outcome = future.result()
+                        if isinstance(value, JobOutcome):
+                            outcome = value
                         else:
-                            exc = future.exception()
+                            exc = value[1] if isinstance(value, tuple) and len(value) == 3 \
+                                else value
                             name = type(exc).__name__
                             message = (f"the workers running it kept dying ({exc}); the "
                                        "scheduler gave up" if name == "KilledWorker"
                                        else f"internal error: {name}: {exc}")
                             outcome = failed_outcome(spec, message, out, inputs=inputs)
+                        future.release()  # done: never computed again
                         outcomes[spec.name] = outcome
                         ran.append(outcome.seconds)
                         yield replace(progress(outcome), running=running)
@@ -204,8 +208,8 @@ def batch_iter(manifest: Manifest, out_dir: str | Path, *, scheduler: str | None
                     if not finished:
                         time.sleep(poll_s)
             finally:
-                for f, _, _ in futures.values():
-                    if not f.done():
+                for f, spec, _ in futures.values():
+                    if spec.name not in outcomes:
                         f.cancel()
     for spec, _ in pending:  # staging folders left behind by workers that died
         for stale in list(out.glob(f".{spec.name}.*.tmp")) + list(out.glob(f".{spec.name}.*.old")):

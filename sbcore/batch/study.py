@@ -296,16 +296,18 @@ def study_iter(damper: Damper, variations: Sequence[Variation], settings: StudyS
         parts: dict[int, PopulationFigures] = {}
         done = 0
         try:
-            for fut in as_completed([f for _, _, f in futures.values()]):
+            for fut, value in as_completed([f for _, _, f in futures.values()],
+                                           with_results=True):
                 a, b, _ = futures[fut.key]
-                parts[a] = fut.result()
+                parts[a] = value
+                fut.release()
                 done += b - a
                 elapsed = time.perf_counter() - t0
                 eta = elapsed / done * (settings.samples - done)
                 yield StudyProgress(done, settings.samples, time.perf_counter() - start, eta)
         finally:
-            for _, _, f in futures.values():
-                if not f.done():
+            for a, _, f in futures.values():
+                if a not in parts:
                     f.cancel()
     figures = _concat([parts[a] for a in bounds[:-1]])
     yield StudyResult(damper, tuple(variations), settings, seed, values, figures, nominal,

@@ -255,5 +255,8 @@ def test_a_stopped_batch_cancels_the_rest_and_a_resume_finishes_it(tmp_path, clu
     assert any(p is not None for p in seen)
     again = run_batch(load_manifest(manifest), out, scheduler=cluster.scheduler_address)
     for job in GOOD:
-        before = result.outcome(job).status
-        assert again.outcome(job).status == ("skipped" if before == "ok" else "ok"), job
+        before, after = result.outcome(job).status, again.outcome(job).status
+        if before == "ok":
+            assert after == "skipped", job
+        else:  # a cancelled job runs again, unless it finished as the stop came (then kept)
+            assert before == "cancelled" and after in ("ok", "skipped"), job
