@@ -6,6 +6,7 @@ to the end; :func:`fit_iter` yields its progress and finally the :class:`FitResu
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
@@ -138,6 +139,11 @@ class Fitter:
         if model == "linear" and damper.nonlinear:
             model = "harmonic_balance"  # the model carries nonlinear elements: solve them
         evaluator = make_evaluator(model)
+        from .nonlinear import HarmonicBalanceEvaluator
+
+        if isinstance(evaluator, HarmonicBalanceEvaluator) and evaluator.cancel is None:
+            # cancel within one harmonic-balance sweep, not after a whole generation
+            evaluator = dataclasses.replace(evaluator, cancel=lambda: self._stop)
         if self.layout.has_nonlinear and isinstance(evaluator, LinearEvaluator):
             raise InputError("nonlinear parameters need the harmonic-balance model "
                              "(model='harmonic_balance', sbcore fit --nonlinear)")
@@ -198,6 +204,8 @@ class Fitter:
 
     # -- the job ---------------------------------------------------------------------
     def __iter__(self) -> Iterator[FitProgress]:
+        from .nonlinear import EvaluationCancelled
+
         self._t0 = time.perf_counter()
         k = self.layout.size
         o = self.options
@@ -208,13 +216,16 @@ class Fitter:
             elitism=o.elitism, patience=o.patience, tol=o.tol, x0=self.layout.start(),
             rng=self.seed,
         )
-        for g in solver:
-            self._generation = g.generation
-            self._best_z, self._best_cost = g.best_x, g.best_cost
-            self._history.append(g.best_cost)
-            yield self._progress("ga")
-            if self._stop:
-                solver.stop()
+        try:
+            for g in solver:
+                self._generation = g.generation
+                self._best_z, self._best_cost = g.best_x, g.best_cost
+                self._history.append(g.best_cost)
+                yield self._progress("ga")
+                if self._stop:
+                    solver.stop()
+        except EvaluationCancelled:
+            pass  # cancelled inside a generation: the best of the last one is kept
         z = self._best_z
         obj = self.objective
         if o.polish and not self._stop:
@@ -233,7 +244,7 @@ class Fitter:
                     self._best_cost = float(self.objective.cost(self._x(z[None]))[0])
                     self._evaluations += 1
                     yield self._progress("polish")
-            except _Cancelled:
+            except (_Cancelled, EvaluationCancelled):
                 z = self._best_z
         self._result = self._finish(z, obj)
         yield self._progress("done")
@@ -241,6 +252,8 @@ class Fitter:
     def _finish(self, z: np.ndarray, obj: Objective) -> FitResult:
         layout = self.layout
         x = self._x(z)
+        if self._stop and getattr(obj.evaluator, "cancel", None) is not None:
+            return self._cancelled_result(x)
         # standard errors always from the weighted log residuals (reweighted at x)
         log_obj = obj if obj.kind == "log" else Objective(
             layout, obj.recordings, obj.channels, "log", obj.evaluator).reweighted(x)
@@ -284,6 +297,37 @@ class Fitter:
             residual_variance=cov.residual_variance,
             history=tuple(self._history),
             nonconverged_points=nonconverged,
+        )
+
+    def _cancelled_result(self, x: np.ndarray) -> FitResult:
+        """A cancelled harmonic-balance fit ends now: its best parameters and cost, no
+        standard errors (they would cost 2k + 1 more sweeps per recording, seconds, and
+        the point is not an optimum) and no paper error."""
+        layout = self.layout
+        k = len(layout.labels)
+        nan = float("nan")
+        rec_dampers = tuple(layout.damper_for(x, r) for r in range(len(layout.recording_labels)))
+        return FitResult(
+            parameters=layout.labelled(x),
+            standard_errors=dict.fromkeys(layout.labels, nan),
+            correlation_names=layout.labels,
+            correlations=np.full((k, k), nan),
+            cost=float(self._best_cost),
+            objective=self.objective.kind,
+            model=self.objective.evaluator.name,
+            paper_error=nan,
+            evaluations=self._evaluations,
+            generations=self._generation,
+            time_s=time.perf_counter() - self._t0,
+            seed=self.seed,
+            cancelled=True,
+            damper=rec_dampers[0],
+            recording_labels=layout.recording_labels,
+            recording_dampers=rec_dampers,
+            n_residuals=0,
+            residual_variance=nan,
+            history=tuple(self._history),
+            nonconverged_points=0,
         )
 
 

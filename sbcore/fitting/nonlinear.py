@@ -32,7 +32,7 @@ counted in :attr:`HarmonicBalanceEvaluator.last_nonconverged`.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -57,6 +57,7 @@ __all__ = [
     "default_nonlinear_free",
     "nonlinear_elements",
     "population_nonlinear_response",
+    "EvaluationCancelled",
 ]
 
 FORCE = "force"
@@ -123,6 +124,11 @@ def default_nonlinear_free(damper: Damper) -> list[FitParameter]:
     return out
 
 
+class EvaluationCancelled(Exception):
+    """A population evaluation stopped early because its job was cancelled (the fitter
+    catches it and keeps the best parameters so far)."""
+
+
 @dataclass(frozen=True)
 class HarmonicBalanceEvaluator:
     """Damper response by harmonic balance, with nonlinear coefficients as parameters.
@@ -153,6 +159,8 @@ class HarmonicBalanceEvaluator:
     samples: int | None = None
     name: str = "harmonic_balance"
     _stats: dict[str, object] = field(default_factory=dict, repr=False, compare=False)
+    #: polled before each member's sweep; true raises :class:`EvaluationCancelled`
+    cancel: Callable[[], bool] | None = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if int(self.harmonics) < 1:
@@ -180,7 +188,7 @@ class HarmonicBalanceEvaluator:
     ) -> dict[str, np.ndarray]:
         ch, nonconverged, sweeps = population_nonlinear_response(
             dampers, elements, rec, rows, harmonics=self.harmonics, tol=self.tol,
-            max_iter=self.max_iter, samples=self.samples)
+            max_iter=self.max_iter, samples=self.samples, cancel=self.cancel)
         self._stats["sweeps"] = self.sweeps + sweeps
         bad += nonconverged
         return ch
@@ -258,6 +266,7 @@ def population_nonlinear_response(
     tol: float = 1e-8,
     max_iter: int = 30,
     samples: int | None = None,
+    cancel: Callable[[], bool] | None = None,
 ) -> tuple[dict[str, np.ndarray], np.ndarray, int]:
     """Responses of P dampers, each with its own nonlinear elements, to one recording.
 
@@ -276,6 +285,9 @@ def population_nonlinear_response(
         Steps to compute (default all); the others are NaN.
     harmonics, tol, max_iter, samples
         Harmonic-balance settings.
+    cancel : callable, optional
+        Polled before each member's sweep (0.05-0.5 s each); true raises
+        :class:`EvaluationCancelled`, so a cancelled job ends within one sweep.
 
     Returns
     -------
@@ -313,6 +325,8 @@ def population_nonlinear_response(
             continue
         key = (id(dampers[p]), tuple(elements[p]))
         if key not in cache:
+            if cancel is not None and cancel():
+                raise EvaluationCancelled
             res = nonlinear_frequency_response(
                 dampers[p], f, a0, tuple(elements[p]), harmonics=harmonics, tol=tol,
                 max_iter=max_iter, samples=samples)

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import math
+import time
 
 import numpy as np
 import pyqtgraph as pg
@@ -41,6 +42,7 @@ from superqt.utils import GeneratorWorker
 from sbcore.errors import InputError
 
 from ..components.curves import frequency_grid, model_curves
+from ..components.eta import progress_text
 from ..components.results import DIAGNOSIS_FORMATS, DiagnosisView
 from ..project import Project, ProjectError
 from ..workers import DiagnosisJob, DiagnosisUpdate, PredictionRunner, start
@@ -76,6 +78,8 @@ class DiagnosisPanel(QWidget):
         super().__init__(parent)
         self._project = project
         self._job: DiagnosisJob | None = None
+        self._started = 0.0
+        self._cancelling = False
         self._worker: GeneratorWorker | None = None
         self.run_button = QPushButton("Run diagnosis")
         self.run_button.setObjectName("run_diagnosis")
@@ -387,6 +391,8 @@ class DiagnosisPanel(QWidget):
         self.run_button.setEnabled(False)
         self.cancel_button.setEnabled(True)
         self.status.setText("diagnosing…")
+        self._started = time.monotonic()
+        self._cancelling = False
         self.progress.setValue(0)
         self._worker = start(job, yielded=self._on_update, returned=self._on_done,
                              errored=self._on_error, finished=self._on_finished)
@@ -397,7 +403,11 @@ class DiagnosisPanel(QWidget):
 
     def _on_update(self, update: DiagnosisUpdate) -> None:
         self.progress.setValue(int(round(100 * update.fraction)))
-        self.status.setText(f"diagnosing: {update.message or update.stage}")
+        if self._cancelling:
+            return
+        elapsed = time.monotonic() - self._started
+        self.status.setText(f"diagnosing: {update.message or update.stage} — "
+                            f"{progress_text(elapsed, update.fraction, 1.0)}")
 
     def _on_done(self, view: DiagnosisView | None) -> None:
         if view is None:
@@ -411,6 +421,8 @@ class DiagnosisPanel(QWidget):
         of the per-recording "after" curves."""
         if self._job is not None:
             self._job.cancel()
+            self._cancelling = True
+            self.status.setText("diagnosing: cancelling…")
         else:
             self.after_runner.cancel()
 

@@ -8,6 +8,7 @@ engine's pace.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import replace
 
 import pyqtgraph as pg
@@ -33,6 +34,7 @@ from superqt.utils import GeneratorWorker
 from sbcore.errors import InputError
 
 from ..components.decimal_input import parse_decimal
+from ..components.eta import format_duration, progress_text
 from ..components.fit_setup import FitParameterRow, GASettings
 from ..components.results import FitRecord
 from ..project import Project
@@ -55,6 +57,8 @@ class FitPanel(QWidget):
         self._project = project
         self._job: FitJob | None = None
         self._finished_record: FitRecord | None = None
+        self._cancelling = False
+        self._started = 0.0
         self._worker: GeneratorWorker | None = None
         self._latest: FitUpdate | None = None
         self._history: list[tuple[int, float]] = []
@@ -274,6 +278,8 @@ class FitPanel(QWidget):
         self.start_button.setEnabled(False)
         self.cancel_button.setEnabled(True)
         self.status.setText("fitting…")
+        self._cancelling = False
+        self._started = time.monotonic()
         self._worker = start(job, yielded=self._on_update, returned=self._on_done,
                              errored=self._on_error, finished=self._on_finished)
         self._draw_timer.start()
@@ -283,6 +289,7 @@ class FitPanel(QWidget):
         """Stop the running fit; the best parameters so far are kept."""
         if self._job is not None:
             self._job.cancel()
+            self._cancelling = True
             self.status.setText("cancelling… (keeping the best so far)")
 
     def shutdown(self) -> None:
@@ -303,14 +310,24 @@ class FitPanel(QWidget):
             self._history.append((update.generation, update.best_cost))
 
     def _draw_latest(self) -> None:
+        """Progress, elapsed time and the estimate (every 150 ms, also between updates)."""
         u = self._latest
+        elapsed = time.monotonic() - self._started if self.running else \
+            (u.elapsed_s if u is not None else 0.0)
+        if self._cancelling:
+            self.status.setText(f"cancelling… (keeping the best so far), "
+                                f"elapsed {format_duration(elapsed)}")
+            return
         if u is None:
+            if self.running:
+                self.status.setText(f"fitting… first generation, {progress_text(elapsed, 0, 1)}")
             return
         self.redraws += 1
         self.progress.setValue(min(u.generation, u.generations))
+        pace = progress_text(elapsed, u.generation, u.generations, upper_bound=True) \
+            if u.stage == "ga" else f"elapsed {format_duration(elapsed)}"
         self.status.setText(f"{u.stage}: generation {u.generation}/{u.generations}, best cost "
-                            f"{u.best_cost:.4g}, {u.evaluations} evaluations, "
-                            f"{u.elapsed_s:.1f} s")
+                            f"{u.best_cost:.4g}, {u.evaluations} evaluations; {pace}")
         if self._history:
             g, c = zip(*self._history, strict=True)
             self.convergence_curve.setData(list(g), [max(x, 1e-300) for x in c])
@@ -320,12 +337,17 @@ class FitPanel(QWidget):
             self._project.set_preview(self._latest.best_model)
 
     def _on_done(self, record: FitRecord) -> None:
+        self._cancelling = False
         self._draw_latest()
         self._finished_record = record
         self._project.add_fit(record)
-        self.progress.setValue(self.progress.maximum())
-        self.status.setText("cancelled: best parameters so far kept" if record.stopped
-                            else "finished")
+        elapsed = format_duration(time.monotonic() - self._started)
+        if record.stopped:  # the bar stays where the fit stopped
+            self.status.setText(f"cancelled after {elapsed}: best parameters so far kept "
+                                "(not applied)")
+        else:
+            self.progress.setValue(self.progress.maximum())
+            self.status.setText(f"finished in {elapsed}")
 
     def _on_error(self, err: Exception) -> None:
         if isinstance(err, InputError):
