@@ -184,6 +184,7 @@ class MainWindow(QMainWindow):
         self._action(export, "Plots (PNG)…", lambda: self._export("png"))
         self._action(export, "Plots (SVG)…", lambda: self._export("svg"))
         self._action(export, "Report (HTML)…", lambda: self._export("html"))
+        self._action(export, "Report (PDF)…", lambda: self._export("pdf"))
         self._action(export, "Model (JSON)…", lambda: self._export("json"))
         file_menu.addSeparator()
         self._action(file_menu, "&Quit", self.close, QKeySequence.StandardKey.Quit)
@@ -319,6 +320,7 @@ class MainWindow(QMainWindow):
 
         filters = {"csv": "CSV (*.csv)", "xlsx": "Excel (*.xlsx)", "png": "PNG image (*.png)",
                    "svg": "SVG image (*.svg)", "html": "HTML report (*.html)",
+                   "pdf": "PDF report (*.pdf)",
                    "json": "Damper model (*.json)"}
         path, _ = QFileDialog.getSaveFileName(self, "Export", "", filters[kind])
         if not path:
@@ -332,8 +334,12 @@ class MainWindow(QMainWindow):
                 exports.export_parameter_table(self.project, path)
             elif kind in ("png", "svg"):
                 exports.export_plots(self.plots, path)
+            elif kind == "pdf":
+                exports.export_pdf_report(self.project, self.plots, path,
+                                          schematic=self.model_tab.schematic)
             else:
-                exports.export_report(self.project, self.plots, path)
+                exports.export_report(self.project, self.plots, path,
+                                      schematic=self.model_tab.schematic)
         except InputError as err:
             self.show_errors("Export failed", [err])
             return

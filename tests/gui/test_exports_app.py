@@ -28,11 +28,12 @@ def fitted_project(half_model, campaign) -> Project:
 
 def test_parameter_table_csv_and_xlsx(tmp_path: Path, fitted_project: Project) -> None:
     exports.export_parameter_table(fitted_project, tmp_path / "p.csv")
-    rows = list(csv.DictReader(open(tmp_path / "p.csv", encoding="utf-8")))
+    lines = (tmp_path / "p.csv").read_text(encoding="utf-8").splitlines()
+    rows = list(csv.DictReader(line for line in lines if not line.startswith("#")))
     first = rows[0]
-    assert first["parameter"] == "large.bending_stiffness_Nm2"
-    assert float(first["value"]) == 1.91 and float(first["standard_error"]) == 0.01
-    assert first["source"] == "fit" and rows[1]["standard_error"] == ""
+    assert first["parameter"] == "large.bending_stiffness_Nm2" and first["unit"] == "N m²"
+    assert float(first["fit_value"]) == 1.91 and float(first["standard_error"]) == 0.01
+    assert first["status"] == "fitted, not applied" and rows[1]["standard_error"] == ""
     assert {r["parameter"] for r in rows} >= set(sbcore.parameter_names(fitted_project.damper))
 
     from openpyxl import load_workbook
@@ -40,8 +41,8 @@ def test_parameter_table_csv_and_xlsx(tmp_path: Path, fitted_project: Project) -
     exports.export_parameter_table(fitted_project, tmp_path / "p.xlsx")
     sheet = load_workbook(tmp_path / "p.xlsx")["parameters"]
     values = list(sheet.iter_rows(values_only=True))
-    assert values[0] == ("parameter", "value", "standard_error", "source")
-    assert values[1][:2] == ("large.bending_stiffness_Nm2", 1.91)
+    assert values[0] == exports.TABLE_HEADER
+    assert values[1][:4] == ("large.bending_stiffness_Nm2", "N m²", 1.9, 1.91)
     with pytest.raises(sbcore.InputError, match="csv or .xlsx"):
         exports.export_parameter_table(fitted_project, tmp_path / "p.doc")
 
@@ -55,6 +56,7 @@ def test_plots_png_svg_and_html_report(make_window, tmp_path: Path,
     exports.export_plots(window.plots, tmp_path / "t.svg", page=1)
     root = ET.parse(tmp_path / "t.svg").getroot()
     assert root.tag.endswith("svg")
+    assert not root.findall(".//{http://www.w3.org/2000/svg}image")  # vectors, no bitmaps
     exports.export_report(fitted_project, window.plots, tmp_path / "r.html")
     text = (tmp_path / "r.html").read_text(encoding="utf-8")
     assert text.count("data:image/png;base64,") == 3
