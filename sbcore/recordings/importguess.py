@@ -23,8 +23,8 @@ from .importmap import (
     import_map_from_dict,
 )
 
-__all__ = ["ROLES", "ColumnRole", "guess_roles", "is_foreign_export", "map_from_roles",
-           "roles_from_map"]
+__all__ = ["ROLES", "ColumnRole", "guess_file_layout", "guess_layout", "guess_roles", "is_foreign_export",
+           "map_from_roles", "roles_from_map"]
 
 ROLES = ("ignore", "frequency", "reference", "amplitude", "phase", "real", "imag")
 FORCE = "force"
@@ -126,8 +126,8 @@ def guess_roles(header: Sequence[str]) -> tuple[ColumnRole, ...]:
 
     Amplitude and phase (or real and imaginary) columns with the same name once units and
     words such as *phase* / *re* are removed belong to one sensor; sensors are named
-    ``acc1``, ``acc2``, … in column order, unless a column's name is already a valid
-    sensor name like ``acc2``.
+    ``acc1``, ``acc2``, … in column order, unless a column's name starts with a sensor
+    name like ``acc2``.
     """
     out: list[ColumnRole] = []
     have_frequency = have_reference = False
@@ -160,8 +160,9 @@ def guess_roles(header: Sequence[str]) -> tuple[ColumnRole, ...]:
             stem = _stem(name)
             if stem not in targets:
                 count += 1
-                direct = re.fullmatch(r"[A-Za-z][A-Za-z0-9_]*", name.strip())
-                targets[stem] = name.strip() if direct and role == "amplitude" else f"acc{count}"
+                first = name.strip().split()[0]
+                direct = re.fullmatch(r"acc[0-9]+", first, flags=re.IGNORECASE)
+                targets[stem] = first.lower() if direct else f"acc{count}"
             target = targets[stem]
         if role == "phase":
             out.append(ColumnRole(name, "phase", target, "", unit if unit in ("deg", "rad")
@@ -313,6 +314,96 @@ def is_foreign_export(path: str | Path) -> bool:
         if stripped:
             return not ("frequency_hz" in stripped or "time_s" in stripped)
     return False
+
+
+_NUMERIC = re.compile(r"^[+-]?(?:\d+[.,]?\d*|[.,]\d+)(?:[eE][+-]?\d+)?$")
+
+
+def _numeric_share(cells: Sequence[object]) -> float:
+    filled = [c for c in cells if c is not None and str(c).strip()]
+    if not filled:
+        return 0.0
+    numbers = sum(isinstance(c, float) or bool(_NUMERIC.match(str(c).strip())) for c in filled)
+    return numbers / len(filled)
+
+
+def guess_layout(lines: Sequence[Sequence[object]]) -> tuple[int, int]:
+    """Guess ``(header_row, skip_rows_after_header)`` of an export from its first lines.
+
+    Parameters
+    ----------
+    lines : sequence of sequences of cells
+        The lines that are neither blank nor ``#`` comments, split into cells, in order.
+
+    Returns
+    -------
+    (header_row, skip_rows_after_header)
+        The header is the last line before the first run of three numeric lines that is
+        not itself numeric; a short line of unit names between them (``Hz; g; dB``) is
+        skipped.  ``(0, 0)`` when no such run is found.
+    """
+    rows = [list(c) for c in lines]
+    for d in range(1, len(rows)):
+        run = rows[d:d + 3]
+        if len(run) < min(3, len(rows) - d) or not run:
+            break
+        if all(_numeric_share(r) >= 0.8 and len(r) >= 2 for r in run):
+            h = d - 1
+            while h >= 0 and _numeric_share(rows[h]) >= 0.8:
+                h -= 1
+            if h < 0:
+                return 0, 0
+            skip = d - 1 - h
+            units = [str(c).strip() for c in rows[h] if c is not None and str(c).strip()]
+            if skip == 0 and h > 0 and units and all(_unit_like(u) for u in units):
+                return h - 1, 1  # a units row under the header
+            return h, skip
+    return 0, 0
+
+
+def guess_file_layout(path: str | Path, sheet: str | None = None, *, max_lines: int = 400
+                      ) -> tuple[int, int]:
+    """:func:`guess_layout` of a file's first lines (text in any encoding of §2, or a sheet).
+
+    Unreadable files give ``(0, 0)``: the reader then reports the problem.
+    """
+    import csv
+
+    p = Path(path)
+    lines: list[Sequence[object]] = []
+    try:
+        if p.suffix.lower() in (".xlsx", ".xlsm"):
+            import openpyxl
+
+            book = openpyxl.load_workbook(p, read_only=True, data_only=True)
+            try:
+                ws = book[sheet] if sheet in book.sheetnames else book[book.sheetnames[0]]
+                for k, values in enumerate(ws.iter_rows(values_only=True)):
+                    if k >= max_lines:
+                        break
+                    lines.append(list(values))
+            finally:
+                book.close()
+        else:
+            text, _ = read_text(p)
+            raw = text.split("\n")[:max_lines]
+            counts = {d: sum(d in line for line in raw) for d in (";", "\t")}
+            delimiter = max(counts, key=lambda d: counts[d]) if max(counts.values()) >= 3 \
+                else ","
+            lines = [next(csv.reader([line], delimiter=delimiter)) if line.strip() else []
+                     for line in raw]
+    except Exception:  # noqa: BLE001 - a guess only; the reader names the problem
+        return 0, 0
+    kept = [c for c in lines
+            if any(x is not None and str(x).strip() for x in c)
+            and not str(next(x for x in c if x is not None and str(x).strip())).lstrip()
+            .startswith("#")]
+    return guess_layout(kept)
+
+
+def _unit_like(text: str) -> bool:
+    inner = text.strip("()[] ")
+    return inner.lower() in _UNIT_ALIASES or inner in ("°", "%", "")
 
 
 def with_role(roles: Sequence[ColumnRole], index: int, **changes: str) -> tuple[ColumnRole, ...]:

@@ -51,6 +51,7 @@ from sbcore.recordings.importer import (
 from sbcore.recordings.importguess import (
     ROLES,
     ColumnRole,
+    guess_file_layout,
     guess_roles,
     is_foreign_export,
     map_from_roles,
@@ -136,6 +137,9 @@ class ImportDialog(QDialog):
         self._build()
         self._fill_profiles()
         self.sheet_combo.setEnabled(self.source.suffix.lower() in (".xlsx", ".xlsm"))
+        if self.sheet_combo.isEnabled():
+            self._fill_sheets()
+        self._guess_layout()
         self._reread()
 
     # --- layout ------------------------------------------------------------------------
@@ -169,7 +173,7 @@ class ImportDialog(QDialog):
         self.level_value.setPlaceholderText("e.g. 0.1")
         for w in (self.header_row, self.skip_rows):
             w.valueChanged.connect(self._reread)
-        self.sheet_combo.currentIndexChanged.connect(self._reread)
+        self.sheet_combo.currentIndexChanged.connect(self._sheet_changed)
         for combo in (self.decimal_combo, self.test_combo, self.level_unit):
             combo.currentIndexChanged.connect(self._schedule)
         self.level_quantity.currentIndexChanged.connect(self._level_quantity_changed)
@@ -355,6 +359,21 @@ class ImportDialog(QDialog):
         elif guess or table.header != old_header:
             self._set_roles(guess_roles(table.header))
         self._schedule()
+
+    def _guess_layout(self) -> None:
+        """Header row and units row guessed from the first lines (the user may change them)."""
+        header, skip = guess_file_layout(self.source, self.sheet_combo.currentText() or None)
+        was = self._loading
+        self._loading = True
+        self.header_row.setValue(header)
+        self.skip_rows.setValue(skip)
+        self._loading = was
+
+    def _sheet_changed(self) -> None:
+        if self._loading:
+            return
+        self._guess_layout()
+        self._reread()
 
     def _fill_sheets(self) -> None:
         import openpyxl

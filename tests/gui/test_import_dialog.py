@@ -69,7 +69,9 @@ def test_dropped_testlab_export_is_mapped_previewed_saved_as_profile_and_importe
     window = make_window(Project(half_model))
     drop(window, source)
     dialog = open_dialog(qtbot)
-    # the header is on line 6: row 4 of the non-blank, non-comment lines; a units row follows
+    # the header is on line 6: row 4 of the non-blank, non-comment lines; a units row follows.
+    # The dialog guessed it; a person types it again all the same
+    assert (dialog.header_row.value(), dialog.skip_rows.value()) == (4, 1)
     type_into(dialog.header_row, "4")
     type_into(dialog.skip_rows, "1")
     choose(dialog.test_combo, "cam")
@@ -134,6 +136,7 @@ def test_xlsx_with_velocities_and_force_parts(qtbot, make_window, half_model, tm
     drop(window, SAMPLE / "exports" / "spreadsheet_shaker_0p1ms.xlsx")
     dialog = open_dialog(qtbot)
     assert dialog.sheet_combo.currentText() == "Run 1"    # the data sheet, not the notes
+    assert dialog.header_row.value() == 1                 # guessed under the sheet's title
     type_into(dialog.header_row, "1")
     qtbot.waitUntil(lambda: dialog.recording is not None, timeout=5000)
     assert dialog.recording.force is not None
