@@ -228,10 +228,21 @@ def _read_text_table(path: Path, imap: ImportMap) -> ForeignTable:
         rows.append((lineno, tuple(cells)))
     if comments:
         notes.append(f"skipped {comments} '#' comment line(s)")
-    preview = tuple((n, tuple(_split(line.strip(), delimiter, source, n)) if line.strip()
-                     else ()) for n, line in raw[:200])
+    preview = tuple((n, _preview_cells(line, delimiter)) for n, line in raw[:200])
     return ForeignTable(source, None, header, header_lineno, tuple(rows), delimiter,
                         tuple(notes), preview)
+
+
+def _preview_cells(line: str, delimiter: str) -> tuple[str, ...]:
+    """A line split for display; a line the CSV reader cannot split is shown whole."""
+    import csv
+
+    if not line.strip():
+        return ()
+    try:
+        return tuple(c.strip() for c in next(csv.reader([line.strip()], delimiter=delimiter)))
+    except (csv.Error, StopIteration):
+        return (line,)
 
 
 def _xlsx_cell(value: object) -> Cell:
