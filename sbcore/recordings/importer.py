@@ -341,6 +341,7 @@ class _Columns:
     table: ForeignTable
     index: dict[str, int]
     decimal_comma: bool
+    decimal_stated: bool = False
 
     def values(self, column: str, *, positive: bool = False, nonnegative: bool = False
                ) -> np.ndarray:
@@ -366,7 +367,8 @@ class _Columns:
                 except RecordingError as exc:
                     hint = ""
                     if not self.decimal_comma and "," in cell and "." not in cell:
-                        hint = " (the map says decimal '.')"
+                        hint = (" (the map says decimal '.')" if self.decimal_stated else
+                                " (a decimal comma? give \"decimal\": \",\" in the map)")
                     raise table.error(exc.message + hint, row=row, column=column) from None
             if positive and value <= 0:
                 raise table.error(f"must be positive, not {cell}", row=row, column=column)
@@ -495,7 +497,7 @@ def convert_table(table: ForeignTable, imap: ImportMap) -> SteppedSine:
     if not table.rows:
         raise table.error("no data rows after the header", row=table.header_row)
     index = _column_index(table, imap)
-    cols = _Columns(table, index, _decimal_comma(table, imap, notes))
+    cols = _Columns(table, index, _decimal_comma(table, imap, notes), imap.decimal is not None)
     fcol = imap.frequency.column
     raw_f = cols.values(fcol, positive=True)
     frequency_hz = raw_f * FREQUENCY_UNITS[imap.frequency.unit]
