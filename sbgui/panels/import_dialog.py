@@ -40,6 +40,7 @@ from PySide6.QtWidgets import (
     QVBoxLayout,
     QWidget,
 )
+from superqt.utils import create_worker
 
 from sbcore.errors import InputError
 from sbcore.recordings.importer import (
@@ -132,6 +133,9 @@ class ImportDialog(QDialog):
         self.error: InputError | None = None
         self._loading = False
         self._pending_profile: ImportMap | None = None
+        self._generation = 0
+        self._workers: set = set()
+        self._closed = False
         self._refresh_timer = QTimer(self, singleShot=True, interval=120)
         self._refresh_timer.timeout.connect(self._convert)
         self._build()
@@ -517,19 +521,52 @@ class ImportDialog(QDialog):
         self._refresh_timer.stop()
         self._convert()
 
+    @property
+    def busy(self) -> bool:
+        """True while a conversion or the import runs on a worker."""
+        return bool(self._workers)
+
+    def _run(self, func, *args, returned, errored) -> None:
+        """``func(*args)`` on a worker thread; the dialog keeps responding meanwhile."""
+        worker = create_worker(func, *args, _start_thread=False,
+                               _connect={"returned": returned, "errored": errored})
+        self._workers.add(worker)
+        worker.finished.connect(lambda: self._workers.discard(worker))
+        worker.start()
+
     def _convert(self) -> None:
         self.recording = None
         if self.table is None:
             return
         try:
             imap = self.current_map()
-            self.recording = convert_table(self.table, imap)
         except InputError as err:
             self._show_error(err)
             return
+        self._generation += 1
+        generation = self._generation
+        self.error = None
+        self._run(convert_table, self.table, imap,
+                  returned=lambda rec: self._converted(generation, rec),
+                  errored=lambda err: self._failed(generation, err))
+
+    def done(self, result: int) -> None:  # noqa: D102 - QDialog.done: late results are dropped
+        self._closed = True
+        self._generation += 1
+        super().done(result)
+
+    def _failed(self, generation: int, err: Exception) -> None:
+        if self._closed or generation != self._generation:
+            return  # a later edit has asked again
+        self._show_error(err if isinstance(err, InputError)
+                         else InputError(f"internal error: {err!r}"))
+
+    def _converted(self, generation: int, rec: SteppedSine) -> None:
+        if self._closed or generation != self._generation:
+            return
+        self.recording = rec
         self.error = None
         self.import_button.setEnabled(True)
-        rec = self.recording
         self.plot.clear()
         order = np.argsort(rec.frequency_hz)
         colours = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#8c564b", "#e377c2")
@@ -561,22 +598,38 @@ class ImportDialog(QDialog):
             self.output_path.setText(path)
 
     def do_import(self) -> None:
-        """Write the recording and close; on a problem, show it and stay open."""
+        """Write the recording on a worker and close; on a problem, show it and stay open."""
         out = self.output_path.text().strip()
         try:
             if not out:
                 raise InputError("choose where to write the recording", field="output")
             if Path(out).resolve() == self.source.resolve():
                 raise InputError("would overwrite the export itself", file=out)
-            import_to_file(self.source, self.current_map(), out)
+            imap = self.current_map()
         except InputError as err:
             self._show_error(err)
             return
-        except OSError as err:
-            self._show_error(InputError(f"cannot write ({err.strerror or err})", file=out))
+        self.import_button.setEnabled(False)
+        self.status_label.setText(f"writing {out}…")
+        self._run(import_to_file, self.source, imap, out,
+                  returned=lambda _rec: self._imported(out),
+                  errored=lambda err: self._import_failed(out, err))
+
+    def _imported(self, out: str) -> None:
+        if self._closed:
             return
         self.imported.emit(out)
         self.accept()
+
+    def _import_failed(self, out: str, err: Exception) -> None:
+        if self._closed:
+            return
+        if isinstance(err, InputError):
+            self._show_error(err)
+        elif isinstance(err, OSError):
+            self._show_error(InputError(f"cannot write ({err.strerror or err})", file=out))
+        else:
+            self._show_error(InputError(f"internal error: {err!r}", file=out))
 
 
 def open_import_dialog(parent: QWidget | None, path: str | Path, project=None,

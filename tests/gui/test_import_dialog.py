@@ -195,3 +195,15 @@ def test_characteristic_page_refuses_bad_declared_with_a_dialog(qtbot, make_wind
     type_into(page.declared_edit, "7.1, x")
     click(page.evaluate_button)
     assert shown and "not a number" in str(shown[0]) and page.result is None
+
+
+def test_closing_during_a_conversion_drops_its_late_result(qtbot):
+    from sbgui.panels.import_dialog import ImportDialog
+
+    dialog = ImportDialog(SAMPLE / "exports" / "testlab_cam_0p5mm.txt")
+    qtbot.addWidget(dialog)
+    dialog.show()
+    dialog.refresh_now()                     # a conversion starts on a worker …
+    click(dialog.findChild(type(dialog.import_button), "cancel_button"))   # … and Cancel
+    qtbot.waitUntil(lambda: not dialog.busy, timeout=10000)
+    assert not dialog.isVisible() and dialog.recording is None
