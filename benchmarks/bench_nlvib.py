@@ -13,7 +13,9 @@ a driver script written to a temporary folder calls NLvib's ``solve_and_continue
 sequential continuation, fixed 5 rad/s steps, tanh friction eps = 6e-7 m/s, N = 128), times
 the continuation with tic/toc inside Octave and writes the curve.  sbcore runs in this
 process, single-threaded BLAS, best of ``--repeat`` runs, without stability (NLvib computes
-none either).
+none either).  Times are CPU times of the continuation (Octave ``cputime``, Python
+``time.process_time``) -- on the shared machine wall-clock times of the same Octave run varied
+by 6x between runs -- with the wall-clock time in brackets; ratios are of CPU times.
 
 sbcore laws on the beam: ``tanh`` = NLvib's regularised law (same eps) and ``exact`` = the
 default ``CoulombFriction(1.5, dof=4)`` (dynamic Lagrangian, :mod:`sbcore.hbm.coulomb`).
@@ -107,9 +109,9 @@ n = oscillator.n; H = 7; N = 4*H+1; Om_s = .8; Om_e = 1.4;
 Q1 = (-Om_s^2*oscillator.M + 1i*Om_s*oscillator.D + oscillator.K)\\Fex1;
 y0 = zeros((2*H+1)*length(Q1),1); y0(length(Q1)+(1:2*length(Q1))) = [real(Q1);-imag(Q1)];
 Sopt = struct('Dscale',[1e-0*ones(size(y0));Om_s]);
-tic; X = solve_and_continue(y0,@(X) HB_residual(X,oscillator,H,N,'FRF'),Om_s,Om_e,.02,Sopt); t = toc;
+c0 = cputime; tic; X = solve_and_continue(y0,@(X) HB_residual(X,oscillator,H,N,'FRF'),Om_s,Om_e,.02,Sopt); t = toc; c = cputime - c0;
 a = sqrt(X(n+2,:).^2 + X(2*n+2,:).^2);
-dlmwrite('{out}', [t*ones(1,size(X,2)); X(end,:); a]', 'precision', 12);
+dlmwrite('{out}', [c*ones(1,size(X,2)); t*ones(1,size(X,2)); X(end,:); a]', 'precision', 12);
 """
 
 _BEAM_M = """
@@ -119,17 +121,18 @@ nonlinear_elements{{1}} = struct('type','tanhDryFriction','friction_limit_force'
 beam = MechanicalSystem(M,D,K,nonlinear_elements,Fex1*{scale});
 H = {H}; N = 2^7; Om_s = 370; Om_e = 110; x0 = zeros((2*H+1)*length(M),1);
 Sopt = struct('flag',0,'stepadapt',0,'Dscale',[1e-7*ones(size(x0));Om_s]);
-tic; X = solve_and_continue(x0,@(X) HB_residual(X,beam,H,N,'FRF'),Om_s,Om_e,5,Sopt); t = toc;
+c0 = cputime; tic; X = solve_and_continue(x0,@(X) HB_residual(X,beam,H,N,'FRF'),Om_s,Om_e,5,Sopt); t = toc; c = cputime - c0;
 Q = X(1:end-1,:); Qtip = kron(eye(2*H+1),T_tip)*Q; a = sqrt(Qtip(2,:).^2+Qtip(3,:).^2);
-dlmwrite('{out}', [t*ones(1,size(X,2)); X(end,:); a]', 'precision', 12);
+dlmwrite('{out}', [c*ones(1,size(X,2)); t*ones(1,size(X,2)); X(end,:); a]', 'precision', 12);
 """
 
 
 @dataclass(frozen=True)
 class Curve:
-    seconds: float
+    seconds: float  # CPU time of the continuation [s]
     omega: np.ndarray
     amplitude: np.ndarray
+    wall: float = float("nan")  # wall-clock time [s]
 
 
 def run_octave(script: str) -> Curve | None:
@@ -145,7 +148,7 @@ def run_octave(script: str) -> Curve | None:
             print("  NLvib failed:", proc.stderr.strip()[-300:])
             return None
         data = np.loadtxt(out, delimiter=",", ndmin=2)
-    return Curve(float(data[0, 0]), data[:, 1], data[:, 2])
+    return Curve(float(data[0, 0]), data[:, 2], data[:, 3], float(data[0, 1]))
 
 
 def nlvib_chain() -> Curve | None:
@@ -163,12 +166,13 @@ def nlvib_beam(H: int, scale: float) -> Curve | None:
 
 def sbcore_curve(system: hbm.System, w0: float, w1: float, H: int, dof: int, repeat: int,
                  **options) -> tuple[Curve, hbm.Branch]:
-    best, branch = np.inf, None
+    best, wall, branch = np.inf, np.inf, None
     for _ in range(repeat):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         branch = hbm.continuation(system, w0, w1, harmonics=H, stability=False, **options)
-        best = min(best, time.perf_counter() - t)
-    return Curve(best, branch.omega, branch.amplitude(dof)), branch
+        best = min(best, time.process_time() - c)
+        wall = min(wall, time.perf_counter() - t)
+    return Curve(best, branch.omega, branch.amplitude(dof), wall), branch
 
 
 def first_branch_interp(c: Curve, w: np.ndarray) -> np.ndarray:
@@ -195,7 +199,7 @@ def report(name: str, c: Curve | None, ref_w: np.ndarray, ref_a: np.ndarray, spa
     a = first_branch_interp(c, ref_w)
     err = np.nanmax(np.abs(a - ref_a)) / span
     pa, pw = peak(c)
-    print(f"  {name:28s} {c.seconds:8.3f} s {len(c.omega):5d} pts {1e3 * c.seconds / len(c.omega):7.2f} ms/pt"
+    print(f"  {name:28s} {c.seconds:8.3f} s cpu ({c.wall:7.3f} wall) {len(c.omega):5d} pts {1e3 * c.seconds / len(c.omega):7.2f} ms/pt"
           f"   peak {pa:.5e} ({100 * (pa / ref_peak[0] - 1):+6.2f} %) at {pw:8.3f}"
           f"   max err {100 * err:6.2f} % of range")
 

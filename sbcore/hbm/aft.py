@@ -183,8 +183,9 @@ def jenkins_forces(
     of x (z = a0, clamped at the first sample) and the march runs over two periods, of which
     the second is kept: the periodic state once the element has slipped, the centred stuck
     state otherwise.  A composition of clamps is a clamp, so the march is evaluated as a
-    prefix scan of clamp intervals (log2 N vectorised steps instead of 2N sequential ones)
-    with, for every sample, the sample r(j) whose bound the slider last sat on: the force is
+    prefix scan of clamp intervals (log2 N vectorised steps instead of 2N sequential ones;
+    for one or two elements a plain march on Python floats is cheaper and is used) with, for
+    every sample, the sample r(j) whose bound the slider last sat on: the force is
     k (x_j - z_j) and its derivative k (E_j - E_r(j)) (k (E_j - e_0) while stuck since the
     start).  Identical to the sequential march (:func:`jenkins_forces_sequential`) to
     round-off.
@@ -195,6 +196,59 @@ def jenkins_forces(
     k = np.asarray(stiffness, float)
     Xs = np.asarray(slip, float) / k
     x = E @ a  # (N, m)
+    if m <= _SEQUENTIAL_ELEMENTS:
+        z, idx = _play_sequential(x, a[0], Xs)
+    else:
+        z, idx = _play_scan(x, a[0], Xs)
+    fs = k * (x - z)
+    Eext = np.vstack([E, np.eye(nc)[:1]])  # row -1: the mean (slider still at a0)
+    gs = k[None, :, None] * (E[:, None, :] - Eext[idx])  # (N, m, nc)
+    F = basis.P @ fs
+    dF = np.tensordot(basis.P, gs, axes=(1, 0)).transpose(1, 0, 2)
+    return GroupForces(F, dF, None, None)
+
+
+#: Up to this many elements the play operator is marched sample by sample on Python floats
+#: (cheaper than the vectorised scan's array overhead for one or a few contacts).
+_SEQUENTIAL_ELEMENTS = 2
+
+
+def _play_sequential(x: np.ndarray, start: np.ndarray, Xs: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """Play operator over two periods, second kept: slider positions and last-bound indices."""
+    N, m = x.shape
+    z_out = np.empty((N, m))
+    i_out = np.empty((N, m), dtype=int)
+    for e in range(m):
+        xs = x[:, e].tolist()
+        w = float(Xs[e])
+        z, r = float(start[e]), -1
+        for j in range(N):  # first period: settle
+            lo = xs[j] - w
+            if z <= lo:
+                z, r = lo, j
+            else:
+                hi = xs[j] + w
+                if z >= hi:
+                    z, r = hi, j
+        zs, rs = [0.0] * N, [0] * N
+        for j in range(N):
+            lo = xs[j] - w
+            if z <= lo:
+                z, r = lo, j
+            else:
+                hi = xs[j] + w
+                if z >= hi:
+                    z, r = hi, j
+            zs[j], rs[j] = z, r
+        z_out[:, e] = zs
+        i_out[:, e] = rs
+    return z_out, i_out
+
+
+def _play_scan(x: np.ndarray, start: np.ndarray, Xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The same as :func:`_play_sequential` by a prefix scan of clamp intervals."""
+    N, m = x.shape
     lo, hi = x - Xs, x + Xs
     loi = np.broadcast_to(np.arange(N)[:, None], (N, m)).copy()
     hii = loi.copy()
@@ -210,14 +264,8 @@ def jenkins_forces(
         hii = np.concatenate([hii[:shift], nui])
         shift *= 2
     mean_idx = np.full(m, -1)
-    z0, i0 = _clamp(a[0], mean_idx, lo[-1], loi[-1], hi[-1], hii[-1])  # after the first period
-    z, idx = _clamp(z0[None, :], i0[None, :], lo, loi, hi, hii)
-    fs = k * (x - z)
-    Eext = np.vstack([E, np.eye(nc)[:1]])  # row -1: the mean (slider still at a0)
-    gs = k[None, :, None] * (E[:, None, :] - Eext[idx])  # (N, m, nc)
-    F = basis.P @ fs
-    dF = np.tensordot(basis.P, gs, axes=(1, 0)).transpose(1, 0, 2)
-    return GroupForces(F, dF, None, None)
+    z0, i0 = _clamp(start, mean_idx, lo[-1], loi[-1], hi[-1], hii[-1])  # after the first period
+    return _clamp(z0[None, :], i0[None, :], lo, loi, hi, hii)
 
 
 def jenkins_forces_sequential(

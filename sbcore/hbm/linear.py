@@ -57,18 +57,23 @@ def choose_condensation(n: int, n_nonlinear: int) -> bool:
 def dynamic_stiffnesses(system: System, harmonics: int, omega: float, derivative: bool = False
                         ) -> np.ndarray:
     """S_k(Omega) for k = 0..H as a complex array (H+1, n, n) (or dS_k/dOmega)."""
-    H, n = harmonics, system.n
-    k = np.arange(H + 1)
-    out = np.empty((H + 1, n, n), dtype=complex)
-    callable_D = callable(system.D)
-    for kk in k:
-        w = kk * omega
-        if derivative:
-            dD = _dD(system, abs(w)) * np.sign(w) if (callable_D and kk) else 0.0
-            out[kk] = -2.0 * kk * kk * omega * system.M + 1j * (kk * system.C + kk * dD)
+    H = harmonics
+    k = np.arange(H + 1, dtype=float)
+    w = k * omega
+    M, C = system.M, system.C
+    if derivative:
+        out = (-2.0 * omega) * (k * k)[:, None, None] * M + 1j * (k[:, None, None] * C)
+        if callable(system.D):
+            for kk in range(1, H + 1):
+                out[kk] += 1j * kk * np.sign(w[kk]) * _dD(system, abs(w[kk]))
+        return out
+    out = system.K - (w * w)[:, None, None] * M + 1j * (w[:, None, None] * C)
+    if system.D is not None:
+        if callable(system.D):
+            for kk in range(1, H + 1):
+                out[kk] += 1j * np.sign(w[kk]) * system.hysteretic(abs(w[kk]))
         else:
-            D = system.hysteretic(abs(w)) if kk else 0.0
-            out[kk] = system.K - w * w * system.M + 1j * (w * system.C + np.sign(w) * D)
+            out[1:] += 1j * np.sign(w[1:])[:, None, None] * system.D
     return out
 
 
@@ -80,19 +85,19 @@ def _dD(system: System, w: float) -> np.ndarray:
 
 
 def _real_blocks(Z: np.ndarray) -> np.ndarray:
-    """Real (nc, m, nc, m) operator of complex per-harmonic blocks Z (H+1, m, m)."""
+    """Real (nc m, nc m) operator of complex per-harmonic blocks Z (H+1, m, m)."""
     H = Z.shape[0] - 1
     m = Z.shape[1]
     nc = 2 * H + 1
     S = np.zeros((nc, m, nc, m))
     S[0, :, 0, :] = Z[0].real
-    for k in range(1, H + 1):
-        A, B = Z[k].real, Z[k].imag
-        c, s = 2 * k - 1, 2 * k
+    if H:
+        c = np.arange(1, 2 * H, 2)
+        A, B = Z[1:].real, Z[1:].imag
         S[c, :, c, :] = A
-        S[s, :, s, :] = A
-        S[c, :, s, :] = B
-        S[s, :, c, :] = -B
+        S[c + 1, :, c + 1, :] = A
+        S[c, :, c + 1, :] = B
+        S[c + 1, :, c, :] = -B
     return S.reshape(nc * m, nc * m)
 
 
@@ -159,8 +164,8 @@ class CondensedLinear:
         dS = dynamic_stiffnesses(self.system, self.H, omega, derivative=True)
         F = np.zeros((self.H + 1, self.system.n), dtype=complex)
         F[1] = self.system.force
-        SNN, SNL = S[:, N][:, :, N], S[:, N][:, :, L]
-        SLN, SLL = S[:, L][:, :, N], S[:, L][:, :, L]
+        Nr, Nc, Lr_, Lc = N[:, None], N[None, :], L[:, None], L[None, :]
+        SNN, SNL, SLN, SLL = S[:, Nr, Nc], S[:, Nr, Lc], S[:, Lr_, Nc], S[:, Lr_, Lc]
         if len(L):
             rhs = np.concatenate([SLN, F[:, L, None]], axis=2)  # (H+1, nL, nv+1)
             sol = np.linalg.solve(SLL, rhs)
@@ -172,8 +177,7 @@ class CondensedLinear:
                                                  np.transpose(SNL, (0, 2, 1))), (0, 2, 1))
             Z = SNN - SNL @ T
             b = F[:, N] - np.einsum("kij,kj->ki", SNL, g)
-            dSNN, dSNL = dS[:, N][:, :, N], dS[:, N][:, :, L]
-            dSLN, dSLL = dS[:, L][:, :, N], dS[:, L][:, :, L]
+            dSNN, dSNL, dSLN, dSLL = dS[:, Nr, Nc], dS[:, Nr, Lc], dS[:, Lr_, Nc], dS[:, Lr_, Lc]
             dZ = dSNN - dSNL @ T - U @ dSLN + U @ dSLL @ T
             db = -np.einsum("kij,kj->ki", dSNL, g) + np.einsum("kij,kj->ki", U @ dSLL, g)
         else:

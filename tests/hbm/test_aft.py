@@ -162,3 +162,20 @@ def test_frequency_dependent_hysteretic_matrix():
     h = 1e-6
     dS = (p.linear_matrix(om + h) - p.linear_matrix(om - h)) / (2 * h)
     assert np.allclose(p.linear_matrix(om, derivative=True), dS, atol=1e-6)
+
+
+def test_play_operator_scan_equals_plain_march():
+    """The vectorised prefix scan (many elements) and the plain march (few) agree exactly,
+    including which sample's bound each slider last sat on."""
+    from sbcore.hbm.aft import _play_scan, _play_sequential
+
+    rng = np.random.default_rng(11)
+    b = FourierBasis.create(5, 128)
+    a = rng.normal(size=(11, 6))
+    a[:, 0] *= 0.01  # one element that sticks throughout
+    x = b.E @ a
+    Xs = np.array([0.3, 0.05, 1.0, 0.2, 0.5, 0.1])
+    z1, i1 = _play_scan(x, a[0], Xs)
+    z2, i2 = _play_sequential(x, a[0], Xs)
+    assert np.allclose(z1, z2, rtol=0, atol=1e-14)
+    assert np.array_equal(i1, i2)
