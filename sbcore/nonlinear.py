@@ -56,8 +56,8 @@ class FrictionDamping:
         Node 1..elements; None = the weight's attachment node.
     rotation : bool
     velocity_scale : float or None
-        tanh regularisation velocity; None = automatic (1 % of the linear velocity amplitude
-        at the first frequency).
+        tanh regularisation velocity [m/s or rad/s]; None = exact Coulomb friction (see
+        :class:`sbcore.hbm.CoulombFriction`).
     """
 
     arm: str
