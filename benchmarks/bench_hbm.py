@@ -79,7 +79,7 @@ def hb_sweep(s: hbm.System, w: np.ndarray, acc: np.ndarray, H: int) -> tuple[lis
         res = newton(p, wj, p.linear_guess(wj) if x is None else x)
         assert res.converged, f"HB did not converge at {wj / 2 / np.pi:.2f} Hz"
         x = res.x
-        sols.append(res.x.reshape(p.nc, p.n))
+        sols.append(p.expand(res.x, wj))
     return sols, time.perf_counter() - t0
 
 
