@@ -42,20 +42,43 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _tolerant_streams() -> None:
+    """Never fail on a character the terminal cannot show (an ASCII or Latin-1 locale):
+    print a replacement instead (``errors='replace'``)."""
+    for stream in (sys.stdout, sys.stderr):
+        reconfigure = getattr(stream, "reconfigure", None)
+        if reconfigure is not None:
+            try:
+                reconfigure(errors="replace")
+            except (ValueError, OSError):  # a closed or detached stream
+                pass
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    _tolerant_streams()
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "run", None):
-        parser.print_help(sys.stderr)
-        return 2
+        parser.error("a command is required (response, info, fit, diagnose; see sbcore -h)")
     try:
+        from .atomic import clean_stale_temporaries
+
+        clean_stale_temporaries(*_output_folders(args))
         return int(args.run(args) or 0)
     except InputError as exc:
         print(f"sbcore: {exc}", file=sys.stderr)
         return 2
+    except MemoryError:  # a limit did not catch it: still one message, not a traceback
+        print("sbcore: not enough memory for this input (lower the sizes or raise the memory "
+              "limit)", file=sys.stderr)
+        return 2
     except BrokenPipeError:  # output piped into `head` and the like
         sys.stderr.close()
         return 0
+    except OSError as exc:  # the system refused a read or a write: disk full, permissions
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"sbcore: {where}{exc.strerror or exc}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("sbcore: interrupted", file=sys.stderr)
         return 1
@@ -63,6 +86,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         traceback.print_exc()
         print("sbcore: internal error (please report the traceback above)", file=sys.stderr)
         return 1
+
+
+def _output_folders(args: argparse.Namespace) -> list[str]:
+    """The folders of the output files named on the command line (``--out`` and the like)."""
+    import os
+
+    names = ("out", "report", "curves", "table")
+    return [os.path.dirname(os.path.abspath(v)) for n in names
+            if isinstance(v := getattr(args, n, None), str) and v]
 
 
 if __name__ == "__main__":

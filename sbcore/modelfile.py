@@ -13,8 +13,9 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from . import limits
 from .atomic import write_json_atomic
-from .errors import ModelError
+from .errors import InputError, ModelError
 from .model import (
     DEFAULT_CLAMP_INERTIA_KG_M2,
     Arm,
@@ -81,30 +82,54 @@ class _Reader:
             return None
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise self.fail(full, f"must be a number, got {_kind(value)}")
-        value = float(value)
-        if not math.isfinite(value):
+        number = _finite_float(value)
+        if number is None and isinstance(value, int):
+            raise self.fail(full, f"a {len(str(abs(value)))}-digit integer is out of range "
+                                  f"(magnitude at most {limits.MAX_MAGNITUDE:g})")
+        if number is None:
             raise self.fail(full, "must be finite")
+        value = number
         if positive and value <= 0:
             raise self.fail(full, f"must be positive, got {value:g}")
         if nonnegative and value < 0:
             raise self.fail(full, f"must not be negative, got {value:g}")
+        if abs(value) > limits.MAX_MAGNITUDE:
+            raise self.fail(full, f"{value:g} is out of range (magnitude at most "
+                                  f"{limits.MAX_MAGNITUDE:g})")
+        if positive and value < limits.MIN_POSITIVE:
+            raise self.fail(full, f"{value:g} is out of range (at least {limits.MIN_POSITIVE:g})")
         return value
 
     def integer(self, d: Mapping[str, Any], key: str, path: str, default: Any) -> int:
         full = f"{path}.{key}"
         value = self.get(d, key, path, default)
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or value != int(value):
+        if isinstance(value, float) and value.is_integer():
+            value = int(value)
+        if isinstance(value, bool) or not isinstance(value, int):
             raise self.fail(full, f"must be a whole number, got {_kind(value)}")
         if value < 1:
-            raise self.fail(full, f"must be at least 1, got {int(value)}")
-        return int(value)
+            raise self.fail(full, f"must be at least 1, got {value}")
+        return value
 
     def string(self, d: Mapping[str, Any], key: str, path: str, default: Any = _MISSING) -> str:
         full = f"{path}.{key}" if path else key
         value = self.get(d, key, path, default)
         if not isinstance(value, str):
             raise self.fail(full, f"must be a string, got {_kind(value)}")
+        try:
+            value.encode("utf-8")
+        except UnicodeEncodeError:
+            raise self.fail(full, "is not valid Unicode text (a lone surrogate escape)") from None
         return value
+
+
+def _finite_float(value: int | float) -> float | None:
+    """``float(value)``, or None when it is not finite (NaN, inf, an int beyond float)."""
+    try:
+        out = float(value)
+    except OverflowError:
+        return None
+    return out if math.isfinite(out) else None
 
 
 def _kind(value: Any) -> str:
@@ -115,7 +140,8 @@ def _kind(value: Any) -> str:
     if isinstance(value, str):
         return f"text {value!r}"
     if isinstance(value, (int, float)):
-        return f"number {value!r}"
+        text = repr(value)
+        return f"number {text if len(text) <= 24 else text[:12] + '...'}"
     if isinstance(value, list):
         return "a list"
     return "an object" if isinstance(value, Mapping) else type(value).__name__
@@ -254,7 +280,9 @@ def _nonlinear(rd: _Reader, raw: Any, path: str) -> Nonlinearity:
             raise rd.fail(f"{path}.slip_curvature_per_m", "needs at least one threshold")
         thresholds = []
         for j, v in enumerate(values):
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or v < 0 \
+                    or (_finite_float(v) or 0.0) > limits.MAX_MAGNITUDE \
+                    or _finite_float(v) is None:
                 raise rd.fail(f"{path}.slip_curvature_per_m[{j}]" if isinstance(kappa, list)
                               else f"{path}.slip_curvature_per_m", "must be a number >= 0")
             thresholds.append(float(v))
@@ -312,6 +340,10 @@ def validate_damper(damper: Damper, source: str | None = None) -> None:
                 raise fail(f"arms[{i}].cable.{key}", "must be positive")
         if c.elements < 1:
             raise fail(f"arms[{i}].cable.elements", "must be at least 1")
+        try:
+            limits.check_count(c.elements, "elements", "elements")
+        except InputError as exc:
+            raise fail(f"arms[{i}].cable.elements", exc.message) from None
         for key in ("mass_kg", "inertia_cg_kg_m2"):
             if getattr(a.weight, key) < 0:
                 raise fail(f"arms[{i}].weight.{key}", "must not be negative")
@@ -358,17 +390,24 @@ def load_damper(path: str | os.PathLike[str]) -> Damper:
         If the file cannot be read, is not JSON, or any field is invalid.
     """
     p = Path(path)
+    raw = limits.read_input_bytes(p, model=True, error=ModelError)
     try:
-        text = p.read_text(encoding="utf-8-sig")
-    except OSError as exc:
-        raise ModelError(f"cannot read the file ({exc.strerror or exc})", file=p) from None
-    except UnicodeDecodeError:
-        raise ModelError("is not a UTF-8 text file", file=p) from None
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = raw[: exc.start].count(b"\n") + 1
+        raise ModelError("is not a UTF-8 text file", file=p, line=line) from None
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
         raise ModelError(f"is not valid JSON: {exc.msg}", file=p, line=exc.lineno) from None
-    return damper_from_dict(data, source=str(p))
+    except RecursionError:
+        raise ModelError("is not a damper model: JSON nested too deeply", file=p) from None
+    except ValueError as exc:  # e.g. an integer of more than 4300 digits
+        raise ModelError(f"is not valid JSON: {exc}", file=p) from None
+    try:
+        return damper_from_dict(data, source=str(p))
+    except RecursionError:
+        raise ModelError("is not a damper model: JSON nested too deeply", file=p) from None
 
 
 def _damping_to_dict(law: DampingLaw) -> dict[str, Any]:

@@ -175,7 +175,44 @@ def _modal_population(dampers: Sequence[Damper], f: np.ndarray) -> PopulationRes
         clamp = (np.array([d.clamp.rotational_stiffness_Nm_per_rad for d in dampers]),
                  np.array([d.clamp.rotational_inertia_kg_m2 for d in dampers]))
     masses = np.array([d.clamp.mass_kg for d in dampers], dtype=float)
-    return _modal_solve(first, arms, clamp, masses, f)
+    return _modal_solve_chunked(first, arms, clamp, masses, f)
+
+
+# Largest intermediate array of one solve, in complex numbers (64 MiB): the frequencies are
+# split into chunks so that memory stays bounded whatever their number.
+CHUNK_ELEMENTS = 1 << 22
+
+
+def _frequency_chunks(n_freq: int, per_frequency: int) -> list[slice]:
+    step = max(1, CHUNK_ELEMENTS // max(1, per_frequency))
+    return [slice(i, min(i + step, n_freq)) for i in range(0, n_freq, step)]
+
+
+def _concatenate(parts: list[PopulationResponse], f: np.ndarray) -> PopulationResponse:
+    if len(parts) == 1:
+        return parts[0]
+    return PopulationResponse(
+        f, {k: np.concatenate([p.acceleration[k] for p in parts], axis=1)
+            for k in parts[0].acceleration},
+        np.concatenate([p.force for p in parts], axis=1),
+        np.concatenate([p.clamp_rotation for p in parts], axis=1))
+
+
+def _modal_solve_chunked(
+    first: Damper,
+    arms: list[tuple[list[ArmBlock], np.ndarray, np.ndarray]],
+    clamp: tuple[np.ndarray, np.ndarray] | None,
+    clamp_mass_kg: np.ndarray,
+    f: np.ndarray,
+) -> PopulationResponse:
+    """:func:`_modal_solve` over chunks of frequencies (bounded memory, same numbers)."""
+    modes_per_arm = max(np.asarray(blocks[0].eig_unit).size for blocks, _, _ in arms)
+    chunks = _frequency_chunks(f.size, clamp_mass_kg.size * modes_per_arm)
+    if len(chunks) == 1:
+        return _modal_solve(first, arms, clamp, clamp_mass_kg, f)
+    return _concatenate([
+        _modal_solve(first, [(blocks, EI, eta[:, c]) for blocks, EI, eta in arms], clamp,
+                     clamp_mass_kg, f[c]) for c in chunks], f)
 
 
 def _modal_solve(
@@ -245,9 +282,11 @@ def _modal_solve(
 def _direct(damper: Damper, f: np.ndarray) -> FrequencyResponse:
     asm = assemble(damper)
     omega = 2 * np.pi * f
-    Z = asm.stiffness(omega) - omega[:, None, None] ** 2 * asm.M
-    load = np.broadcast_to(asm.base_load(), (f.size, asm.size))[..., None]
-    q = np.linalg.solve(Z, load)[..., 0]  # (nf, n)
+    q = np.empty((f.size, asm.size), dtype=complex)  # (nf, n), solved in chunks of frequency
+    for c in _frequency_chunks(f.size, asm.size * asm.size):
+        Z = asm.stiffness(omega[c]) - omega[c, None, None] ** 2 * asm.M
+        load = np.broadcast_to(asm.base_load(), (Z.shape[0], asm.size))[..., None]
+        q[c] = np.linalg.solve(Z, load)[..., 0]
     acc = {name: 1.0 - omega**2 * (q @ row) for name, row in asm.sensor_rows.items()}
     theta = q[:, asm.clamp_dof] if asm.clamp_dof is not None else np.zeros(f.size, complex)
     return FrequencyResponse(f, acc, asm.clamp_force(q, omega), theta)
@@ -393,7 +432,7 @@ def population_response_for(
                       np.full(P, float(damper.clamp.rotational_inertia_kg_m2)))
         clamp = (k_c, J_c)
     masses = col.get("clamp.mass_kg", np.full(P, float(damper.clamp.mass_kg)))
-    return _modal_solve(damper, arms, clamp, np.asarray(masses, dtype=float), f)
+    return _modal_solve_chunked(damper, arms, clamp, np.asarray(masses, dtype=float), f)
 
 
 def acceleration_ratio(response: FrequencyResponse, sensor: str) -> np.ndarray:

@@ -58,10 +58,11 @@ def run(args: argparse.Namespace) -> int:
         options = replace(options, generations=args.generations)
     if getattr(args, "linear_only", False):
         options = replace(options, nonlinear=False)
-    for out in [args.report] + ([args.curves] if args.curves else []):
-        parent = Path(out).resolve().parent
-        if not parent.is_dir():
-            raise InputError(f"cannot write {out}: directory {parent} does not exist")
+    from ._checks import check_counts, check_outputs
+
+    check_counts(population=getattr(args, "population", None),
+                 generations=getattr(args, "generations", None))
+    check_outputs({"--report": args.report, "--curves": args.curves})
     damper = load_damper(args.model)
     recordings = [load_steppedsine(Path(f), damper) for f in args.data]
     result = None

@@ -89,7 +89,10 @@ def run(args: argparse.Namespace) -> int:
     from ..fitting.workflow import paper_table, result_table, write_curves_csv
     from ..modelfile import load_damper
     from ..recordings import load_steppedsine
+    from ._checks import check_bounds, check_counts, check_outputs, check_values
 
+    check_outputs({"--out": args.out, "--table": args.table, "--curves": args.curves})
+    check_counts(population=args.population, generations=args.generations)
     damper = load_damper(args.model)
     recordings = [load_steppedsine(Path(f), damper) for f in args.data]
     free = [parse_free_option(t) for t in args.free] or None
@@ -109,6 +112,8 @@ def run(args: argparse.Namespace) -> int:
             fixed[name] = float(value)
         except ValueError:
             raise InputError(f"--fix {name}={value}: value must be a number") from None
+    check_values(damper, fixed, "--fix")
+    check_bounds(damper, [(p.name, p.lower, p.upper) for p in free or ()])
     tied = _pairs(args.tie, "--tie")
     if args.population is not None and args.population < 4:
         raise InputError("--population must be at least 4")

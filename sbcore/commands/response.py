@@ -8,9 +8,11 @@ import sys
 import numpy as np
 import pandas as pd
 
+from ..atomic import write_text_atomic
 from ..errors import InputError
 from ..modelfile import load_damper
 from ..response import frequency_response, impedance, natural_frequencies
+from ._checks import check_counts, check_outputs, finite
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -29,15 +31,19 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    if not (0 < args.f_min < args.f_max) or args.points < 2:
+    f_min = finite(args.f_min, "--f-min", positive=True)
+    f_max = finite(args.f_max, "--f-max", positive=True)
+    if not f_min < f_max or args.points < 2:
         raise InputError("need 0 < --f-min < --f-max and --points >= 2")
+    check_counts(frequency_points=args.points)
+    check_outputs({"--out": args.out})
     damper = load_damper(args.model)
     f_n = natural_frequencies(damper)
     print(f"{damper.name or args.model}: {len(damper.arms)} arm(s), {len(damper.sensors)} sensor(s), "
           f"{damper.total_mass_kg:.4g} kg")
     print("natural frequencies [Hz]: " + ", ".join(f"{x:.3f}" for x in f_n[f_n < 1000]))
     if args.out:
-        f = np.linspace(args.f_min, args.f_max, args.points)
+        f = np.linspace(f_min, f_max, args.points)
         r = frequency_response(damper, f)
         cols: dict[str, np.ndarray] = {"frequency_hz": f}
         for name, t in r.acceleration.items():
@@ -46,9 +52,7 @@ def run(args: argparse.Namespace) -> int:
         cols["force_per_base_acc_N_s2_m"] = np.abs(r.force)
         cols["force_phase_deg"] = np.degrees(np.angle(r.force))
         cols["impedance_N_s_m"] = np.abs(impedance(r))
-        try:
-            pd.DataFrame(cols).to_csv(args.out, index=False, float_format="%.6g")
-        except OSError as exc:
-            raise InputError(f"cannot write: {exc.strerror or exc}", file=args.out) from None
+        write_text_atomic(args.out, pd.DataFrame(cols).to_csv(index=False, float_format="%.6g",
+                                                              lineterminator="\n"))
         print(f"response written to {args.out}", file=sys.stderr)
     return 0

@@ -1,6 +1,6 @@
 """REPORT.json (``sbcore-diagnosis/1``) and CURVES.csv of spec/formats.md section 3.
 
-Both are written atomically (temporary file in the same directory, then rename).
+Both are written atomically through :mod:`sbcore.atomic` (mode from the umask).
 Non-finite numbers become JSON ``null``.
 """
 
@@ -11,12 +11,11 @@ import io
 import json
 import math
 import os
-import tempfile
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..atomic import write_text_atomic
 from .campaign import FORCE
 
 if TYPE_CHECKING:
@@ -98,23 +97,9 @@ def report_dict(d: Diagnosis) -> dict[str, Any]:
     }
 
 
-def _atomic_write(path: str | os.PathLike[str], text: str) -> None:
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp",
-                               dir=str(path.parent) if str(path.parent) else ".")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def write_report(d: Diagnosis, path: str | os.PathLike[str]) -> None:
     """Write REPORT.json atomically."""
-    _atomic_write(path, json.dumps(report_dict(d), indent=2, allow_nan=False) + "\n")
+    write_text_atomic(path, json.dumps(report_dict(d), indent=2, allow_nan=False) + "\n")
 
 
 def curve_rows(d: Diagnosis) -> list[tuple[Any, ...]]:
@@ -142,4 +127,4 @@ def write_curves(d: Diagnosis, path: str | os.PathLike[str]) -> None:
     w.writerow(CURVE_COLUMNS)
     for r in curve_rows(d):
         w.writerow([r[0], r[1]] + [f"{v:.6g}" for v in r[2:]])
-    _atomic_write(path, buf.getvalue())
+    write_text_atomic(path, buf.getvalue())

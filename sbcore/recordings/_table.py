@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import RecordingError
+from ..limits import MAX_MAGNITUDE, read_input_bytes
 
 __all__ = ["Table", "parse_number", "read_table", "read_text", "split_table"]
 
@@ -87,14 +88,7 @@ def read_text(path: str | Path) -> tuple[str, tuple[str, ...]]:
     RecordingError
         The file cannot be read, is empty or is binary.
     """
-    try:
-        data = Path(path).read_bytes()
-    except IsADirectoryError:
-        raise RecordingError("is a folder, not a file", file=path) from None
-    except FileNotFoundError:
-        raise RecordingError("no such file", file=path) from None
-    except OSError as exc:
-        raise RecordingError(f"cannot read the file ({exc.strerror or exc})", file=path) from None
+    data = read_input_bytes(path, error=RecordingError)
     notes: list[str] = []
     if data.startswith((b"\xff\xfe", b"\xfe\xff")):
         try:
@@ -185,13 +179,15 @@ def split_table(text: str, source: str) -> Table:
             if len(header) > 1 and header[-1] == "":
                 header.pop()
                 trailing = True
+            seen: set[str] = set()
             for position, name in enumerate(header, start=1):
                 if not name:
                     raise RecordingError(f"column {position} of the header has no name",
                                          file=source, line=lineno)
-                if header.index(name) != position - 1:
+                if name in seen:
                     raise RecordingError("duplicate column name", file=source, line=lineno,
                                          column=name)
+                seen.add(name)
             continue
         cells = _split(stripped, delimiter, source, lineno)
         if trailing and len(cells) == len(header) + 1 and cells[-1] == "":
@@ -265,9 +261,14 @@ def parse_number(cell: str, *, file: str, line: int, column: str,
         raise RecordingError(f"infinite value '{cell}': every cell must be a finite number",
                              file=file, line=line, column=column)
     if not _NUMBER.match(text):
-        raise RecordingError(f"not a number: '{cell}'", file=file, line=line, column=column)
+        shown = cell if len(cell) <= 24 else f"{cell[:12]}...({len(cell)} characters)"
+        raise RecordingError(f"not a number: '{shown}'", file=file, line=line, column=column)
     value = float(text)
+    shown = cell if len(cell) <= 24 else f"{cell[:12]}...({len(cell)} characters)"
     if not math.isfinite(value):
-        raise RecordingError(f"value '{cell}' overflows to infinity", file=file, line=line,
+        raise RecordingError(f"value '{shown}' overflows to infinity", file=file, line=line,
                              column=column)
+    if abs(value) > MAX_MAGNITUDE:
+        raise RecordingError(f"value '{shown}' is out of range (magnitude at most "
+                             f"{MAX_MAGNITUDE:g})", file=file, line=line, column=column)
     return value

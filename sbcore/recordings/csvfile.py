@@ -18,6 +18,7 @@ import numpy as np
 
 from ..atomic import write_text_atomic
 from ..errors import RecordingError
+from ..limits import MIN_POSITIVE
 from ._table import Table, read_table, split_table
 from .steppedsine import FORMAT, RESERVED_METADATA, SteppedSine, polar_to_complex
 
@@ -87,6 +88,7 @@ def _classify(table: Table) -> tuple[list[str], list[tuple[str, str, str]], list
                 hint = f" (found '{lowered[required]}': names are case-sensitive)"
             raise RecordingError(f"missing required column{hint}", **where, column=required)
     pairs: list[tuple[str, str, str]] = []
+    names_in_header = set(header)
     used = {FREQUENCY, BASE}
     for column in header:
         if column.endswith(AMP_SUFFIX) and column != BASE:
@@ -95,7 +97,7 @@ def _classify(table: Table) -> tuple[list[str], list[tuple[str, str, str]], list
             if not name:
                 raise RecordingError("amplitude column without a sensor name", **where,
                                      column=column)
-            if phase not in header:
+            if phase not in names_in_header:
                 raise RecordingError(f"amplitude column has no phase column '{phase}'", **where,
                                      column=column)
             pairs.append((name, column, phase))
@@ -157,6 +159,9 @@ def _from_table(table: Table, damper: Damper | None) -> SteppedSine:
             if column == BASE and value == 0:
                 raise RecordingError("zero base acceleration: the reference must move",
                                      file=src, line=line, column=column)
+            if column in (FREQUENCY, BASE) and 0 < value < MIN_POSITIVE:
+                raise RecordingError(f"{cells[index[column]]} is out of range (at least "
+                                     f"{MIN_POSITIVE:g})", file=src, line=line, column=column)
             if (column == BASE or column.endswith(AMP_SUFFIX) or column == FORCE_AMP) \
                     and value < 0:
                 raise RecordingError(f"negative amplitude {cells[index[column]]}", file=src,

@@ -14,6 +14,7 @@ from typing import Literal
 import numpy as np
 
 from ..errors import RecordingError
+from ..limits import MAX_MAGNITUDE, MIN_POSITIVE
 from . import derived
 
 __all__ = ["FORMAT", "RESERVED_METADATA", "SteppedSine", "TestKind", "polar_to_complex"]
@@ -127,6 +128,10 @@ class SteppedSine:
         if not (np.all(np.isfinite(base)) and np.all(base > 0)):
             raise RecordingError("base acceleration amplitudes must be finite and > 0", **where,
                                  column="base_acc_amp_m_s2")
+        for column, values in (("frequency_hz", freq), ("base_acc_amp_m_s2", base)):
+            if not (np.min(values) >= MIN_POSITIVE and np.max(values) <= MAX_MAGNITUDE):
+                raise RecordingError(f"values out of range: at least {MIN_POSITIVE:g} and at "
+                                     f"most {MAX_MAGNITUDE:g}", **where, column=column)
         channels: dict[str, np.ndarray] = {}
         polar_in = dict(self.polar or {})
         polar: dict[str, Polar] = {}
@@ -138,6 +143,9 @@ class SteppedSine:
             if array.shape != (n,) or not np.all(np.isfinite(array)):
                 raise RecordingError(f"channel '{name}' must be {n} finite complex values",
                                      **where)
+            if np.max(np.abs(array)) > MAX_MAGNITUDE:
+                raise RecordingError(f"channel '{name}' out of range (magnitude at most "
+                                     f"{MAX_MAGNITUDE:g})", **where)
             channels[name] = array
             polar[name] = _checked_polar(name, array, polar_in.get(name))
         force = force_polar = None
@@ -145,6 +153,9 @@ class SteppedSine:
             force = _frozen(self.force, complex)
             if force.shape != (n,) or not np.all(np.isfinite(force)):
                 raise RecordingError(f"force must be {n} finite complex values", **where)
+            if np.max(np.abs(force)) > MAX_MAGNITUDE:
+                raise RecordingError(f"force out of range (magnitude at most "
+                                     f"{MAX_MAGNITUDE:g})", **where)
             force_polar = _checked_polar("force", force, self.force_polar)
         if self.test not in ("cam", "shaker"):
             raise RecordingError(f"test must be 'cam' or 'shaker', not {self.test!r}", **where,
@@ -152,7 +163,7 @@ class SteppedSine:
         ecc = self.eccentricity_mm
         if ecc is not None:
             ecc = float(ecc)
-            if not (math.isfinite(ecc) and ecc > 0):
+            if not (math.isfinite(ecc) and MIN_POSITIVE <= ecc <= MAX_MAGNITUDE):
                 raise RecordingError(f"eccentricity_mm must be a positive number, not {ecc}",
                                      **where, field="eccentricity_mm")
         metadata: dict[str, str] = {}

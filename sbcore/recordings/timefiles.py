@@ -21,10 +21,12 @@ Formats (docs/recordings.md):
 from __future__ import annotations
 
 from pathlib import Path
+from typing import BinaryIO
 
 import numpy as np
 
 from ..errors import RecordingError
+from ..limits import MAX_MAGNITUDE, MIN_POSITIVE, check_input_file
 from ._table import Table, read_table
 from .timehistory import FORCE, REFERENCE, StepRecord, TimeHistorySet
 
@@ -85,7 +87,7 @@ def _column(table: Table, name: str, rows: range) -> np.ndarray:
     try:
         values = np.array([float(table.rows[r][1][j].replace(",", ".")
                                  if table.decimal_comma else table.rows[r][1][j]) for r in rows])
-        if np.all(np.isfinite(values)):
+        if np.all(np.abs(values) <= MAX_MAGNITUDE):  # also False for NaN
             return values
     except ValueError:
         pass
@@ -183,15 +185,17 @@ def read_timehistory_tdms(path: str | Path) -> TimeHistorySet:
     from nptdms import TdmsFile
 
     p = Path(path)
-    if not p.is_file():
-        raise RecordingError("no such file", file=p)
+    size = check_input_file(p, error=RecordingError).st_size
     with p.open("rb") as handle:
         if handle.read(4) != b"TDSm":
             raise RecordingError("not a readable TDMS file (no 'TDSm' lead-in)", file=p)
+        problem = tdms_truncation(handle, size)
+    if problem:
+        raise RecordingError(f"truncated TDMS file: {problem}", file=p)
     try:
         tdms = TdmsFile.read(p)
     except Exception as exc:  # npTDMS raises assorted errors on foreign bytes
-        raise RecordingError(f"not a readable TDMS file ({exc})", file=p) from None
+        raise RecordingError(f"not a readable TDMS file ({str(exc)[:200]})", file=p) from None
     notes: list[str] = []
     meta = {str(k): str(v) for k, v in tdms.properties.items()}
     steps = []
@@ -205,12 +209,19 @@ def read_timehistory_tdms(path: str | Path) -> TimeHistorySet:
         if _TIME in chans:
             time = np.asarray(chans[_TIME][:], dtype=float)
         elif "wf_increment" in ref.properties:
-            time = float(ref.properties.get("wf_start_offset", 0.0)) + float(
-                ref.properties["wf_increment"]) * np.arange(len(ref))
+            start = _property_number(ref.properties.get("wf_start_offset", 0.0),
+                                     "wf_start_offset", where, p)
+            step = _property_number(ref.properties["wf_increment"], "wf_increment", where, p)
+            if not MIN_POSITIVE <= step <= MAX_MAGNITUDE:
+                raise RecordingError(f"{where}: wf_increment must be a positive sampling "
+                                     f"interval [s], not {step:g}", file=p, field=group.name)
+            time = start + step * np.arange(len(ref))
         else:
             raise RecordingError(f"{where}: no '{_TIME}' channel and no wf_increment property",
                                  file=p, field=group.name)
         freq = group.properties.get("frequency_hz", ref.properties.get("frequency_hz"))
+        if freq is not None:
+            freq = _property_number(freq, "frequency_hz", where, p)
         force_name = next((n for n in (FORCE, _FORCE) if n in chans), None)
         sensors = {n[: -len(_SUFFIX)] if n.endswith(_SUFFIX) else n: c for n, c in chans.items()
                    if n not in (ref_name, _TIME, force_name)}
@@ -229,6 +240,54 @@ def read_timehistory_tdms(path: str | Path) -> TimeHistorySet:
     test, ecc = _test_of(meta, str(p), notes)
     extra = {k: v for k, v in meta.items() if k not in ("test", "eccentricity_mm", "name")}
     return TimeHistorySet(tuple(steps), test, ecc, extra, str(p), tuple(notes))
+
+
+def _property_number(value: object, name: str, where: str, path: Path) -> float:
+    """A TDMS property as a finite float, or a RecordingError naming it."""
+    try:
+        number = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError, OverflowError):
+        raise RecordingError(f"{where}: property {name} must be a number, not "
+                             f"{str(value)[:40]!r}", file=path, field=name) from None
+    if not np.isfinite(number):
+        raise RecordingError(f"{where}: property {name} must be finite, not {number}",
+                             file=path, field=name)
+    return number
+
+
+_LEAD_IN = 28  # b"TDSm", ToC mask, version, next segment offset, raw data offset
+_BIG_ENDIAN = 1 << 6
+
+
+def tdms_truncation(handle: BinaryIO, size: int) -> str | None:
+    """Why a TDMS file is cut short, or None when every segment is complete.
+
+    Each segment's lead-in declares the length of the segment; npTDMS reads a cut last
+    segment silently (fewer samples), so the declared lengths are checked against the file
+    size here, reading only the 28-byte lead-ins.
+    """
+    position = 0
+    segment = 0
+    while position < size:
+        segment += 1
+        handle.seek(position)
+        lead = handle.read(_LEAD_IN)
+        if len(lead) < _LEAD_IN:
+            return (f"segment {segment} at byte {position} is cut inside its lead-in "
+                    f"(the file has {size} bytes)")
+        if lead[:4] != b"TDSm":
+            return f"segment {segment} at byte {position} has no 'TDSm' lead-in"
+        toc = int.from_bytes(lead[4:8], "little")
+        order = "big" if toc & _BIG_ENDIAN else "little"
+        next_offset = int.from_bytes(lead[12:20], order)
+        if next_offset == 0xFFFF_FFFF_FFFF_FFFF:
+            return f"segment {segment} at byte {position} was never completed by its writer"
+        end = position + _LEAD_IN + next_offset
+        if end > size:
+            return (f"segment {segment} at byte {position} declares {next_offset} bytes, the "
+                    f"file ends {size - position - _LEAD_IN} bytes after its lead-in")
+        position = end
+    return None
 
 
 def read_timehistory_uff(path: str | Path) -> TimeHistorySet:
@@ -261,6 +320,10 @@ def read_timehistory_uff(path: str | Path) -> TimeHistorySet:
         ref = chans[REFERENCE]
         time = np.asarray(ref["x"], dtype=float)
         freq = float(ref.get("z_axis_value") or 0.0)
+        if not (np.isfinite(freq) and freq >= 0):
+            raise RecordingError(f"{where}: z_axis_value must be the excitation frequency "
+                                 f"[Hz] (0: estimate it), not {freq:g}", file=p,
+                                 field="z_axis_value")
         try:
             for name, s in chans.items():
                 if not np.array_equal(np.asarray(s["x"], dtype=float), time):

@@ -24,6 +24,7 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from ..errors import RecordingError
+from ..limits import MAX_MAGNITUDE, MIN_POSITIVE
 from .steppedsine import SteppedSine, TestKind
 
 __all__ = ["REFERENCE", "SignalFit", "StepQuality", "StepRecord", "TimeHistorySet", "estimate_frequency",
@@ -68,6 +69,10 @@ class StepRecord:
         if not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
             raise RecordingError(f"{label}: time must be finite and strictly increasing",
                                  column="time_s")
+        if np.max(np.abs(t)) > MAX_MAGNITUDE or np.min(np.diff(t)) < MIN_POSITIVE:
+            raise RecordingError(f"{label}: time out of range (|t| at most {MAX_MAGNITUDE:g} s, "
+                                 f"sampling interval at least {MIN_POSITIVE:g} s)",
+                                 column="time_s")
 
         def signal(name: str, values: object) -> np.ndarray:
             y = np.array(values, dtype=float)
@@ -77,6 +82,9 @@ class StepRecord:
             if not np.all(np.isfinite(y)):
                 raise RecordingError(f"{label}: signal '{name}' has NaN or infinite samples",
                                      column=name)
+            if np.max(np.abs(y)) > MAX_MAGNITUDE:
+                raise RecordingError(f"{label}: signal '{name}' out of range (magnitude at "
+                                     f"most {MAX_MAGNITUDE:g})", column=name)
             y.setflags(write=False)
             return y
 
@@ -88,9 +96,15 @@ class StepRecord:
         if self.force_N is not None:
             object.__setattr__(self, "force_N", signal(FORCE, self.force_N))
         if self.frequency_hz is not None:
-            f = float(self.frequency_hz)
+            try:
+                f = float(self.frequency_hz)
+            except (TypeError, ValueError, OverflowError):
+                raise RecordingError(f"{label}: frequency must be a number, not "
+                                     f"{str(self.frequency_hz)[:40]!r}") from None
             if not (math.isfinite(f) and f > 0):
                 raise RecordingError(f"{label}: frequency must be positive, not {f}")
+            if not MIN_POSITIVE <= f <= MAX_MAGNITUDE:
+                raise RecordingError(f"{label}: frequency {f:g} Hz out of range")
             object.__setattr__(self, "frequency_hz", f)
 
     @property

@@ -22,6 +22,7 @@ import numpy as np
 
 from ..atomic import atomic_path
 from ..errors import RecordingError
+from ..limits import read_input_bytes
 from .steppedsine import SteppedSine
 
 __all__ = ["TransmissibilitySet", "load_steppedsine_uff", "read_uff_sets",
@@ -74,13 +75,45 @@ def read_uff_sets(path: str | Path) -> list[dict]:
     import pyuff
 
     p = Path(path)
-    if not p.is_file():
-        raise RecordingError("no such file", file=p)
+    problem = uff_truncation(read_input_bytes(p, error=RecordingError))
+    if problem:
+        raise RecordingError(f"truncated or damaged universal file: {problem}", file=p)
     try:
         sets = pyuff.UFF(str(p)).read_sets()
     except Exception as exc:  # pyuff raises bare Exception on foreign input
-        raise RecordingError(f"not a readable universal file ({exc})", file=p) from None
-    return [sets] if isinstance(sets, dict) else list(sets)
+        raise RecordingError(f"not a readable universal file ({str(exc)[:200]})",
+                             file=p) from None
+    sets = [sets] if isinstance(sets, dict) else list(sets)
+    for k, ds in enumerate(sets, start=1):
+        declared, data = ds.get("num_pts"), ds.get("data")
+        if declared is not None and data is not None and len(data) != int(declared):
+            raise RecordingError(f"truncated or damaged universal file: data set {k} declares "
+                                 f"{int(declared)} points and holds {len(data)}", file=p)
+    return sets
+
+
+def uff_truncation(raw: bytes) -> str | None:
+    """Why a universal file is cut short, or None when every data set is complete.
+
+    A data set opens and closes with a line holding only ``-1``; pyuff silently drops a last
+    data set whose closing line is missing (a file cut during copying or writing).  Binary
+    data sets (``58b``) are checked by their declared length instead (after reading).
+    """
+    opened = None
+    lines = raw.split(b"\n")
+    for lineno, line in enumerate(lines, start=1):
+        stripped = line.strip()
+        if stripped == b"-1":
+            opened = None if opened else lineno
+            continue
+        if opened == lineno - 1:
+            kind = stripped.split(b" ", 1)[0]
+            if kind.endswith(b"b"):  # binary data set: lines mean nothing inside it
+                return None
+    if opened:
+        return (f"the data set opened on line {opened} has no closing '-1' line (the file "
+                f"ends on line {len(lines)})")
+    return None
 
 
 @dataclass(frozen=True, eq=False)
