@@ -317,6 +317,9 @@ def read_timehistory_uff(path: str | Path) -> TimeHistorySet:
         where = f"step (load case) {step}"
         if REFERENCE not in chans:
             raise RecordingError(f"{where} has no '{REFERENCE}' channel (rsp_ent_name)", file=p)
+        if len(chans) == 1:
+            raise RecordingError(f"{where} holds only the '{REFERENCE}' channel (no sensor or "
+                                 "force: a data set missing, the file cut short?)", file=p)
         ref = chans[REFERENCE]
         time = np.asarray(ref["x"], dtype=float)
         freq = float(ref.get("z_axis_value") or 0.0)

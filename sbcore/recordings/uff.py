@@ -101,9 +101,12 @@ def uff_truncation(raw: bytes) -> str | None:
     """
     opened = None
     lines = raw.split(b"\n")
+    last = len(lines)
     for lineno, line in enumerate(lines, start=1):
         stripped = line.strip()
-        if stripped == b"-1":
+        # a cut line ("  -1" of "  -1.1003e+00") is a delimiter only if it is the whole one
+        complete = lineno < last or line.rstrip(b"\r") == b"    -1"
+        if stripped == b"-1" and complete:
             opened = None if opened else lineno
             continue
         if opened == lineno - 1:

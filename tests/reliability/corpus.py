@@ -418,15 +418,13 @@ def build(folder: Path) -> list[Case]:
 def truncations(folder: Path) -> Iterator[tuple[str, Path, int, int]]:
     """Small files of every format cut at every byte: (format, path, cut, full size).
 
-    The cut files are written one after another to the same path (the caller reads each
-    before the next is written).
+    Each cut file exists until the next one is yielded (the caller reads it in between).
     """
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     steps = small_steps(count=2, samples=12)
     sources = {}
-    rec = small_recording(n=3)
-    save_steppedsine(rec, folder / "src.csv")
+    save_steppedsine(small_recording(n=3), folder / "src.csv")
     sources["steppedsine csv"] = folder / "src.csv"
     write_timehistory_csv(steps, folder / "src_th.csv")
     sources["time-history csv"] = folder / "src_th.csv"
@@ -434,13 +432,13 @@ def truncations(folder: Path) -> Iterator[tuple[str, Path, int, int]]:
     sources["tdms"] = folder / "src.tdms"
     save_steppedsine_uff(small_recording(n=2), folder / "src.uff")
     sources["uff 58 frf"] = folder / "src.uff"
-    write_uff_timehistory(steps[:1], folder / "src_th.uff")
+    write_uff_timehistory(small_steps(count=1, samples=12), folder / "src_th.uff")
     sources["uff 58 time"] = folder / "src_th.uff"
     for kind, src in sources.items():
         data = src.read_bytes()
-        cut_path = folder / f"cut{src.suffix}"
-        if kind == "time-history csv":
-            cut_path = folder / "cut_th.csv"
         for n in range(len(data)):
-            cut_path.write_bytes(data[:n])
-            yield kind, cut_path, n, len(data)
+            # a new file each time: truncating one in place is slow on some file systems
+            cut = folder / f"cut{n}{'_th' if 'time' in kind else ''}{src.suffix}"
+            cut.write_bytes(data[:n])
+            yield kind, cut, n, len(data)
+            cut.unlink()
