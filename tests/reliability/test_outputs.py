@@ -151,9 +151,9 @@ def test_response_out_is_atomic_and_keeps_the_old_file_on_failure(tmp_path, monk
 
 
 def test_report_and_curves_come_out_0644(tmp_path, umask_022):
-    from .corpus import small_recording
-
     from sbcore.recordings import save_steppedsine
+
+    from .corpus import small_recording
 
     data = tmp_path / "rec.csv"
     save_steppedsine(small_recording(), data)
