@@ -6,7 +6,6 @@ the field (``arms[0].cable.length_m``); nothing is half loaded.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from collections.abc import Mapping
@@ -16,6 +15,7 @@ from typing import Any
 from . import limits
 from .atomic import write_json_atomic
 from .errors import InputError, ModelError
+from .jsonfile import read_json_file
 from .model import (
     DEFAULT_CLAMP_INERTIA_KG_M2,
     Arm,
@@ -390,20 +390,7 @@ def load_damper(path: str | os.PathLike[str]) -> Damper:
         If the file cannot be read, is not JSON, or any field is invalid.
     """
     p = Path(path)
-    raw = limits.read_input_bytes(p, model=True, error=ModelError)
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        line = raw[: exc.start].count(b"\n") + 1
-        raise ModelError("is not a UTF-8 text file", file=p, line=line) from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise ModelError(f"is not valid JSON: {exc.msg}", file=p, line=exc.lineno) from None
-    except RecursionError:
-        raise ModelError("is not a damper model: JSON nested too deeply", file=p) from None
-    except ValueError as exc:  # e.g. an integer of more than 4300 digits
-        raise ModelError(f"is not valid JSON: {exc}", file=p) from None
+    data = read_json_file(p, error=ModelError)
     try:
         return damper_from_dict(data, source=str(p))
     except RecursionError:

@@ -74,7 +74,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace, out: TextIO | None = None) -> int:
     """Evaluate, write the report and tables, print the pass/fail table."""
+    from ._checks import check_outputs
+
     out = out or sys.stdout
+    check_outputs({"--report": args.report, "--table": args.table, "--checks": args.checks})
     rec = load_recording(args.recording)
     inputs = [input_file("recording", args.recording)]
     declared = parse_declared(args.declared) if args.declared else ()

@@ -36,7 +36,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace, out: TextIO | None = None) -> int:
     """Import, write, and print what was converted."""
+    from ._checks import check_outputs
+
     out = out or sys.stdout
+    check_outputs({"--out": args.out})
     rec = import_to_file(args.source, args.map, args.out)
     if not args.quiet:
         print(f"{args.out}: {rec.n_steps} steps, {rec.frequency_hz.min():g}-"

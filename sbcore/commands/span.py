@@ -67,7 +67,9 @@ def _write(path: Path, writer: Callable[[], None]) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..span import load_span, position_sweep, solve_span
     from ..span.tables import write_span_table, write_sweep_table
+    from ._checks import check_outputs
 
+    check_outputs({"--out": args.out, "--report": args.report})
     if args.harmonics < 1:
         raise InputError("--harmonics must be at least 1")
     positions = parse_positions(args.positions) if args.positions else None

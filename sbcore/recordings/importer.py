@@ -326,7 +326,10 @@ def read_foreign_table(path: str | Path, imap: ImportMap) -> ForeignTable:
     ------
     ForeignTableError, ImportMapError
     """
+    from ..limits import check_input_file
+
     path = Path(path)
+    check_input_file(path, error=ForeignTableError)  # regular file within the size limit
     if path.suffix.lower() in XLSX_SUFFIXES:
         return _read_xlsx_table(path, imap)
     if path.suffix.lower() == ".xls":

@@ -10,7 +10,6 @@ unit) the default is stated in the notes of the imported recording.
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -417,21 +416,14 @@ def load_import_map(path: str | Path) -> ImportMap:
     ImportMapError
         The file is missing, not JSON (with its line), or invalid (with the field).
     """
+    from ..jsonfile import read_json_file
+
     path = Path(path)
+    data = read_json_file(path, error=ImportMapError)
     try:
-        text = path.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise ImportMapError("no such map file", file=path) from None
-    except IsADirectoryError:
-        raise ImportMapError("is a folder, not a map file", file=path) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ImportMapError(f"cannot read the map ({exc})", file=path) from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise ImportMapError(f"not valid JSON ({exc.msg}, column {exc.colno})", file=path,
-                             line=exc.lineno) from None
-    return import_map_from_dict(data, path)
+        return import_map_from_dict(data, path)
+    except RecursionError:
+        raise ImportMapError("is not an import map: nested too deeply", file=path) from None
 
 
 def _channel_dict(channel: ChannelMap) -> dict[str, Any]:

@@ -8,7 +8,6 @@ frequency range, endurance limit); format in ``shared/spec/formats.md`` §6, phy
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from collections.abc import Mapping
@@ -20,6 +19,7 @@ import numpy as np
 
 from ..atomic import write_json_atomic
 from ..errors import InputError
+from ..limits import MAX_MAGNITUDE, MIN_POSITIVE
 
 __all__ = [
     "CONDUCTOR_FORMAT",
@@ -253,13 +253,19 @@ class _Reader:
         value = d[key]
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise self.fail(full, f"must be a number, got {_kind(value)}")
-        value = float(value)
+        try:
+            value = float(value)
+        except OverflowError:  # an integer beyond float
+            value = math.inf
         if not math.isfinite(value):
             raise self.fail(full, "must be finite")
         if positive and value <= 0:
             raise self.fail(full, f"must be positive, got {value:g}")
         if nonnegative and value < 0:
             raise self.fail(full, f"must not be negative, got {value:g}")
+        if abs(value) > MAX_MAGNITUDE or (positive and value < MIN_POSITIVE):
+            raise self.fail(full, f"{value:g} is out of range (magnitude {MIN_POSITIVE:g} to "
+                                  f"{MAX_MAGNITUDE:g})")
         return value
 
     def string(self, d: Mapping[str, Any], key: str, path: str = "", default: Any = _MISSING) -> str:
@@ -375,18 +381,14 @@ def load_span(path: str | os.PathLike[str]) -> SpanCase:
     ConductorError
         Unreadable file, bad JSON (with its line) or an invalid field (named).
     """
+    from ..jsonfile import read_json_file
+
     p = Path(path)
+    data = read_json_file(p, error=ConductorError)  # regular file, size limit, deep JSON
     try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ConductorError("no such file", file=str(p)) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConductorError(f"cannot read: {exc}", file=str(p)) from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise ConductorError(f"not valid JSON: {exc.msg}", file=str(p), line=exc.lineno) from None
-    return span_from_dict(data, p)
+        return span_from_dict(data, p)
+    except RecursionError:
+        raise ConductorError("is not a conductor file: nested too deeply", file=str(p)) from None
 
 
 def span_to_dict(case: SpanCase) -> dict[str, Any]:

@@ -410,8 +410,66 @@ def build(folder: Path) -> list[Case]:
         cases.append(Case(f"diagnose {label}", (*diag, *extra)))
     cases.append(Case("diagnose seed 400 digits", (*diag, "--report", str(out_dir / "d.json"),
                                                    "--seed", "9" * 400), (0, 2)))
+    cases += _newer_commands(folder, m, out_dir, recordings)
     cases += [Case("no command", ()), Case("unknown command", ("frobnicate",)),
               Case("info no files", ("info",)), Case("fit nothing", ("fit",))]
+    return cases
+
+
+def _newer_commands(folder: Path, model: str, out_dir: Path,
+                    recordings: dict[str, str]) -> list[Case]:
+    """Hostile cases of ``span``, ``import`` and ``characteristic``."""
+    root = Path(__file__).resolve().parents[2]
+    conductor = root / "resources" / "conductors" / "aster570.json"
+    exports = root / "sample_data" / "exports"
+    source, imap = exports / "testlab_cam_0p5mm.txt", exports / "testlab_cam_0p5mm.map.json"
+    shaker = str(root / "sample_data" / "shaker_0p1ms.csv")
+    base = json.loads(conductor.read_text())
+    damaged = {"deep": "[" * 100_000 + "]" * 100_000, "digits": "9" * 5000,
+               "truncated": json.dumps(base)[:60], "latin1": b"{\"name\": \"\xdf\"}"}
+    for key, value in list(base.items())[:6]:
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            damaged[f"{key}=1e308"] = json.dumps({**base, key: 1e308})
+            damaged[f"{key}=nan"] = json.dumps({**base, key: float("nan")})
+    files = {}
+    for name, text in damaged.items():
+        p = folder / f"conductor_{name}.json"
+        p.write_bytes(text if isinstance(text, bytes) else text.encode())
+        files[name] = str(p)
+    span_out = str(out_dir / "span.csv")
+    cases = [Case(f"span conductor {n}", ("span", model, p, "--out", span_out))
+             for n, p in files.items()]
+    for special in ("fifo_json", "dev_zero", "missing", "folder"):
+        cases.append(Case(f"span conductor {special}",
+                          ("span", model, recordings[special], "--out", span_out)))
+        cases.append(Case(f"span model {special}",
+                          ("span", recordings[special], str(conductor), "--out", span_out)))
+        cases.append(Case(f"import source {special}",
+                          ("import", recordings[special], "--map", str(imap), "--out",
+                           str(out_dir / "i.csv"))))
+        cases.append(Case(f"import map {special}",
+                          ("import", str(source), "--map", recordings[special], "--out",
+                           str(out_dir / "i.csv"))))
+        cases.append(Case(f"characteristic recording {special}",
+                          ("characteristic", recordings[special], "--report",
+                           str(out_dir / "c.pdf"), "--table", str(out_dir / "c.csv"))))
+    for name in ("deep", "digits", "truncated"):
+        cases.append(Case(f"import map {name}", ("import", str(source), "--map", files[name],
+                                                 "--out", str(out_dir / "i.csv"))))
+    cases += [
+        Case("span out missing folder", ("span", model, str(conductor), "--out",
+                                         "/nonexistent/s.csv")),
+        Case("span report missing folder", ("span", model, str(conductor), "--out", span_out,
+                                            "--report", "/nonexistent/s.pdf")),
+        Case("import out missing folder", ("import", str(source), "--map", str(imap), "--out",
+                                           "/nonexistent/i.csv")),
+        Case("characteristic report missing folder",
+             ("characteristic", shaker, "--report", "/nonexistent/c.pdf", "--table",
+              str(out_dir / "c.csv"))),
+        Case("characteristic table is a folder",
+             ("characteristic", shaker, "--report", str(out_dir / "c.pdf"), "--table",
+              str(out_dir))),
+    ]
     return cases
 
 
