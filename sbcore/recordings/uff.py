@@ -238,7 +238,8 @@ def read_uff_transmissibility(path: str | Path) -> TransmissibilitySet:
     for s in sets:
         if s.get("func_type") not in (0, 4, 5):
             continue
-        if not np.allclose(np.asarray(s["x"], dtype=float), x, rtol=1e-6, atol=0):
+        other = np.asarray(s["x"], dtype=float)
+        if other.shape != x.shape or not np.allclose(other, x, rtol=1e-6, atol=0):
             raise RecordingError(f"data set '{s.get('rsp_ent_name')}' has another abscissa",
                                  file=p)
         name = str(s.get("rsp_ent_name") or "").strip()
@@ -302,4 +303,13 @@ def load_steppedsine_uff(path: str | Path) -> SteppedSine:
         force=None if data.force_per_base_acceleration is None
         else data.force_per_base_acceleration * base,
         test=test if test in ("cam", "shaker") else "shaker",
-        eccentricity_mm=None if ecc is None else float(ecc), source=str(path), notes=notes)
+        eccentricity_mm=None if ecc is None else _metadata_number(ecc, "eccentricity_mm", path),
+        source=str(path), notes=notes)
+
+
+def _metadata_number(text: str, name: str, path: str | Path) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise RecordingError(f"{name} must be a number, not {text[:40]!r}", file=path,
+                             field=name) from None

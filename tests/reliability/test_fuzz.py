@@ -10,6 +10,7 @@ from __future__ import annotations
 import contextlib
 import io
 import json
+import os
 from pathlib import Path
 
 import numpy as np
@@ -42,7 +43,9 @@ FIELDS = ["name", "clamp", "clamp.mass_kg", "clamp.rotational_stiffness_Nm_per_r
           "arms[0].weight.cg_offset_m", "arms[0].weight.inertia_cg_kg_m2", "sensors",
           "sensors[0]", "sensors[0].name", "sensors[0].arm", "sensors[0].position_m",
           "sensors[0].mass_kg", "format"]
-FUZZ = settings(max_examples=60, deadline=None,
+# SBCORE_FUZZ_EXAMPLES=2000 for a long run; the suite keeps to a few seconds
+EXAMPLES = int(os.environ.get("SBCORE_FUZZ_EXAMPLES", "60"))
+FUZZ = settings(max_examples=EXAMPLES, deadline=None,
                 suppress_health_check=[HealthCheck.function_scoped_fixture,
                                        HealthCheck.too_slow])
 
@@ -146,7 +149,7 @@ properties = st.one_of(st.floats(), st.integers(-(2**63), 2**63 - 1), st.text(ma
                        st.booleans())
 
 
-@settings(max_examples=30, deadline=None,
+@settings(max_examples=max(EXAMPLES // 2, 1), deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(frequency=properties, increment=properties,
        root=st.dictionaries(st.sampled_from(["test", "eccentricity_mm", "name"]), properties,
@@ -161,22 +164,29 @@ def test_tdms_properties_raise_only_recording_error(frequency, increment, root, 
         pass
 
 
-_UFF: bytes | None = None
+_UFF: dict[str, bytes] = {}
 
 
-def _uff_bytes(tmp_path: Path) -> bytes:
-    global _UFF
-    if _UFF is None:
-        write_uff_timehistory(small_steps(count=1, samples=12), tmp_path / "src.uff")
-        _UFF = (tmp_path / "src.uff").read_bytes()
-    return _UFF
+def _uff_bytes(kind: str, tmp_path: Path) -> bytes:
+    if kind not in _UFF:
+        path = tmp_path / f"src_{kind}.uff"
+        if kind == "time":
+            write_uff_timehistory(small_steps(count=1, samples=12), path)
+        else:
+            from sbcore.recordings import save_steppedsine_uff
+
+            save_steppedsine_uff(small_recording(n=3), path)
+        _UFF[kind] = path.read_bytes()
+    return _UFF[kind]
 
 
 @FUZZ
-@given(position=st.integers(0, 10**6), junk=st.binary(max_size=20),
+@given(kind=st.sampled_from(["time", "frf"]), position=st.integers(0, 10**6),
+       junk=st.one_of(st.binary(max_size=20), st.sampled_from(
+           [b"five", b"    -1\n", b"eccentricity_mm=five;", b"\n", b"9" * 30, b"nan"])),
        replace=st.booleans())
-def test_uff_bytes_raise_only_recording_error(position, junk, replace, tmp_path):
-    data = _uff_bytes(tmp_path)
+def test_uff_bytes_raise_only_recording_error(kind, position, junk, replace, tmp_path):
+    data = _uff_bytes(kind, tmp_path)
     i = position % len(data)
     damaged = data[:i] + junk + data[i + (len(junk) if replace else 0):]
     path = tmp_path / "d.uff"
@@ -215,7 +225,7 @@ def test_response_values_exit_0_or_2_without_traceback(option, value, tmp_path):
                     line.startswith("sbcore:")]) == 1, err
 
 
-@settings(max_examples=25, deadline=None,
+@settings(max_examples=max(EXAMPLES // 2, 1), deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(option=st.sampled_from(["--fix", "--free", "--population", "--band", "--seed"]),
        value=values, other=values)
