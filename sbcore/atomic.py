@@ -23,6 +23,7 @@ import json
 import os
 import re
 import secrets
+import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -32,6 +33,9 @@ from .errors import InputError
 __all__ = ["atomic_folder", "atomic_path", "check_writable", "clean_stale_temporaries",
            "write_bytes_atomic", "write_json_atomic", "write_text_atomic"]
 
+# a temporary file untouched this long is abandoned even if its pid is in use (pid reuse,
+# or a system where the pid cannot be checked)
+_ABANDONED_AFTER_S = 24 * 3600.0
 # .<name>.<pid>.<8 hex>.tmp<suffix>
 _TEMPORARY = re.compile(r"^\.(?P<name>.+)\.(?P<pid>[0-9]+)\.[0-9a-f]{8}\.tmp(?P<suffix>.*)$")
 
@@ -53,6 +57,8 @@ def _destination(path: str | os.PathLike[str]) -> Path:
 def _pid_alive(pid: int) -> bool:
     if pid == os.getpid():
         return True
+    if os.name == "nt":  # os.kill would terminate the process there: judge by age instead
+        return True
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
@@ -68,7 +74,8 @@ def clean_stale_temporaries(*folders: str | os.PathLike[str]) -> list[Path]:
     """Remove the temporary files of writers that were killed, in ``folders``.
 
     A temporary file of :func:`atomic_path` names the process that wrote it; it is removed
-    when that process no longer runs.  Missing or unreadable folders are skipped.
+    when that process no longer runs, or when nobody touched it for a day (a reused pid; on
+    Windows, where a pid is not probed).  Missing or unreadable folders are skipped.
 
     Returns
     -------
@@ -83,7 +90,13 @@ def clean_stale_temporaries(*folders: str | os.PathLike[str]) -> list[Path]:
             continue
         for entry in entries:
             match = _TEMPORARY.match(entry.name)
-            if not match or _pid_alive(int(match.group("pid"))):
+            if not match:
+                continue
+            try:
+                age_s = time.time() - entry.stat(follow_symlinks=False).st_mtime
+            except OSError:
+                continue
+            if _pid_alive(int(match.group("pid"))) and age_s < _ABANDONED_AFTER_S:
                 continue
             try:
                 if entry.is_file(follow_symlinks=False):

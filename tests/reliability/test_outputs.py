@@ -162,3 +162,11 @@ def test_report_and_curves_come_out_0644(tmp_path, umask_022):
                  str(curves), "--quiet", "--seed", "1"]) == 0
     assert _mode(report) == 0o644 and _mode(curves) == 0o644
     assert sorted(os.listdir(tmp_path)) == ["c.csv", "d.json", "rec.csv"]
+
+
+def test_a_temporary_untouched_for_a_day_is_abandoned_even_if_its_pid_lives(tmp_path):
+    old = tmp_path / f".m.json.{os.getpid()}.0123abcd.tmp.json"
+    old.write_text("left by a process whose pid was reused")
+    two_days = os.stat(old).st_mtime - 2 * 24 * 3600
+    os.utime(old, (two_days, two_days))
+    assert clean_stale_temporaries(tmp_path) == [old]
