@@ -114,6 +114,20 @@ def _scalar(value: Any, key: str) -> str:
     return str(value)
 
 
+def _pairs(value: dict[str, Any], key: str) -> list[str]:
+    """``{"NAME": VALUE}`` of a repeatable NAME=VALUE option: ``{"a.eta": 0.1}`` ->
+    ``a.eta=0.1``, ``{"a.EI": [1, 3]}`` -> ``a.EI=1:3`` (bounds), ``{"a.EI": null}`` -> ``a.EI``."""
+    out = []
+    for name, v in value.items():
+        if v is None:
+            out.append(str(name))
+        elif isinstance(v, list) and len(v) == 2:
+            out.append(f"{name}={_scalar(v[0], key)}:{_scalar(v[1], key)}")
+        else:
+            out.append(f"{name}={_scalar(v, key)}")
+    return out
+
+
 def command_arguments(kind: JobKind, parser: argparse.ArgumentParser, options: Mapping[str, Any],
                       model: str | None, recordings: Sequence[str], folder: str) -> list[str]:
     """The command line (after the command's name) that runs one job.
@@ -125,8 +139,10 @@ def command_arguments(kind: JobKind, parser: argparse.ArgumentParser, options: M
         The command's own parser (:func:`command_parser`).
     options : mapping
         The job's options: option names (``seed``, ``per_recording`` or ``per-recording``)
-        to a number or string, ``true``/``false`` for a flag, a list (or one value) for a
-        repeatable option.
+        to a number or string (``null``: the command's default), ``true``/``false`` for a
+        flag, a list (or one value) for a repeatable option, or for a repeatable
+        ``NAME=VALUE`` option an object (``"free": {"large.bending_stiffness_Nm2": [1, 3]}``,
+        ``"fix": {"large.mass_kg": 0.8}``).
     model : str or None
         The model's path (None: none, for a kind whose model is an option).
     recordings : sequence of str
@@ -177,8 +193,11 @@ def command_arguments(kind: JobKind, parser: argparse.ArgumentParser, options: M
                 raise OptionError(f"option {raw_key!r} is a flag: give true or false")
             if value:
                 argv.append(flag)
+        elif value is None:  # the command's default
+            continue
         elif isinstance(action, argparse._AppendAction):  # noqa: SLF001
-            values = value if isinstance(value, list) else [value]
+            values = _pairs(value, raw_key) if isinstance(value, dict) else (
+                value if isinstance(value, list) else [value])
             for v in values:
                 argv += [flag, _scalar(v, raw_key)]
         else:

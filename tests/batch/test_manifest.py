@@ -49,6 +49,12 @@ def test_comments_blank_lines_and_json_manifests(tmp_path):
     assert m.job("a").recordings == (str(tmp_path / "x/*.csv"), str(tmp_path / "y.csv"))
     args = parse_job_args("fit", m.job("a").options, "M", ["r"], "O")
     assert args.per_recording == ["large.eta_i_rad_s"]
+    # NAME=VALUE options as objects; null is the command's default
+    args = parse_job_args("fit", {"free": {"large.bending_stiffness_Nm2": [1, 3],
+                                           "large.eta_i_rad_s": None},
+                                  "fix": {"large.mass_kg": 0.8}, "seed": None}, "M", ["r"], "O")
+    assert args.free == ["large.bending_stiffness_Nm2=1:3", "large.eta_i_rad_s"]
+    assert args.fix == ["large.mass_kg=0.8"] and args.seed is None
 
 
 @pytest.mark.parametrize("text, line, column, fragment", [
