@@ -16,8 +16,11 @@ import io
 import json
 import os
 import socket
+import sys
+import threading
 import time
 import traceback
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -140,6 +143,53 @@ def _attempt(out_dir: Path, job: str) -> int:
     return n
 
 
+class _ThreadStream:
+    """``sys.stdout``/``sys.stderr`` stand-in that sends a thread's writes to the buffer that
+    thread captures into (else to the original stream): jobs running in threads of one
+    worker keep their logs apart, and nothing is left redirected when they end."""
+
+    def __init__(self, default: Any) -> None:
+        self._default = default
+        self._local = threading.local()
+
+    def _target(self) -> Any:
+        return getattr(self._local, "buffer", None) or self._default
+
+    def write(self, text: str) -> int:
+        return self._target().write(text)
+
+    def flush(self) -> None:
+        self._target().flush()
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._default, name)
+
+    @contextlib.contextmanager
+    def capture(self, buffer: io.StringIO) -> Iterator[None]:
+        self._local.buffer = buffer
+        try:
+            yield
+        finally:
+            self._local.buffer = None
+
+
+_INSTALL = threading.Lock()
+
+
+@contextlib.contextmanager
+def _captured(buffer: io.StringIO) -> Iterator[None]:
+    """Send this thread's stdout and stderr to ``buffer`` for the block."""
+    with _INSTALL:
+        if not isinstance(sys.stdout, _ThreadStream):
+            sys.stdout = _ThreadStream(sys.stdout)
+        if not isinstance(sys.stderr, _ThreadStream):
+            sys.stderr = _ThreadStream(sys.stderr)
+    out, err = sys.stdout, sys.stderr
+    assert isinstance(out, _ThreadStream) and isinstance(err, _ThreadStream)
+    with out.capture(buffer), err.capture(buffer):
+        yield
+
+
 def _clean_figures(figures: dict[str, Any]) -> dict[str, Any]:
     import math
 
@@ -170,7 +220,7 @@ def execute_job(spec: JobSpec, inputs: JobInputs, out_dir: str) -> JobOutcome:
                                   [str(p) for p in inputs.recordings], str(tmp))
             if hasattr(args, "quiet"):
                 args.quiet = True
-            with contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
+            with _captured(log):
                 code = int(args.run(args) or 0)
             if code != 0:
                 status, message = "failed", f"the command ended with exit code {code}"

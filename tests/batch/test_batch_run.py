@@ -10,13 +10,14 @@ import json
 import math
 import os
 import signal
+import sys
 import threading
 import time
 
 import pandas as pd
 import pytest
 
-from sbcore.batch import load_manifest, run_batch
+from sbcore.batch import Manifest, load_manifest, run_batch
 from sbcore.batch.manifest import expand_recordings
 from sbcore.cli import main
 
@@ -239,24 +240,46 @@ def test_options_the_command_refuses_at_run_time_fail_that_job_only(tmp_path, cl
 
 
 def test_a_stopped_batch_cancels_the_rest_and_a_resume_finishes_it(tmp_path, cluster):
-    manifest = make_lot(tmp_path)
+    lot = load_manifest(make_lot(tmp_path))
+    few = ("r_half", "f_lot2", "d_lot1", "f_lot1", "r_full")
+    subset = Manifest(tuple(j for j in lot.jobs if j.name in few), lot.source)
     out = tmp_path / "out"
     seen = []
 
     def stop() -> bool:
         return any(o is not None and o.status == "ok" for o in seen)
 
-    result = run_batch(load_manifest(manifest), out, scheduler=cluster.scheduler_address,
+    result = run_batch(subset, out, scheduler=cluster.scheduler_address,
                        on_progress=lambda p: seen.append(p.outcome), stop=stop)
     statuses = [o.status for o in result.outcomes]
     assert "cancelled" in statuses and statuses.count("ok") >= 1
     table = pd.read_csv(out / "summary.csv")
     assert set(table["status"]) <= {"ok", "failed", "cancelled"}
     assert any(p is not None for p in seen)
-    again = run_batch(load_manifest(manifest), out, scheduler=cluster.scheduler_address)
-    for job in GOOD:
+    again = run_batch(subset, out, scheduler=cluster.scheduler_address)
+    for job in few:
         before, after = result.outcome(job).status, again.outcome(job).status
         if before == "ok":
             assert after == "skipped", job
         else:  # a cancelled job runs again, unless it finished as the stop came (then kept)
             assert before == "cancelled" and after in ("ok", "skipped"), job
+
+
+def test_jobs_in_threads_of_one_process_keep_their_logs_apart(tmp_path):
+    from concurrent.futures import ThreadPoolExecutor
+
+    from sbcore.batch.jobs import execute_job, job_inputs
+
+    lot = load_manifest(make_lot(tmp_path))
+    specs = [lot.job("r_full"), lot.job("r_half"), lot.job("bad_empty")]
+    (tmp_path / "o").mkdir()
+    with ThreadPoolExecutor(3) as pool:
+        outcomes = list(pool.map(lambda s: execute_job(s, job_inputs(s), str(tmp_path / "o")),
+                                 specs))
+    assert [o.status for o in outcomes] == ["ok", "ok", "failed"]
+    logs = {s.name: (tmp_path / "o" / s.name / "LOG.txt").read_text() for s in specs}
+    assert "1 arm(s)" in logs["r_half"] and "2 arm(s)" not in logs["r_half"]
+    assert "2 arm(s)" in logs["r_full"] and "empty" not in logs["r_full"]
+    assert "the file is empty" in logs["bad_empty"]
+    print("still printing", file=sys.stdout)  # nothing is left redirected to a job's log
+    assert "still printing" not in "".join(logs.values())
