@@ -100,14 +100,16 @@ def bench_study(samples: int) -> None:
     variations = [parse_variation("large.mass_kg=normal(0.80,0.01)"),
                   parse_variation("large.bending_stiffness_Nm2=uniform(1.7,2.1)")]
     settings = StudySettings(samples, seed=1)
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=":0", silence_logs=40) as cluster:
-        t0 = time.perf_counter()
-        result = run_study(damper, variations, settings, scheduler=cluster.scheduler_address)
-        study = time.perf_counter() - t0
-    print(f"tolerance study, {samples} samples x {settings.frequency_hz.size} frequencies, "
-          f"2 workers: {study:6.1f} s ({1e3 * study / samples:.2f} ms/sample)   "
-          f"(load {_load()})")
+    for workers in (1, 2):
+        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                          dashboard_address=":0", silence_logs=40) as cluster:
+            t0 = time.perf_counter()
+            result = run_study(damper, variations, settings,
+                               scheduler=cluster.scheduler_address)
+            study = time.perf_counter() - t0
+        print(f"tolerance study, {samples} samples x {settings.frequency_hz.size} frequencies, "
+              f"{workers} worker(s): {study:6.1f} s ({1e3 * study / samples:.2f} ms/sample)   "
+              f"(load {_load()})")
     subset = 200
     t0 = time.perf_counter()
     for row in result.values[:subset]:
@@ -126,8 +128,10 @@ def main() -> int:
     parser.add_argument("--samples", type=int, default=10_000)
     args = parser.parse_args()
     print(f"cores: {os.cpu_count()}")
-    bench_batch(args.diagnoses)
-    bench_study(args.samples)
+    if args.diagnoses:
+        bench_batch(args.diagnoses)
+    if args.samples:
+        bench_study(args.samples)
     return 0
 
 

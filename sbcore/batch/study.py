@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
+from ..fe import arm_block
 from ..model import Damper
 from ..parameters import get_parameter, parameter_names, with_parameters
 from ..response import natural_frequencies, population_response_for
@@ -211,12 +212,27 @@ def peak(y: np.ndarray, f: np.ndarray, *, log: bool = True) -> tuple[np.ndarray,
     return value, f[k] + delta * df
 
 
+def _natural_frequencies(damper: Damper) -> np.ndarray:
+    """Undamped natural frequencies [Hz], ascending.
+
+    With a rigid clamp the arms do not interact: the frequencies are those of each arm
+    alone, EI times the eigenvalues of its unit-stiffness block — the block the population
+    response uses too (cached), so each variant is eigen-solved once.  A pitching clamp
+    couples the arms: the assembled system is solved.
+    """
+    if damper.clamp.pitching:
+        return natural_frequencies(damper)
+    w2 = np.concatenate([a.cable.bending_stiffness_Nm2 * arm_block(damper, i).eig_unit
+                         for i, a in enumerate(damper.arms)])
+    return np.sort(np.sqrt(np.clip(w2, 0.0, None))) / (2 * np.pi)
+
+
 def evaluate_population(damper: Damper, names: Sequence[str], values: np.ndarray,
                         frequency_hz: np.ndarray, velocities_m_s: Sequence[float],
                         modes: int) -> PopulationFigures:
     """The figures of the P variants ``values`` (P, k) of ``damper`` (one Dask task).
 
-    Natural frequencies by eigen-solution of each variant; transmissibility and clamp
+    Natural frequencies from each variant's eigen-solution; transmissibility and clamp
     impedance Z = F/v0 by the population response in sub-chunks of :data:`SUB_CHUNK`;
     dissipated power P(f) = 1/2 Re(Z) v0^2 at each clamp velocity amplitude v0 [W].
     """
@@ -227,7 +243,7 @@ def evaluate_population(damper: Damper, names: Sequence[str], values: np.ndarray
     fn = np.full((P, modes), np.nan)
     for p in range(P):
         d = with_parameters(damper, dict(zip(names, V[p], strict=True))) if names else damper
-        w = natural_frequencies(d)
+        w = _natural_frequencies(d)
         fn[p, :min(modes, w.size)] = w[:modes]
     sensors = [s.name for s in damper.sensors]
     T = {s: np.empty((P, n), np.float32) for s in sensors}

@@ -51,7 +51,7 @@ def test_figures_equal_an_independent_per_sample_computation(cluster):
     for p in (0, 23):
         d = with_parameters(FULL, dict(zip(r.names, r.values[p], strict=True)))
         np.testing.assert_allclose(r.figures.natural_frequency_hz[p], natural_frequencies(d)[:4],
-                                   rtol=1e-12)
+                                   rtol=1e-10)  # the assembled eigenproblem, not the arms'
         resp = frequency_response(d, f, method="direct")  # the assembled solve, not modal
         for s in ("acc1", "acc2"):
             np.testing.assert_allclose(r.figures.transmissibility[s][p],
@@ -76,6 +76,19 @@ def test_peak_refinement_is_exact_for_a_gaussian_in_log_magnitude():
     value, where = peak(y, f)
     np.testing.assert_allclose(where, centres, atol=1e-12)
     np.testing.assert_allclose(value, [2.0, 3.0, 4.0], rtol=1e-12)
+
+
+def test_a_pitching_clamp_couples_the_arms_in_the_natural_frequencies(cluster):
+    from tests.core.models import asymmetric
+
+    model = asymmetric(pitching=40.0)
+    r = run_study(model, [parse_variation("large.mass_kg=uniform(0.7,0.9)")],
+                  StudySettings(6, seed=2, chunk=3, frequency_hz=np.linspace(5, 80, 76)),
+                  scheduler=cluster.scheduler_address)
+    for p in range(6):
+        d = with_parameters(model, {"large.mass_kg": float(r.values[p, 0])})
+        np.testing.assert_allclose(r.figures.natural_frequency_hz[p], natural_frequencies(d)[:4],
+                                   rtol=1e-12)
 
 
 def test_a_study_is_reproducible_whatever_the_split(cluster):
