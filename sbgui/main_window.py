@@ -12,9 +12,11 @@ from PySide6.QtGui import QAction, QKeySequence
 from PySide6.QtWidgets import (
     QDockWidget,
     QFileDialog,
+    QLabel,
     QMainWindow,
     QMessageBox,
     QTabWidget,
+    QVBoxLayout,
     QWidget,
 )
 
@@ -92,7 +94,10 @@ class MainWindow(QMainWindow):
         self.project: Project = project
         self.setAcceptDrops(True)
         self.resize(1400, 860)
+        self.settings = self.recent._settings  # noqa: SLF001 (one QSettings per window)
+        self._build_guidance()
         self._build_menus()
+        self._build_toolbar()
         self._autosave_timer = QTimer(self)
         self._autosave_timer.setInterval(AUTOSAVE_MS)
         self._autosave_timer.timeout.connect(self.autosave_now)
@@ -119,9 +124,20 @@ class MainWindow(QMainWindow):
             self.tabs.setTabToolTip(index, page.tooltip)
         # not in PAGES: the Batch page is not rebuilt per project (a running batch goes on)
         self.tabs.addTab(self._batch_page(), "Batch")
-        self.setCentralWidget(self.tabs)
+        central = QWidget()
+        column = QVBoxLayout(central)
+        column.setContentsMargins(4, 2, 4, 0)
+        column.setSpacing(2)
+        column.addWidget(self.guidance)
+        column.addWidget(self.tabs)
+        self.guidance.setParent(central)
+        self.setCentralWidget(central)
         if old is not None:
             old.deleteLater()
+        for event in (project.recordings_changed, project.fits_changed,
+                      project.diagnosis_changed):
+            event.connect(self._update_guidance)
+        self._update_guidance()
         self.recordings_panel = RecordingsPanel(project)
         self.recordings_panel.files_requested.connect(self.open_recordings)
         dock = getattr(self, "recordings_dock", None)
@@ -193,6 +209,111 @@ class MainWindow(QMainWindow):
                                         QKeySequence.StandardKey.Undo)
         self.redo_action = self._action(edit, "&Redo", lambda: self.project.redo(),
                                         QKeySequence.StandardKey.Redo)
+
+        view = bar.addMenu("&View")
+        self.guidance_action = self._action(view, "Show the &workflow guide",
+                                            lambda on: self.show_guidance(on))
+        self.guidance_action.setCheckable(True)
+        jobs = bar.addMenu("&Run")
+        self.run_action = self._action(jobs, "&Run the current page's job", self.run_current,
+                                       QKeySequence("Ctrl+Return"))
+        self.run_action.setToolTip("Start the fit (Fit page) or the diagnosis (Diagnosis "
+                                   "page) — Ctrl+Enter")
+        self.cancel_action = self._action(jobs, "&Cancel the running jobs", self.cancel_jobs,
+                                          QKeySequence(Qt.Key.Key_Escape))
+        self.cancel_action.setToolTip("Cancel the running fit or diagnosis; the best so far "
+                                      "is kept — Esc")
+        help_menu = bar.addMenu("&Help")
+        self.help_action = self._action(help_menu, "sbgui &help", self.show_help,
+                                        QKeySequence(Qt.Key.Key_F1))
+        self._action(help_menu, "&Getting started (workflow guide)",
+                     lambda: self.show_guidance(True))
+        self._action(help_menu, "&About sbgui", self.show_about)
+
+    def _build_toolbar(self) -> None:
+        from .style import icon
+
+        bar = self.addToolBar("Main")
+        bar.setObjectName("main_toolbar")
+        bar.setMovable(False)
+        for name, text, tip, slot in (
+                ("open", "Open", "Open a project (Ctrl+O)", self._open_dialog),
+                ("save", "Save", "Save the project (Ctrl+S)", self.save),
+                ("recordings", "Recordings", "Open recordings (Ctrl+R)",
+                 self._recordings_dialog),
+                ("run", "Run", "Run the current page's job: fit or diagnosis (Ctrl+Enter)",
+                 self.run_current),
+                ("cancel", "Cancel", "Cancel the running jobs, keeping the best so far (Esc)",
+                 self.cancel_jobs),
+                ("report", "Report", "Export a PDF report", lambda: self._export("pdf")),
+                ("help", "Help", "Help (F1)", self.show_help)):
+            action = bar.addAction(icon(name), text)
+            action.setObjectName(f"toolbar_{name}")
+            action.setToolTip(tip)
+            action.triggered.connect(slot)
+
+    # --- guidance, help, jobs --------------------------------------------------------
+    def _build_guidance(self) -> None:
+        self.guidance = QLabel()
+        self.guidance.setObjectName("workflow_guidance")
+        self.guidance.setProperty("role", "guidance")
+        self.guidance.setStyleSheet("background: #e3f2fd; border: 1px solid #90caf9; "
+                                    "padding: 3px 8px; color: #0d47a1;")
+        self.guidance.setToolTip("The workflow: model → recordings → fit → diagnose. Hide it "
+                                 "with View → Show the workflow guide")
+        first_start = not bool(self.settings.value("guidance_seen", False, type=bool))
+        self.guidance.setVisible(first_start)
+        if first_start:
+            self.settings.setValue("guidance_seen", True)
+
+    def show_guidance(self, on: bool) -> None:
+        self.guidance.setVisible(on)
+        self.guidance_action.setChecked(on)
+        self._update_guidance()
+
+    def _update_guidance(self) -> None:
+        from .components.workflow import next_hint
+
+        self.guidance.setText(next_hint(self.project))
+        if hasattr(self, "guidance_action"):
+            self.guidance_action.setChecked(self.guidance.isVisible())
+
+    def run_current(self) -> None:
+        """Start the job of the page shown (fit or diagnosis)."""
+        page = self.tabs.currentWidget()
+        if page is self.fit_panel:
+            self.fit_panel.start_fit()
+        elif page is self.diagnosis_panel:
+            self.diagnosis_panel.run()
+        else:
+            self.statusBar().showMessage("Ctrl+Enter runs the fit on the Fit page and the "
+                                         "diagnosis on the Diagnosis page", 5000)
+
+    def cancel_jobs(self) -> None:
+        """Esc: cancel the running fit and diagnosis (the best so far is kept)."""
+        cancelled = False
+        if self.fit_panel.running:
+            self.fit_panel.cancel()
+            cancelled = True
+        if self.diagnosis_panel.running:
+            self.diagnosis_panel.cancel()
+            cancelled = True
+        if cancelled:
+            self.statusBar().showMessage("cancelling… (the best so far is kept)", 4000)
+
+    def show_help(self) -> None:
+        from .panels.help import HelpDialog
+
+        self.help_dialog = HelpDialog(self)
+        self.help_dialog.show()
+
+    def show_about(self) -> None:
+        from .panels.help import about_text
+
+        self.about_box = QMessageBox(QMessageBox.Icon.Information, "About sbgui",
+                                     about_text(), QMessageBox.StandardButton.Ok, self)
+        self.about_box.setObjectName("about_dialog")
+        self.about_box.open()
 
     def _fill_recent(self) -> None:
         self.recent_menu.clear()

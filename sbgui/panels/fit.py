@@ -35,6 +35,7 @@ from sbcore.errors import InputError
 
 from ..components.decimal_input import parse_decimal
 from ..components.eta import format_duration, progress_text
+from ..components.provenance import unit_of
 from ..components.fit_setup import FitParameterRow, GASettings
 from ..components.results import FitRecord
 from ..project import Project
@@ -45,6 +46,7 @@ from .plots import TEXT_COLOR, ResponsePlots, style_plot
 __all__ = ["FitPanel", "PARAMETER_COLUMNS"]
 
 PARAMETER_COLUMNS = ("parameter", "value", "lower", "upper", "free", "per recording")
+RESULT_COLUMNS = ("parameter", "unit", "value", "± standard error")
 DRAW_INTERVAL_MS = 150
 PREVIEW_INTERVAL_MS = 600
 
@@ -110,9 +112,9 @@ class FitPanel(QWidget):
         buttons.addWidget(self.start_button)
         buttons.addWidget(self.cancel_button)
 
-        self.results = QTableWidget(0, 3)
+        self.results = QTableWidget(0, len(RESULT_COLUMNS))
         self.results.setObjectName("fit_results")
-        self.results.setHorizontalHeaderLabels(("parameter", "value", "standard error"))
+        self.results.setHorizontalHeaderLabels(RESULT_COLUMNS)
         self.results.verticalHeader().setVisible(False)
         self.results.setEditTriggers(QAbstractItemView.EditTrigger.NoEditTriggers)
         self.results.horizontalHeader().setSectionResizeMode(
@@ -383,7 +385,8 @@ class FitPanel(QWidget):
         self.results.setRowCount(len(record.parameters))
         for i, (name, value) in enumerate(record.parameters.items()):
             se = record.standard_errors.get(name, math.nan)
-            cells = (name, f"{value:.6g}", "—" if not math.isfinite(se) else f"± {se:.3g}")
+            cells = (name, unit_of(name), f"{value:.6g}",
+                     "not estimated" if not math.isfinite(se) else f"± {se:.3g}")
             for col, text in enumerate(cells):
                 self.results.setItem(i, col, QTableWidgetItem(text))
         paper = "" if not math.isfinite(record.paper_error) else \

@@ -134,6 +134,10 @@ class NumberField(QWidget):
     def eventFilter(self, obj, event) -> bool:  # noqa: N802
         from PySide6.QtCore import QEvent
 
+        if obj is self.edit and event.type() == QEvent.Type.ShortcutOverride \
+                and event.key() == Qt.Key.Key_Escape:
+            event.accept()  # Esc restores this field (not the window's Cancel shortcut)
+            return True
         if obj is self.edit and event.type() == QEvent.Type.KeyPress:
             key = event.key()
             if key == Qt.Key.Key_Escape:

@@ -44,7 +44,8 @@ def test_short_fit_reports_progress_and_results(make_window, fit_project, qtbot)
     assert record.parameters["large.bending_stiffness_Nm2"] == pytest.approx(1.9, rel=0.05)
     assert 0 < record.standard_errors["large.bending_stiffness_Nm2"] < 0.1
     assert panel.results.rowCount() == 2
-    assert panel.results.item(0, 2).text().startswith("±")
+    assert panel.results.item(0, 3).text().startswith("±")
+    assert panel.results.item(0, 1).text() == "N m²"  # units in the result table
     g, c = panel.convergence_curve.getData()
     assert len(g) >= 2 and c[-1] <= c[0]
     panel.apply_button.click()
