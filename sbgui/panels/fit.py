@@ -35,8 +35,8 @@ from sbcore.errors import InputError
 
 from ..components.decimal_input import parse_decimal
 from ..components.eta import format_duration, progress_text
-from ..components.provenance import unit_of
 from ..components.fit_setup import FitParameterRow, GASettings
+from ..components.provenance import unit_of
 from ..components.results import FitRecord
 from ..project import Project
 from ..workers import FitJob, FitUpdate, start
