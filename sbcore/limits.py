@@ -13,6 +13,8 @@ limit                  what                             default    environment v
 ``frequency_points``   frequencies of one response      1000000    ``SBCORE_MAX_FREQUENCY_POINTS``
 ``file_mib``           size of one input file [MiB]     512        ``SBCORE_MAX_FILE_MIB``
 ``model_file_mib``     size of one model file [MiB]     16         ``SBCORE_MAX_MODEL_FILE_MIB``
+``samples``            samples of a tolerance study     10000000   ``SBCORE_MAX_SAMPLES``
+``workers``            local worker processes           256        ``SBCORE_MAX_WORKERS``
 =====================  ===============================  =========  ===========================
 
 In a program, :func:`override` changes them for a block (``with limits.override(elements=
@@ -45,7 +47,8 @@ MIN_POSITIVE = 1e-15
 _ENV = {"elements": "SBCORE_MAX_ELEMENTS", "population": "SBCORE_MAX_POPULATION",
         "generations": "SBCORE_MAX_GENERATIONS",
         "frequency_points": "SBCORE_MAX_FREQUENCY_POINTS", "file_mib": "SBCORE_MAX_FILE_MIB",
-        "model_file_mib": "SBCORE_MAX_MODEL_FILE_MIB"}
+        "model_file_mib": "SBCORE_MAX_MODEL_FILE_MIB", "samples": "SBCORE_MAX_SAMPLES",
+        "workers": "SBCORE_MAX_WORKERS"}
 
 
 @dataclass(frozen=True)
@@ -66,6 +69,10 @@ class Limits:
         Size of one recording file [MiB].
     model_file_mib : float
         Size of one model file [MiB].
+    samples : int
+        Samples of a tolerance study (``sbcore study --samples``).
+    workers : int
+        Local worker processes of a batch run or study (``--workers``).
     """
 
     elements: int = 1000
@@ -74,6 +81,8 @@ class Limits:
     frequency_points: int = 1_000_000
     file_mib: float = 512.0
     model_file_mib: float = 16.0
+    samples: int = 10_000_000
+    workers: int = 256
 
 
 _override: Limits | None = None

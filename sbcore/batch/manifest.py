@@ -230,6 +230,10 @@ def parse_manifest_rows(rows: Sequence[tuple[int, Mapping[str, Any]]], source: s
 
 
 def _read_text(path: Path) -> str:
+    from ..limits import check_input_file
+
+    if path.exists():  # a FIFO or device is refused unopened; size within the limit
+        check_input_file(path, model=True, error=ManifestError)
     try:
         return path.read_text(encoding="utf-8-sig")
     except FileNotFoundError:
@@ -284,6 +288,10 @@ def _json_rows(text: str, source: str) -> list[tuple[int, dict[str, Any]]]:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
         raise ManifestError(f"not valid JSON ({exc.msg})", file=source, line=exc.lineno) from None
+    except RecursionError:
+        raise ManifestError("not valid JSON here: nested too deeply", file=source) from None
+    except ValueError as exc:  # an integer of more than 4300 digits
+        raise ManifestError(f"not valid JSON here: {str(exc)[:120]}", file=source) from None
     if isinstance(data, dict):
         fmt = data.get("format", "sbcore-batch/1")
         if fmt != "sbcore-batch/1":

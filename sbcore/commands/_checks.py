@@ -14,7 +14,8 @@ from ..atomic import check_writable
 from ..errors import InputError
 from ..model import Damper
 
-__all__ = ["check_bounds", "check_counts", "check_outputs", "check_values", "finite"]
+__all__ = ["check_bounds", "check_counts", "check_output_folder", "check_outputs",
+           "check_values", "finite"]
 
 
 def check_outputs(outputs: Mapping[str, str | None]) -> None:
@@ -39,13 +40,41 @@ def finite(value: float, option: str, *, positive: bool = False) -> float:
 
 
 def check_counts(*, population: int | None = None, generations: int | None = None,
-                 frequency_points: int | None = None) -> None:
-    """Refuse counts above the resource limits (:mod:`sbcore.limits`)."""
+                 frequency_points: int | None = None, samples: int | None = None,
+                 workers: int | None = None) -> None:
+    """Refuse counts below 1 or above the resource limits (:mod:`sbcore.limits`)."""
     for value, name, option in ((population, "population", "--population"),
                                 (generations, "generations", "--generations"),
-                                (frequency_points, "frequency_points", "--points")):
-        if value is not None:
-            limits.check_count(value, name, option)
+                                (frequency_points, "frequency_points", "--points"),
+                                (samples, "samples", "--samples"),
+                                (workers, "workers", "--workers")):
+        if value is None:
+            continue
+        if value < (0 if name == "generations" else 1):
+            raise InputError(f"{option} must be at least {0 if name == 'generations' else 1}, "
+                             f"got {value}")
+        limits.check_count(value, name, option)
+
+
+def check_output_folder(path: str, option: str = "--out") -> None:
+    """Check that the output folder ``path`` exists as a folder or can be created."""
+    import os
+    from pathlib import Path
+
+    if not path.strip():
+        raise InputError(f"{option} needs a folder name")
+    p = Path(path)
+    if p.exists():
+        if not p.is_dir():
+            raise InputError(f"{option} names a file, not a folder", file=path)
+        if not os.access(p, os.W_OK | os.X_OK):
+            raise InputError(f"{option}: no permission to write in the folder", file=path)
+        return
+    parent = p.resolve().parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+        raise InputError(f"{option}: the folder cannot be created in {parent}", file=path)
 
 
 def _valid_at(damper: Damper, values: Mapping[str, float], what: str) -> None:

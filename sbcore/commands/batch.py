@@ -39,7 +39,10 @@ def run(args: argparse.Namespace) -> int:
     """Load the manifest, run it, print one line per failed job and the counts."""
     from ..batch import BatchResult, batch_iter, load_manifest
     from ..batch.progress import ProgressBar
+    from ._checks import check_counts, check_output_folder
 
+    check_output_folder(args.out)
+    check_counts(workers=args.workers)
     manifest = load_manifest(args.manifest)
     bar = None if args.quiet else ProgressBar(sys.stderr)
     result = None

@@ -56,7 +56,16 @@ def run(args: argparse.Namespace) -> int:
     from ..batch.study_report import statistics, write_study
     from ..errors import InputError
     from ..modelfile import load_damper
+    from ._checks import check_counts, check_output_folder, finite
 
+    check_output_folder(args.out)
+    check_counts(samples=args.samples, workers=args.workers, frequency_points=args.points)
+    if args.chunk < 1 or args.modes < 1:
+        raise InputError("--chunk and --modes must be at least 1")
+    finite(args.f_min, "--f-min", positive=True)
+    finite(args.f_max, "--f-max", positive=True)
+    for v in args.velocity or ():
+        finite(v, "--velocity", positive=True)
     variations = [parse_variation(t) for t in args.vary]
     if not (0 < args.f_min < args.f_max) or args.points < 3:
         raise InputError("need 0 < --f-min < --f-max and --points >= 3")

@@ -470,6 +470,50 @@ def _newer_commands(folder: Path, model: str, out_dir: Path,
              ("characteristic", shaker, "--report", str(out_dir / "c.pdf"), "--table",
               str(out_dir))),
     ]
+    cases += _batch_and_study(folder, model, out_dir, recordings)
+    return cases
+
+
+def _batch_and_study(folder: Path, model: str, out_dir: Path,
+                     recordings: dict[str, str]) -> list[Case]:
+    """Hostile cases of ``batch`` and ``study`` (all refused before any cluster starts)."""
+    deep = folder / "manifest_deep.json"
+    deep.write_text("[" * 100_000 + "]" * 100_000)
+    digits = folder / "manifest_digits.json"
+    digits.write_text('{"jobs": [' + "9" * 5000 + "]}")
+    good = folder / "good.csv"
+    cases = [Case(f"batch manifest {n}", ("batch", p, "--out", str(out_dir / "b"), "--quiet"))
+             for n, p in {"deep": str(deep), "digits": str(digits),
+                          "fifo": recordings["fifo_json"], "dev_zero": recordings["dev_zero"],
+                          "missing": recordings["missing"]}.items()]
+    cases += [
+        Case("batch out is a file", ("batch", str(deep), "--out", str(good), "--quiet")),
+        Case("batch out under a file", ("batch", str(deep), "--out", str(good) + "/b")),
+        Case("batch workers 100000", ("batch", str(deep), "--out", str(out_dir / "b"),
+                                      "--workers", "100000")),
+        Case("batch workers 0", ("batch", str(deep), "--out", str(out_dir / "b"),
+                                 "--workers", "0")),
+    ]
+    study = ("study", model, "--vary", "large.bending_stiffness_Nm2=normal(1.9,0.1)",
+             "--out", str(out_dir / "s"), "--quiet", "--no-plots")
+    for label, extra in {
+        "samples 1e12": ("--samples", "1000000000000"), "samples 0": ("--samples", "0"),
+        "samples -5": ("--samples", "-5"),
+        "workers 100000": ("--samples", "10", "--workers", "100000"),
+        "f-max inf": ("--samples", "10", "--f-max", "inf"),
+        "f-min nan": ("--samples", "10", "--f-min", "nan"),
+        "points 1e9": ("--samples", "10", "--points", "1000000000"),
+        "chunk 0": ("--samples", "10", "--chunk", "0"),
+        "velocity nan": ("--samples", "10", "--velocity", "nan"),
+        "velocity -1": ("--samples", "10", "--velocity", "-1"),
+        "out is a file": ("--samples", "10", "--out", str(good)),
+    }.items():
+        cases.append(Case(f"study {label}", (*study, *extra)))
+    for special in ("fifo_json", "dev_zero", "missing", "folder"):
+        cases.append(Case(f"study model {special}",
+                          ("study", recordings[special], "--vary",
+                           "large.bending_stiffness_Nm2=normal(1.9,0.1)", "--samples", "10",
+                           "--out", str(out_dir / "s"), "--quiet")))
     return cases
 
 
