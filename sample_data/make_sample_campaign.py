@@ -35,15 +35,8 @@ from sbcore.hbm.damper import StrandFriction
 from sbcore.modelfile import damper_to_dict, load_damper, write_json_atomic
 from sbcore.parameters import with_parameters
 from sbcore.recordings import save_steppedsine
-from sbcore.synthetic import (
-    CamTest,
-    Noise,
-    ShakerTest,
-    Truth,
-    simulate,
-    time_histories,
-    write_timehistory_csv,
-)
+from sbcore.recordings.timewriter import write_timehistory_csv
+from sbcore.testing import CamTest, Noise, ShakerTest, Truth, simulate, time_histories
 
 HERE = Path(__file__).resolve().parent
 ECCENTRICITIES_MM = (0.25, 0.5, 0.75, 1.25, 1.5)

@@ -1,7 +1,7 @@
 """sbcore — Stockbridge damper engine: FE model, linear response, harmonic balance,
 genetic-algorithm fitting and missing-physics diagnosis.  Pure numpy/scipy/pandas; no Qt.
 
-The public names of ``spec/api.md`` are resolved lazily so that ``import sbcore`` stays
+The public names of ``docs/dev/contracts.md`` are resolved lazily so that ``import sbcore`` stays
 light and each subpackage loads only when used.
 """
 
@@ -72,7 +72,7 @@ _EXPORTS: dict[str, str] = {
 }
 
 _SUBMODULES = {"hbm", "fe", "response", "model", "modelfile", "parameters", "recordings",
-               "fitting", "diagnosis", "synthetic", "errors", "nonlinear", "atomic",
+               "fitting", "diagnosis", "testing", "errors", "nonlinear", "atomic",
                "quality", "compare"}
 
 __all__ = sorted([*_EXPORTS, "hbm", "__version__"])

@@ -1,7 +1,7 @@
 """Frozen dataclasses describing a Stockbridge damper (``sbcore-damper/1``).
 
 Attribute names follow the JSON keys of the model file, units included, so that the
-parameter names of ``spec/formats.md`` (``large.bending_stiffness_Nm2``) address an
+parameter names of ``docs/formats.md`` (``large.bending_stiffness_Nm2``) address an
 attribute directly.  Variants are made with :func:`dataclasses.replace` or
 :func:`sbcore.parameters.with_parameters`.
 

@@ -1,4 +1,4 @@
-"""Model parameters addressed by name, as in ``spec/formats.md`` section 3.
+"""Model parameters addressed by name, as in ``docs/formats.md``.
 
 Names: ``<arm>.bending_stiffness_Nm2``, ``<arm>.eta`` (constant law) or
 ``<arm>.eta_i_rad_s`` (inverse-frequency law), ``<arm>.mass_kg``, ``<arm>.cg_offset_m``,

@@ -374,7 +374,7 @@ def population_response_for(
     damper : Damper
         The base model.
     names : sequence of str
-        k parameter names (``spec/formats.md`` section 3).
+        k parameter names (``docs/formats.md``).
     values : array_like (P, k)
         Their values per member, in the units of the names.
     freqs_hz : array_like (n,)

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from sbcore.atomic import write_json_atomic
-from sbcore.errors import InputError, RecordingError
+from sbcore.errors import InputError
 from sbcore.model import Damper
 from sbcore.modelfile import damper_to_dict, load_damper
 
@@ -39,6 +39,8 @@ __all__ = [
 ]
 
 PROJECT_FORMAT = "sbgui-project/1"
+#: :data:`sbcore.recordings.anyfile.RECORDING_SUFFIXES` (not imported here: the
+#: recordings package loads pandas, which the window's start does not need)
 RECORDING_SUFFIXES = (".csv", ".txt", ".uff", ".unv", ".tdms")
 #: most recordings a project may reference
 MAX_RECORDINGS = 1000
@@ -68,17 +70,7 @@ def load_recording(path: str | os.PathLike[str], damper: Damper | None = None
     """
     from sbcore import recordings  # lazy: the recordings package is heavy (pandas)
 
-    p = Path(path)
-    if not p.exists():
-        raise RecordingError("no such file or folder", file=str(p))
-    if p.is_file() and p.suffix.lower() not in RECORDING_SUFFIXES:
-        raise RecordingError(f"unknown recording type {p.suffix!r} (expected one of "
-                             f"{', '.join(RECORDING_SUFFIXES)} or a folder of time "
-                             "histories)", file=str(p))
-    try:
-        return recordings.load_recording_with_quality(p, damper)
-    except UnicodeDecodeError as err:
-        raise RecordingError(f"not a text file ({err.reason})", file=str(p)) from err
+    return recordings.load_recording_with_quality(Path(path), damper)
 
 
 @dataclass(frozen=True)
@@ -296,7 +288,7 @@ class Project:
 
     @property
     def recording_labels(self) -> tuple[str, ...]:
-        from sbcore.fitting.objective import recording_labels
+        from sbcore.fitting.problem import recording_labels
 
         return recording_labels([r.recording for r in self._recordings])
 

@@ -1,5 +1,8 @@
-"""``sbcore diagnose MODEL.json DATA.csv [...] --report REPORT.json [--curves CURVES.csv]
+"""``sbcore diagnose MODEL.json DATA [...] --report REPORT.json [--curves CURVES.csv]
 [--seed N]``: locate where the model and the recordings disagree and what is missing.
+
+DATA is any recording the GUI opens (stepped-sine CSV, UFF, time-history CSV file or
+folder, TDMS), through :func:`sbcore.recordings.load_recording`.
 
 Bad input (model, recordings, seed) raises :class:`~sbcore.errors.InputError`, which the
 command line turns into exit 2.  Progress goes to stderr.
@@ -22,7 +25,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "physics the model leaves out (friction, cubic stiffness, damping law, "
                     "sensor mass, clamp compliance, missing arm) and report.")
     p.add_argument("model", metavar="MODEL.json", help="damper model (sbcore-damper/1)")
-    p.add_argument("data", nargs="+", metavar="DATA.csv", help="stepped-sine recordings")
+    p.add_argument("data", nargs="+", metavar="DATA",
+                   help="recordings: stepped-sine CSV, UFF, or time histories (CSV file, "
+                        "folder, TDMS)")
     p.add_argument("--report", required=True, metavar="REPORT.json", help="report to write")
     p.add_argument("--curves", metavar="CURVES.csv", help="data/baseline/best curves to write")
     p.add_argument("--seed", type=int, default=None, metavar="N", help="random seed")
@@ -43,7 +48,7 @@ def run(args: argparse.Namespace) -> int:
     from ..diagnosis import Diagnosis, DiagnosisOptions, diagnose_iter
     from ..errors import InputError
     from ..modelfile import load_damper
-    from ..recordings import load_steppedsine
+    from ..recordings import load_recording
 
     if args.seed is not None and args.seed < 0:
         raise InputError(f"--seed must be a non-negative integer, got {args.seed}")
@@ -64,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
                  generations=getattr(args, "generations", None))
     check_outputs({"--report": args.report, "--curves": args.curves})
     damper = load_damper(args.model)
-    recordings = [load_steppedsine(Path(f), damper) for f in args.data]
+    recordings = [load_recording(Path(f), damper) for f in args.data]
     result = None
     for item in diagnose_iter(damper, recordings, seed=args.seed, options=options):
         if isinstance(item, Diagnosis):

@@ -1,5 +1,10 @@
-"""``sbcore fit MODEL.json DATA.csv [DATA.csv ...] --out RESULT.json [--free NAME=LO:HI ...]
+"""``sbcore fit MODEL.json DATA [DATA ...] --out RESULT.json [--free NAME=LO:HI ...]
 [--seed N]``: identify model parameters (genetic algorithm, then least-squares polish).
+
+DATA is any recording the GUI opens: a stepped-sine CSV, a UFF file, or time histories
+(a CSV file, a folder of them, a TDMS file), through :func:`sbcore.recordings.load_recording`.
+The residual weights are each channel's noise estimated from the recordings, as in
+``sbcore diagnose`` (``--noise`` fixes them instead).
 
 Extra options: per-recording parameters, fixed and tied parameters, the objective, a
 parameter table per recording (the paper's Table 1 form) and the per-eccentricity
@@ -25,7 +30,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "then local least-squares polish). Default free set: every cable's "
                     "bending stiffness and damping coefficient.")
     p.add_argument("model", metavar="MODEL.json", help="damper model (sbcore-damper/1)")
-    p.add_argument("data", nargs="+", metavar="DATA.csv", help="stepped-sine recording(s)")
+    p.add_argument("data", nargs="+", metavar="DATA",
+                   help="recording(s): stepped-sine CSV, UFF, or time histories (CSV file, "
+                        "folder, TDMS)")
     p.add_argument("--out", required=True, metavar="RESULT.json", help="result (sbcore-fit/1)")
     p.add_argument("--free", action="append", default=[], metavar="NAME=LO:HI",
                    help="free parameter with bounds (repeatable; NAME alone: default bounds); "
@@ -42,11 +49,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         "paper: mean absolute transmissibility error around resonance")
     p.add_argument("--nonlinear", action="store_true",
                    help="use the harmonic-balance model (describing function); nonlinear "
-                        "parameters <arm>.cubic_k3_N_m3, <arm>.friction_slip_force_N, "
+                        "parameters <arm>.cubic_k3_N_per_m3, <arm>.friction_slip_force_N, "
                         "<arm>.strand_slip_fraction, <arm>.strand_slip_curvature_per_m; without "
-                        "any in --free, every arm's cubic_k3_N_m3 and friction_slip_force_N "
+                        "any in --free, every arm's cubic_k3_N_per_m3 and friction_slip_force_N "
                         "are added")
     p.add_argument("--no-force", action="store_true", help="ignore recorded force channels")
+    p.add_argument("--noise", metavar="REL:DEG",
+                   help="fixed residual weights: relative magnitude and phase [deg] noise "
+                        "of every channel (default: estimated from the recordings)")
     p.add_argument("--band", metavar="LO:HI", help="fit only steps in this frequency band [Hz]")
     p.add_argument("--population", type=int, default=None, help="GA population size")
     p.add_argument("--generations", type=int, default=None, help="maximum GA generations")
@@ -84,17 +94,31 @@ def _band(text: str | None) -> tuple[float, float] | None:
     return band
 
 
+def _noise(text: str | None) -> object:
+    from ..fitting import NoiseModel
+
+    if text is None:
+        return None
+    rel, sep, deg = text.partition(":")
+    try:
+        if sep:
+            return NoiseModel(float(rel), float(deg))
+    except ValueError:
+        pass
+    raise InputError(f"--noise {text!r}: expected REL:DEG with positive numbers, e.g. 0.02:1")
+
+
 def run(args: argparse.Namespace) -> int:
     from ..fitting import FitOptions, FitParameter, FitProgress, Fitter, parse_free_option
     from ..fitting.workflow import paper_table, result_table, write_curves_csv
     from ..modelfile import load_damper
-    from ..recordings import load_steppedsine
+    from ..recordings import load_recording
     from ._checks import check_bounds, check_counts, check_outputs, check_values
 
     check_outputs({"--out": args.out, "--table": args.table, "--curves": args.curves})
     check_counts(population=args.population, generations=args.generations)
     damper = load_damper(args.model)
-    recordings = [load_steppedsine(Path(f), damper) for f in args.data]
+    recordings = [load_recording(Path(f), damper) for f in args.data]
     free = [parse_free_option(t) for t in args.free] or None
     if args.nonlinear:
         from ..fitting.nonlinear import default_nonlinear_free
@@ -132,7 +156,7 @@ def run(args: argparse.Namespace) -> int:
                   objective=args.objective,
                   model="harmonic_balance" if args.nonlinear else "linear",
                   use_force=not args.no_force, frequency_range_hz=_band(args.band),
-                  options=options)
+                  noise=_noise(args.noise), options=options)
 
     def show(p: FitProgress) -> None:
         if args.quiet:
@@ -149,9 +173,8 @@ def run(args: argparse.Namespace) -> int:
     if not args.quiet:
         print(f"fit: wrote {args.out} (cost {result.cost:.6g}, {result.evaluations} "
               f"evaluations, {result.time_s:.2f} s, seed {result.seed})", file=sys.stderr)
-    if result.nonconverged_points:
-        print(f"fit: warning: {result.nonconverged_points} step(s) of the harmonic balance did "
-              "not converge at the result (penalised in the fit)", file=sys.stderr)
+    for warning in result.warnings:
+        print(f"fit: warning: {warning}", file=sys.stderr)
     if args.per_eccentricity:
         if not args.quiet:
             print("fit: fitting each eccentricity separately", file=sys.stderr)

@@ -3,28 +3,24 @@
 >>> d = sbcore.diagnose(damper, recordings, seed=1)     # doctest: +SKIP
 >>> d.verdict, d.best.fit.values                         # doctest: +SKIP
 
-Stages: noise estimated from the recordings (:mod:`.noise`); the baseline fit (every
-cable's bending stiffness and damping coefficient, shared by all recordings); the
-localisation of the mismatch (:mod:`.localise`); one model extension per catalogue effect
-(:mod:`.effects`), fitted with the GA fitting engine on top of the baseline; the decision
-by BIC, held-out prediction and false-alarm guards (:mod:`.select`); the explanation
-(:mod:`.explain`) and the report files (:mod:`.report`).  See ``docs/diagnosis.md``.
+Stages (:mod:`.ladder`): noise estimated from the recordings (:mod:`.campaign`); the
+baseline fit (every cable's bending stiffness and damping coefficient, shared by all
+recordings); the localisation of the mismatch (:mod:`.evidence`); one model extension per
+catalogue effect (:mod:`.effects`), fitted on top of the baseline by the one fitting
+engine (:mod:`.fits` -> :func:`sbcore.fitting.solve`); the decision by BIC, held-out
+prediction and false-alarm guards, every threshold named in one place (:mod:`.decide`);
+the explanation (:mod:`.explain`) and the report files (:mod:`.report`).  See
+``docs/diagnosis.md``.
 """
 
 from __future__ import annotations
 
-from .effects.base import EFFECT_IDS, Hypothesis
-from .localise import Localisation, Mismatch
-from .run import (
-    Diagnoser,
-    Diagnosis,
-    DiagnosisOptions,
-    DiagnosisProgress,
-    diagnose,
-    diagnose_iter,
-    fit_error,
-)
-from .select import CandidateResult, Decision, Generalisation
+from .decide import CandidateResult, Decision, Generalisation
+from .effects.base import EFFECT_IDS, Effect, Evidence, Hypothesis
+from .evidence import Localisation, Mismatch, fit_error
+from .fits import FittedModel
+from .ladder import Diagnoser, DiagnosisOptions, DiagnosisProgress, diagnose, diagnose_iter
+from .result import Diagnosis
 
 __all__ = [
     "EFFECT_IDS",
@@ -34,6 +30,9 @@ __all__ = [
     "Diagnosis",
     "DiagnosisOptions",
     "DiagnosisProgress",
+    "Effect",
+    "Evidence",
+    "FittedModel",
     "Generalisation",
     "Hypothesis",
     "Localisation",

@@ -1,47 +1,36 @@
-"""The recordings of one diagnosis, their channels and noise, and the model evaluator.
+"""The recordings of one diagnosis, their channels and noise.
 
 A *campaign* is the set of stepped-sine recordings the model is confronted with.  Each
 channel (sensor transmissibility, or clamp force per base acceleration) of each
-recording gets its own noise level estimated from the data (:mod:`.noise`); the
-residual weights of every fit in the diagnosis are these fixed noise levels, so that the
-sum of squared weighted residuals is a chi-square and models can be compared.
-
-Sensor calibration: each channel of each recording may carry a small unknown gain and
-phase error (a calibration error of the accelerometer or force cell).  The evaluator
-:class:`CalibratedEvaluator` profiles it out: it scales every model channel by the
-complex factor that minimises the log residual of that channel, bounded to
-:data:`MAX_GAIN_REL` in magnitude and :data:`MAX_GAIN_PHASE_DEG` in phase, so that a
-calibration error cannot be mistaken for missing physics (and missing physics, which is
-frequency dependent, cannot be absorbed by it).
+recording gets its own noise level estimated from the data
+(:func:`sbcore.fitting.problem.estimate_channel_noise`); the residual weights of every
+fit in the diagnosis are these noise levels, so that the sum of squared weighted
+residuals is a chi-square and models can be compared.  Each fit of the diagnosis is a
+:class:`sbcore.fitting.Problem` over the campaign's channels with a bounded calibration
+factor per channel profiled out (:mod:`sbcore.fitting.problem`).
 """
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..fitting.objective import ChannelData, LinearEvaluator, ModelEvaluator, build_channels
-from ..fitting.objective import recording_labels as _recording_labels
+from ..fitting.problem import (
+    FORCE,
+    ChannelData,
+    build_channels,
+    estimate_channel_noise,
+    recording_labels,
+    with_noise,
+)
 from ..model import Damper
-from ..quality import ChannelNoise, pooled_noise
+from ..quality import ChannelNoise
 from ..recordings import SteppedSine
 
-__all__ = [
-    "FORCE",
-    "MAX_GAIN_PHASE_DEG",
-    "MAX_GAIN_REL",
-    "CalibratedEvaluator",
-    "Campaign",
-    "make_campaign",
-]
-
-FORCE = "force"
-#: bound of the per-channel calibration gain (relative magnitude)
-MAX_GAIN_REL = 0.03
-#: bound of the per-channel calibration phase [deg]
-MAX_GAIN_PHASE_DEG = 1.5
+__all__ = ["FORCE", "Campaign", "make_campaign"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -82,10 +71,7 @@ class Campaign:
 
     def with_noise(self, noise: Sequence[ChannelNoise]) -> Campaign:
         """The campaign re-weighted with new noise levels (one per channel entry)."""
-        chans = tuple(ChannelData(c.recording, c.channel, c.rows, c.frequency_hz, c.data,
-                                  n.magnitude_rel, n.phase_rad, c.band)
-                      for c, n in zip(self.channels, noise, strict=True))
-        return replace(self, channels=chans, noise=tuple(noise))
+        return replace(self, channels=with_noise(self.channels, noise), noise=tuple(noise))
 
     def groups(self) -> dict[tuple[str, str], list[int]]:
         """Channel entries sharing one noise level: (channel, test kind) -> indices."""
@@ -101,18 +87,11 @@ class Campaign:
 
     def rows_subset(self, masks: Sequence[np.ndarray]) -> Campaign:
         """The campaign with each channel restricted to the rows where ``masks[i]`` holds."""
-        chans = []
-        for c, m in zip(self.channels, masks, strict=True):
-            m = np.asarray(m, dtype=bool)
-            chans.append(ChannelData(c.recording, c.channel, c.rows[m], c.frequency_hz[m],
-                                     c.data[m], c.sigma_magnitude, c.sigma_phase_rad,
-                                     c.band[m]))
-        return replace(self, channels=tuple(chans))
+        return replace(self, channels=tuple(c.restricted(m) for c, m in
+                                            zip(self.channels, masks, strict=True)))
 
 
 def _label(rec: SteppedSine, fallback: str) -> str:
-    import os
-
     return os.path.basename(rec.source) if rec.source else fallback
 
 
@@ -129,74 +108,10 @@ def make_campaign(damper: Damper, recordings: Sequence[SteppedSine]) -> Campaign
     """
     recs = tuple(recordings)
     base = build_channels(damper, recs, use_force=True)
-    groups: dict[tuple[str, str], list[int]] = {}
-    for i, c in enumerate(base):
-        groups.setdefault((c.channel, recs[c.recording].test), []).append(i)
-    pooled: dict[int, ChannelNoise] = {}
-    for members in groups.values():
-        n = pooled_noise([(base[i].frequency_hz, base[i].data) for i in members])
-        pooled.update(dict.fromkeys(members, n))
-    chans, noise = [], []
-    for i, c in enumerate(base):
-        n = pooled[i]
-        chans.append(ChannelData(c.recording, c.channel, c.rows, c.frequency_hz, c.data,
-                                 n.magnitude_rel, n.phase_rad, c.band))
-        noise.append(n)
-    raw = _recording_labels(recs)
-    labels = []
+    noise = estimate_channel_noise(base, recs)
+    raw = recording_labels(recs)
+    labels: list[str] = []
     for i, r in enumerate(recs):
         lab = _label(r, raw[i])
         labels.append(lab if lab not in labels else f"{lab}#{i}")
-    return Campaign(recs, tuple(labels), tuple(chans), tuple(noise))
-
-
-def _profile_gain(model: np.ndarray, data: np.ndarray) -> np.ndarray:
-    """Bounded complex log-gain per population member, (P,) for model (P, n), data (n,)."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        z = np.log(data[None] / model)
-    ok = np.isfinite(z)
-    g = np.sum(np.where(ok, z, 0.0), axis=1) / np.maximum(np.sum(ok, axis=1), 1)
-    gr = np.clip(g.real, -MAX_GAIN_REL, MAX_GAIN_REL)
-    lim = np.deg2rad(MAX_GAIN_PHASE_DEG)
-    gi = np.clip(g.imag, -lim, lim)
-    return gr + 1j * gi
-
-
-@dataclass(frozen=True)
-class CalibratedEvaluator:
-    """A model evaluator that profiles out a bounded calibration factor per channel.
-
-    Parameters
-    ----------
-    inner : ModelEvaluator
-        The model (linear by default, or a harmonic-balance evaluator).
-    enabled : bool
-        ``False`` passes the inner evaluator's channels unchanged.
-    """
-
-    inner: ModelEvaluator = field(default_factory=LinearEvaluator)
-    enabled: bool = True
-
-    @property
-    def name(self) -> str:
-        return getattr(self.inner, "name", "model")
-
-    def __call__(
-        self, dampers: Sequence[Sequence[Damper]], recordings: Sequence[SteppedSine]
-    ) -> list[dict[str, np.ndarray]]:
-        out = self.inner(dampers, recordings)
-        if not self.enabled:
-            return out
-        cal = []
-        for rec, chans in zip(recordings, out, strict=True):
-            base = np.asarray(rec.base_acc_amp_m_s2, dtype=float)
-            new = {}
-            for name, m in chans.items():
-                raw = rec.force if name == FORCE else rec.channels.get(name)
-                if raw is None:
-                    new[name] = m
-                    continue
-                data = np.asarray(raw, dtype=complex) / base
-                new[name] = m * np.exp(_profile_gain(m, data))[:, None]
-            cal.append(new)
-        return cal
+    return Campaign(recs, tuple(labels), with_noise(base, noise), noise)

@@ -6,9 +6,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .estimate import FitOutcome
-from .localise import Localisation, Mismatch
-from .select import CandidateResult, Decision
+from .decide import CandidateResult, Decision
+from .evidence import Localisation, Mismatch
+from .fits import FittedModel
 
 __all__ = ["explain", "describe_parameters"]
 
@@ -33,7 +33,10 @@ def describe_parameters(c: CandidateResult) -> str:
     for name in c.hypothesis.own:
         v = c.fit.values.get(name, float("nan"))
         se = c.fit.standard_errors.get(name, float("nan"))
-        unc = f" +/- {_num(se)}" if np.isfinite(se) else " (uncertainty not identifiable)"
+        if name in c.fit.result.at_bound:
+            unc = " (at bound — not identified)"
+        else:
+            unc = f" +/- {_num(se)}" if np.isfinite(se) else " (uncertainty not identifiable)"
         parts.append(f"{name} = {_num(v)}{unc}")
     for key, word in c.hypothesis.words.items():
         parts.append(f"{key} = {word}")
@@ -56,10 +59,14 @@ def _summaries(regions: Sequence[Mismatch]) -> list[str]:
     return out
 
 
-def explain(baseline: FitOutcome, baseline_error: float, candidates: Sequence[CandidateResult],
+def explain(baseline: FittedModel, baseline_error: float, candidates: Sequence[CandidateResult],
             decision: Decision, loc: Localisation) -> str:
     """A paragraph for the engineer."""
     out = []
+    if not decision.judged:
+        return (f"Verdict: too little data to judge — {decision.reason}. No missing physics "
+                f"is reported, and none is ruled out: record more frequency steps (or "
+                f"channels) and diagnose again.")
     regions = [m for m in loc.mismatches]
     out.append(f"The baseline model (cable bending stiffness and damping fitted to all "
                f"recordings) misses the data by {100 * baseline_error:.1f} % (rms relative "

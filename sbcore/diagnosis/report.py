@@ -1,7 +1,8 @@
-"""REPORT.json (``sbcore-diagnosis/1``) and CURVES.csv of spec/formats.md section 3.
+"""REPORT.json (``sbcore-diagnosis/1``) and CURVES.csv (docs/formats.md, "Diagnosis report").
 
-Both are written atomically through :mod:`sbcore.atomic` (mode from the umask).
-Non-finite numbers become JSON ``null``.
+Free functions of a :class:`~.result.Diagnosis`; both files are written by
+:mod:`sbcore.atomic` (temporary file in the same folder, then rename; the mode the
+user's umask gives).  Non-finite numbers become JSON ``null``.
 """
 
 from __future__ import annotations
@@ -16,11 +17,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..atomic import write_text_atomic
-from .campaign import FORCE
+from ..fitting.problem import FORCE
 
 if TYPE_CHECKING:
-    from .run import Diagnosis
-    from .select import CandidateResult
+    from .decide import CandidateResult
+    from .result import Diagnosis
 
 __all__ = ["FORMAT", "CURVE_COLUMNS", "report_dict", "write_curves", "write_report"]
 
@@ -49,6 +50,7 @@ def _candidate(c: CandidateResult) -> dict[str, Any]:
         "delta_bic": _num(c.delta_bic),
         "reduced_chi2": _num(c.fit.reduced_chi2),
         "time_s": _num(c.fit.time_s),
+        "at_bound": list(c.fit.result.at_bound),
     }
     g = c.generalisation
     if g is not None:
@@ -75,7 +77,9 @@ def report_dict(d: Diagnosis) -> dict[str, Any]:
             "error": _num(d.baseline_error),
             "bic": _num(d.baseline.bic),
             "reduced_chi2": _num(d.baseline.reduced_chi2),
+            "points_per_parameter": _num(d.baseline.result.points_per_parameter),
         },
+        "judged": d.decision.judged,
         "best": best,
         "candidates": [_candidate(c) for c in d.candidates],
         "mismatch": [
@@ -121,7 +125,7 @@ def curve_rows(d: Diagnosis) -> list[tuple[Any, ...]]:
 
 
 def write_curves(d: Diagnosis, path: str | os.PathLike[str]) -> None:
-    """Write CURVES.csv atomically (long format, spec/formats.md section 3)."""
+    """Write CURVES.csv atomically (long format, docs/formats.md)."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(CURVE_COLUMNS)

@@ -1,103 +1,76 @@
-"""Running a fit: genetic search, least-squares polish, covariance, result.
+"""Fitting a model to recordings: the problem from the user's words, then :func:`solve`.
 
-:class:`Fitter` is the iterable job (for the GUI's worker thread); :func:`fit` runs it
-to the end; :func:`fit_iter` yields its progress and finally the :class:`FitResult`.
+:func:`make_problem` turns a model, recordings and a parameter specification into a
+:class:`~sbcore.fitting.problem.Problem`; :class:`Fitter` is the iterable job over
+:func:`~sbcore.fitting.solve.solve` (for the GUI's worker thread); :func:`fit` runs it to
+the end; :func:`fit_iter` yields its progress and finally the :class:`FitResult`.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import replace
 from typing import TYPE_CHECKING
-
-import numpy as np
 
 from ..errors import InputError
 from ..model import Damper
-from .ga import GeneticSolver
-from .objective import (
-    DEFAULT_NOISE,
-    LinearEvaluator,
-    ModelEvaluator,
+from .problem import (
+    HarmonicBalance,
     NoiseModel,
-    Objective,
     ObjectiveKind,
+    Problem,
     build_channels,
     recording_labels,
 )
-from .polish import covariance, jacobian, polish
 from .result import FitProgress, FitResult
-from .spec import FreeSpec, ParameterLayout, resolve_parameters
+from .solve import FitOptions, Solve
+from .spec import FreeSpec, resolve_parameters
 
 if TYPE_CHECKING:
     from ..recordings import SteppedSine
 
-__all__ = ["FitOptions", "Fitter", "fit", "fit_iter", "make_evaluator"]
+__all__ = ["FitOptions", "Fitter", "fit", "fit_iter", "harmonic_balance_of", "make_problem"]
 
 
-@dataclass(frozen=True)
-class FitOptions:
-    """Settings of the search.
 
-    Parameters
-    ----------
-    population : int or None
-        GA population; default ``clip(12 k, 30, 120)`` for k free coordinates.
-    generations : int
-        Maximum GA generations.
-    patience : int
-        GA generations without improvement before it stops early.
-    elitism : int
-        GA individuals carried over unchanged.
-    polish : bool
-        Run the least-squares polish after the GA.
-    reweight : bool
-        ``"log"`` objective: after a first polish, set each channel's weights to its
-        residual RMS (an estimate of its noise) and polish again.
-    max_polish_evaluations : int
-        Residual evaluations allowed per polish.
-    tol : float
-        GA convergence: population cost spread ``std <= tol * |mean|`` or relative
-        improvement below ``tol`` over ``patience`` generations (the polish refines).
-    """
-
-    population: int | None = None
-    generations: int = 60
-    patience: int = 12
-    elitism: int = 2
-    polish: bool = True
-    reweight: bool = True
-    max_polish_evaluations: int = 400
-    tol: float = 1e-3
-
-
-class _Cancelled(Exception):
-    pass
-
-
-def make_evaluator(model: str | ModelEvaluator) -> ModelEvaluator:
-    """``"linear"`` (default), ``"harmonic_balance"`` or an evaluator instance."""
-    if not isinstance(model, str):
+def harmonic_balance_of(model: str | HarmonicBalance | None, damper: Damper
+                        ) -> HarmonicBalance | None:
+    """``"linear"`` -> None, ``"harmonic_balance"`` -> default settings; a model that
+    carries nonlinear elements is always solved by harmonic balance."""
+    if isinstance(model, HarmonicBalance):
         return model
-    if model == "linear":
-        return LinearEvaluator()
+    if model in (None, "linear"):
+        return HarmonicBalance() if damper.nonlinear else None
     if model in ("harmonic_balance", "nonlinear", "hbm"):
-        try:
-            from .nonlinear import HarmonicBalanceEvaluator
-        except ImportError as exc:
-            raise InputError(f"the harmonic-balance model is not available: {exc}") from None
-        return HarmonicBalanceEvaluator()
+        return HarmonicBalance()
     raise InputError(f"unknown model {model!r}; use 'linear' or 'harmonic_balance'")
 
 
-def _seed(seed: int | None) -> int:
-    if seed is None:
-        return int(np.random.SeedSequence().entropy % (2**32))
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise InputError(f"seed must be a non-negative integer, got {seed!r}")
-    return int(seed)
+def make_problem(
+    damper: Damper,
+    recordings: Sequence[SteppedSine],
+    free: FreeSpec = None,
+    *,
+    per_recording: Sequence[str] = (),
+    fixed: Mapping[str, float] | None = None,
+    tied: Mapping[str, str] | None = None,
+    objective: ObjectiveKind = "log",
+    model: str | HarmonicBalance = "linear",
+    channels: Sequence[str] | None = None,
+    use_force: bool = True,
+    frequency_range_hz: tuple[float, float] | None = None,
+    noise: NoiseModel | None = None,
+    calibration: bool = False,
+) -> Problem:
+    """The :class:`Problem` of a fit (parameters as for :func:`fit`)."""
+    recordings = tuple(recordings)
+    labels = recording_labels(recordings)
+    layout = resolve_parameters(damper, free, labels, per_recording=per_recording,
+                                fixed=fixed, tied=tied)
+    hb = harmonic_balance_of(model, damper)
+    chans = build_channels(layout.damper, recordings, channels=channels, use_force=use_force,
+                           frequency_range_hz=frequency_range_hz, noise=noise)
+    return Problem(layout, recordings, chans, objective, hb, calibration)
 
 
 class Fitter:
@@ -114,221 +87,31 @@ class Fitter:
         recordings: Sequence[SteppedSine],
         free: FreeSpec = None,
         *,
-        per_recording: Sequence[str] = (),
-        fixed: Mapping[str, float] | None = None,
-        tied: Mapping[str, str] | None = None,
-        objective: ObjectiveKind = "log",
-        model: str | ModelEvaluator = "linear",
-        channels: Sequence[str] | None = None,
-        use_force: bool = True,
-        frequency_range_hz: tuple[float, float] | None = None,
-        noise: NoiseModel = DEFAULT_NOISE,
         seed: int | None = None,
-        options: FitOptions = FitOptions(),
+        options: FitOptions | None = None,
         callback: Callable[[FitProgress], object] | None = None,
+        **problem: object,
     ) -> None:
-        recordings = tuple(recordings)
-        labels = recording_labels(recordings)
-        self.layout: ParameterLayout = resolve_parameters(
-            damper, free, labels, per_recording=per_recording, fixed=fixed, tied=tied
-        )
-        chans = build_channels(
-            self.layout.damper, recordings, channels=channels, use_force=use_force,
-            frequency_range_hz=frequency_range_hz, noise=noise,
-        )
-        if model == "linear" and damper.nonlinear:
-            model = "harmonic_balance"  # the model carries nonlinear elements: solve them
-        evaluator = make_evaluator(model)
-        from .nonlinear import HarmonicBalanceEvaluator
-
-        if isinstance(evaluator, HarmonicBalanceEvaluator) and evaluator.cancel is None:
-            # cancel within one harmonic-balance sweep, not after a whole generation
-            evaluator = dataclasses.replace(evaluator, cancel=lambda: self._stop)
-        if self.layout.has_nonlinear and isinstance(evaluator, LinearEvaluator):
-            raise InputError("nonlinear parameters need the harmonic-balance model "
-                             "(model='harmonic_balance', sbcore fit --nonlinear)")
-        self.objective = Objective(self.layout, recordings, chans, objective, evaluator)
-        self.options = options
-        self.seed = _seed(seed)
+        self.problem = make_problem(damper, recordings, free, **problem)  # type: ignore[arg-type]
+        self.layout = self.problem.layout
+        self.options = options or FitOptions()
+        self._job: Solve = Solve(self.problem, (), self.options, seed=seed)
+        self.seed = self._job.seed
         self._callback = callback
-        self._stop = False
-        self._result: FitResult | None = None
-        self._evaluations = 0
-        self._best_z: np.ndarray = self.layout.start()
-        self._best_cost = np.inf
-        self._generation = 0
-        self._history: list[float] = []
-        self._t0 = 0.0
 
-    # -- control -------------------------------------------------------------------
     def stop(self) -> None:
         """Cancel: the job ends soon and keeps the best parameters so far."""
-        self._stop = True
+        self._job.stop()
 
     @property
     def result(self) -> FitResult:
-        if self._result is None:
-            raise RuntimeError("the fit has not finished; iterate it first")
-        return self._result
+        return self._job.result
 
-    # -- evaluation wrappers (count, cancel) ----------------------------------------
-    def _x(self, Z: np.ndarray) -> np.ndarray:
-        return self.layout.to_physical(Z)
-
-    def _cost(self, Z: np.ndarray) -> np.ndarray:
-        self._evaluations += Z.shape[0]
-        return self.objective.cost(self._x(Z))
-
-    def _residual_fn(self, obj: Objective) -> Callable[[np.ndarray], np.ndarray]:
-        def res(Z: np.ndarray) -> np.ndarray:
-            if self._stop:
-                raise _Cancelled
-            Z = np.atleast_2d(Z)
-            self._evaluations += Z.shape[0]
-            r = obj.residuals(self._x(Z))
-            c = np.mean(r * r, axis=1)
-            j = int(np.argmin(c))
-            if obj is self.objective and self.objective.kind == "log" and c[j] < self._best_cost:
-                self._best_cost, self._best_z = float(c[j]), Z[j].copy()
-            return r
-
-        return res
-
-    def _progress(self, stage: str) -> FitProgress:
-        p = FitProgress(stage, self._generation, float(self._best_cost),
-                        self.layout.labelled(self._x(self._best_z)), self._evaluations,
-                        time.perf_counter() - self._t0)
-        if self._callback is not None and self._callback(p):
-            self._stop = True
-        return p
-
-    # -- the job ---------------------------------------------------------------------
     def __iter__(self) -> Iterator[FitProgress]:
-        from .nonlinear import EvaluationCancelled
-
-        self._t0 = time.perf_counter()
-        k = self.layout.size
-        o = self.options
-        pop = o.population if o.population is not None else int(np.clip(12 * k, 30, 120))
-        bounds = self.layout.search_bounds()
-        solver = GeneticSolver(
-            self._cost, bounds, population=pop, generations=o.generations,
-            elitism=o.elitism, patience=o.patience, tol=o.tol, x0=self.layout.start(),
-            rng=self.seed,
-        )
-        try:
-            for g in solver:
-                self._generation = g.generation
-                self._best_z, self._best_cost = g.best_x, g.best_cost
-                self._history.append(g.best_cost)
-                yield self._progress("ga")
-                if self._stop:
-                    solver.stop()
-        except EvaluationCancelled:
-            pass  # cancelled inside a generation: the best of the last one is kept
-        z = self._best_z
-        obj = self.objective
-        if o.polish and not self._stop:
-            try:
-                z = polish(self._residual_fn(obj), z, bounds,
-                           max_evaluations=o.max_polish_evaluations).z
-                self._best_z = z
-                self._best_cost = float(obj.cost(self._x(z[None]))[0])
-                self._evaluations += 1
-                yield self._progress("polish")
-                if obj.kind == "log" and o.reweight and not self._stop:
-                    obj = obj.reweighted(self._x(z))
-                    z = polish(self._residual_fn(obj), z, bounds,
-                               max_evaluations=o.max_polish_evaluations).z
-                    self._best_z = z
-                    self._best_cost = float(self.objective.cost(self._x(z[None]))[0])
-                    self._evaluations += 1
-                    yield self._progress("polish")
-            except (_Cancelled, EvaluationCancelled):
-                z = self._best_z
-        self._result = self._finish(z, obj)
-        yield self._progress("done")
-
-    def _finish(self, z: np.ndarray, obj: Objective) -> FitResult:
-        layout = self.layout
-        x = self._x(z)
-        if self._stop and getattr(obj.evaluator, "cancel", None) is not None:
-            return self._cancelled_result(x)
-        # standard errors always from the weighted log residuals (reweighted at x)
-        log_obj = obj if obj.kind == "log" else Objective(
-            layout, obj.recordings, obj.channels, "log", obj.evaluator).reweighted(x)
-
-        def res(Z: np.ndarray) -> np.ndarray:
-            return log_obj.weighted_log_residuals(self._x(np.atleast_2d(Z)))
-
-        r0 = res(z[None])[0]
-        J = jacobian(res, z, layout.search_bounds())
-        self._evaluations += 1 + 2 * z.size
-        cov = covariance(J, float(r0 @ r0))
-        se_phys = np.where(layout.log_mask, x * cov.standard_errors, cov.standard_errors)
-        cost = float(self.objective.cost(x[None])[0])
-        bad = getattr(self.objective.evaluator, "last_nonconverged", None)
-        nonconverged = int(np.sum(bad)) if bad is not None and np.size(bad) else 0
-        try:
-            paper = float(Objective(layout, obj.recordings, obj.channels, "paper",
-                                    obj.evaluator).cost(x[None])[0])
-        except InputError:
-            paper = float("nan")
-        self._evaluations += 2
-        rec_dampers = tuple(layout.damper_for(x, r) for r in range(len(layout.recording_labels)))
-        return FitResult(
-            parameters=layout.labelled(x),
-            standard_errors=dict(zip(layout.labels, map(float, se_phys), strict=True)),
-            correlation_names=layout.labels,
-            correlations=cov.correlations,
-            cost=cost,
-            objective=self.objective.kind,
-            model=self.objective.evaluator.name,
-            paper_error=paper,
-            evaluations=self._evaluations,
-            generations=self._generation,
-            time_s=time.perf_counter() - self._t0,
-            seed=self.seed,
-            cancelled=self._stop,
-            damper=rec_dampers[0],
-            recording_labels=layout.recording_labels,
-            recording_dampers=rec_dampers,
-            n_residuals=int(r0.size),
-            residual_variance=cov.residual_variance,
-            history=tuple(self._history),
-            nonconverged_points=nonconverged,
-        )
-
-    def _cancelled_result(self, x: np.ndarray) -> FitResult:
-        """A cancelled harmonic-balance fit ends now: its best parameters and cost, no
-        standard errors (they would cost 2k + 1 more sweeps per recording, seconds, and
-        the point is not an optimum) and no paper error."""
-        layout = self.layout
-        k = len(layout.labels)
-        nan = float("nan")
-        rec_dampers = tuple(layout.damper_for(x, r) for r in range(len(layout.recording_labels)))
-        return FitResult(
-            parameters=layout.labelled(x),
-            standard_errors=dict.fromkeys(layout.labels, nan),
-            correlation_names=layout.labels,
-            correlations=np.full((k, k), nan),
-            cost=float(self._best_cost),
-            objective=self.objective.kind,
-            model=self.objective.evaluator.name,
-            paper_error=nan,
-            evaluations=self._evaluations,
-            generations=self._generation,
-            time_s=time.perf_counter() - self._t0,
-            seed=self.seed,
-            cancelled=True,
-            damper=rec_dampers[0],
-            recording_labels=layout.recording_labels,
-            recording_dampers=rec_dampers,
-            n_residuals=0,
-            residual_variance=nan,
-            history=tuple(self._history),
-            nonconverged_points=0,
-        )
+        for p in self._job:
+            if self._callback is not None and self._callback(p):
+                self._job.stop()
+            yield p
 
 
 def fit_iter(
@@ -353,11 +136,11 @@ def fit(
     fixed: Mapping[str, float] | None = None,
     tied: Mapping[str, str] | None = None,
     objective: ObjectiveKind = "log",
-    model: str | ModelEvaluator = "linear",
+    model: str | HarmonicBalance = "linear",
     channels: Sequence[str] | None = None,
     use_force: bool = True,
     frequency_range_hz: tuple[float, float] | None = None,
-    noise: NoiseModel = DEFAULT_NOISE,
+    noise: NoiseModel | None = None,
     seed: int | None = None,
     population: int | None = None,
     generations: int | None = None,
@@ -388,15 +171,19 @@ def fit(
         Parameters held equal to another.
     objective : {"log", "paper"}
         Weighted log-magnitude + phase least squares, or the paper's error.
-    model : {"linear", "harmonic_balance"} or ModelEvaluator
+    model : {"linear", "harmonic_balance"} or HarmonicBalance
+        The model; a damper with nonlinear elements is always solved by harmonic
+        balance.
     channels : sequence of str, optional
         Sensor names (and ``"force"``) to fit; default all recorded.
     use_force : bool
         Fit recorded force (impedance) channels.
     frequency_range_hz : (float, float), optional
         Fit only steps in this band [Hz].
-    noise : NoiseModel
-        Noise standard deviations (residual weights).
+    noise : NoiseModel or None
+        Fixed noise standard deviations (residual weights); default: every channel's
+        noise estimated from the recordings (:func:`sbcore.quality.pooled_noise`), the
+        weights of ``sbcore diagnose`` too.
     seed : int, optional
         Random seed; ``None`` draws one (recorded in the result).
     population, generations : int, optional
@@ -422,8 +209,6 @@ def fit(
         changes["population"] = population
     if generations is not None:
         changes["generations"] = generations
-    from dataclasses import replace
-
     opts = replace(opts, **changes)  # type: ignore[arg-type]
     job = Fitter(
         damper, recordings, free, per_recording=per_recording, fixed=fixed, tied=tied,

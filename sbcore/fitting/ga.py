@@ -139,7 +139,7 @@ def sbx_crossover(
     beta = np.where(u <= 0.5, (2.0 * u) ** (1.0 / (eta + 1.0)),
                     (0.5 / (1.0 - u)) ** (1.0 / (eta + 1.0)))
     gene = rng.random(a.shape) < 0.5
-    pair = (rng.random(a.shape[0]) < probability)[:, None]
+    pair = np.asarray(rng.random(a.shape[0]) < probability)[:, None]
     beta = np.where(gene & pair, beta, 1.0)
     mid, half = 0.5 * (a + b), 0.5 * (b - a)
     return mid - beta * half, mid + beta * half

@@ -1,14 +1,15 @@
-"""Harmonic-balance model evaluator: fitting nonlinear damper coefficients.
+"""The harmonic-balance model of a fitting problem: nonlinear damper coefficients.
 
-:class:`HarmonicBalanceEvaluator` is a :class:`~sbcore.fitting.objective.ModelEvaluator`
-(and a layout evaluator) that computes each population member's response by
-:func:`sbcore.hbm.damper.nonlinear_frequency_response`, one sweep per member and
+:func:`harmonic_balance_channels` is the batch evaluation of a
+:class:`~sbcore.fitting.problem.Problem` whose model is
+:class:`~sbcore.fitting.problem.HarmonicBalance`: each population member's response by
+:func:`sbcore.hbm.damper.nonlinear_frequency_response`, one sweep per distinct member and
 recording, at the recording's *measured* base acceleration (cam or shaker) and in its
 sweep order (each step starts from the previous step's solution).
 
 Nonlinear parameters (per arm, :data:`sbcore.fitting.spec.NONLINEAR_KEYS`):
 
-``<arm>.cubic_k3_N_m3``
+``<arm>.cubic_k3_N_per_m3``
     The paper's beta (eqs. 15/19): cubic spring ``f = k3 v^3`` on the deflection of the
     weight's attachment node relative to the clamp [N/m^3]
     (:class:`~sbcore.hbm.damper.CubicStiffness`).
@@ -26,14 +27,13 @@ whose nonlinear coefficients are all 0 is the linear fit.
 Speed: one harmonic (describing function) by default; members whose damper parameters
 coincide share one :class:`~sbcore.model.Damper` (and the FE blocks are cached by
 :func:`sbcore.fe.arm_block`); only the steps the objective uses are solved.  Steps where
-Newton did not converge are returned as NaN, which the objective penalises, and are
-counted in :attr:`HarmonicBalanceEvaluator.last_nonconverged`.
+Newton did not converge are returned as NaN and counted; the problem's one rule for
+non-finite values (:data:`sbcore.fitting.problem.NONFINITE_RESIDUAL`) penalises them.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -51,19 +51,21 @@ from .spec import NONLINEAR_KEYS, FitParameter, ParameterLayout, is_nonlinear_na
 
 if TYPE_CHECKING:
     from ..recordings import SteppedSine
+    from .problem import HarmonicBalance
 
 __all__ = [
-    "HarmonicBalanceEvaluator",
+    "EvaluationCancelled",
+    "harmonic_balance_channels",
     "default_nonlinear_free",
     "nonlinear_elements",
     "population_nonlinear_response",
-    "EvaluationCancelled",
 ]
 
 FORCE = "force"
 
 
-def nonlinear_elements(damper: Damper, values: Mapping[str, float]) -> tuple[Nonlinearity, ...]:
+def nonlinear_elements(damper: Damper, values: Mapping[str, float], *,
+                       strand_spread: Sequence[float] = (1.0,)) -> tuple[Nonlinearity, ...]:
     """The :mod:`sbcore.hbm.damper` elements of nonlinear parameter ``values``.
 
     Parameters
@@ -72,11 +74,14 @@ def nonlinear_elements(damper: Damper, values: Mapping[str, float]) -> tuple[Non
         The model (its arm names).
     values : mapping str -> float
         Nonlinear parameter name -> value; unlisted ones are 0.
+    strand_spread : sequence of float
+        Slip-curvature thresholds of the strand friction's sliders relative to
+        ``<arm>.strand_slip_curvature_per_m`` (:class:`~.problem.HarmonicBalance`).
 
     Returns
     -------
     tuple
-        Per arm, in order: :class:`CubicStiffness` when ``cubic_k3_N_m3 != 0``,
+        Per arm, in order: :class:`CubicStiffness` when ``cubic_k3_N_per_m3 != 0``,
         :class:`FrictionDamping` when ``friction_slip_force_N > 0``,
         :class:`StrandFriction` when ``strand_slip_fraction > 0``.
 
@@ -94,7 +99,7 @@ def nonlinear_elements(damper: Damper, values: Mapping[str, float]) -> tuple[Non
         def get(key: str, arm: str = a.name) -> float:
             return float(values.get(f"{arm}.{key}", 0.0))
 
-        k3, fs = get("cubic_k3_N_m3"), get("friction_slip_force_N")
+        k3, fs = get("cubic_k3_N_per_m3"), get("friction_slip_force_N")
         alpha, kappa = get("strand_slip_fraction"), get("strand_slip_curvature_per_m")
         if fs < 0 or kappa < 0 or not 0 <= alpha <= 1:
             raise InputError(f"arm {a.name!r}: slip force and curvature must be >= 0 and the "
@@ -104,14 +109,16 @@ def nonlinear_elements(damper: Damper, values: Mapping[str, float]) -> tuple[Non
         if fs > 0:
             out.append(FrictionDamping(a.name, fs))
         if alpha > 0:
-            out.append(StrandFriction(a.name, alpha, kappa))
+            spread = tuple(float(f) for f in strand_spread)
+            out.append(StrandFriction(a.name, alpha, kappa if spread == (1.0,)
+                                      else tuple(kappa * f for f in spread)))
     return tuple(out)
 
 
 def default_nonlinear_free(damper: Damper) -> list[FitParameter]:
     """The paper's nonlinear parameters of every arm with default bounds.
 
-    ``<arm>.cubic_k3_N_m3`` (beta) within +/- ``k_tip / (0.75 (1 mm)^2)``, the cubic
+    ``<arm>.cubic_k3_N_per_m3`` (beta) within +/- ``k_tip / (0.75 (1 mm)^2)``, the cubic
     coefficient that doubles the arm's cantilever tip stiffness ``k_tip = 3 EI / L^3`` at
     1 mm deflection, and ``<arm>.friction_slip_force_N`` (gamma) within 0..1 N.
     """
@@ -119,128 +126,69 @@ def default_nonlinear_free(damper: Damper) -> list[FitParameter]:
     for a in damper.arms:
         k_tip = 3 * a.cable.bending_stiffness_Nm2 / a.cable.length_m**3
         b = k_tip / (0.75 * 1e-6)
-        out.append(FitParameter(f"{a.name}.cubic_k3_N_m3", -b, b, value=0.0))
+        out.append(FitParameter(f"{a.name}.cubic_k3_N_per_m3", -b, b, value=0.0))
         out.append(FitParameter(f"{a.name}.friction_slip_force_N", 0.0, 1.0, value=0.0))
     return out
 
 
 class EvaluationCancelled(Exception):
-    """A population evaluation stopped early because its job was cancelled (the fitter
+    """A population evaluation stopped early because its job was cancelled (the solver
     catches it and keeps the best parameters so far)."""
 
 
-@dataclass(frozen=True)
-class HarmonicBalanceEvaluator:
-    """Damper response by harmonic balance, with nonlinear coefficients as parameters.
+def harmonic_balance_channels(
+    layout: ParameterLayout,
+    X: np.ndarray,
+    recordings: Sequence[SteppedSine],
+    rows: Sequence[np.ndarray | None],
+    settings: HarmonicBalance,
+    cancel: Callable[[], bool] | None = None,
+) -> tuple[list[dict[str, np.ndarray]], np.ndarray]:
+    """The harmonic-balance model of a population: the batch evaluation of a problem.
 
     Parameters
     ----------
-    harmonics : int
-        Harmonics of the balance; 1 (default) is the describing function of the paper.
-    tol : float
-        Newton tolerance on the relative residual ``||R|| / ||F||``.
-    max_iter : int
-        Newton iterations per step.
-    nonlinear : mapping str -> float
-        Nonlinear parameter values used when called through the plain
-        :class:`~sbcore.fitting.objective.ModelEvaluator` protocol (dampers only) and as
-        defaults under :meth:`evaluate_layout`.
-    samples : int or None
-        AFT time samples per period (engine default: 64 for H = 1); fewer make strand
-        friction (a time march) faster at a small loss of accuracy.
-    name : str
-        Reported as the fit's model kind.
+    layout : ParameterLayout
+    X : numpy.ndarray
+        (P, k) physical parameter vectors of ``layout``.
+    recordings : sequence of SteppedSine
+    rows : sequence of ndarray or None
+        Per recording, the steps to solve (in sweep order); ``None``: the recording is
+        not used (nothing is solved).
+    settings : HarmonicBalance
+    cancel : callable, optional
+        Polled before each member's sweep (0.05-0.5 s each); true raises
+        :class:`EvaluationCancelled`, so a cancelled job ends within one sweep.
+
+    Returns
+    -------
+    channels : list of dict
+        Per recording, channel -> (P, n); NaN at steps not solved or not converged.
+    nonconverged : numpy.ndarray
+        (P,) non-converged steps of each member.
     """
-
-    harmonics: int = 1
-    tol: float = 1e-8
-    max_iter: int = 30
-    nonlinear: Mapping[str, float] = field(default_factory=dict)
-    samples: int | None = None
-    name: str = "harmonic_balance"
-    _stats: dict[str, object] = field(default_factory=dict, repr=False, compare=False)
-    #: polled before each member's sweep; true raises :class:`EvaluationCancelled`
-    cancel: Callable[[], bool] | None = field(default=None, repr=False, compare=False)
-
-    def __post_init__(self) -> None:
-        if int(self.harmonics) < 1:
-            raise InputError("harmonics must be >= 1")
-
-    # -- bookkeeping ---------------------------------------------------------------
-    @property
-    def last_nonconverged(self) -> np.ndarray:
-        """(P,) number of non-converged steps of each member in the last evaluation."""
-        return np.asarray(self._stats.get("nonconverged", np.zeros(0, int)))
-
-    @property
-    def sweeps(self) -> int:
-        """Nonlinear sweeps solved so far (one per member, recording and evaluation)."""
-        return int(self._stats.get("sweeps", 0))  # type: ignore[call-overload]
-
-    # -- evaluation ----------------------------------------------------------------
-    def _solve(
-        self,
-        dampers: Sequence[Damper],
-        elements: Sequence[tuple[Nonlinearity, ...]],
-        rec: SteppedSine,
-        rows: np.ndarray | None,
-        bad: np.ndarray,
-    ) -> dict[str, np.ndarray]:
-        ch, nonconverged, sweeps = population_nonlinear_response(
-            dampers, elements, rec, rows, harmonics=self.harmonics, tol=self.tol,
-            max_iter=self.max_iter, samples=self.samples, cancel=self.cancel)
-        self._stats["sweeps"] = self.sweeps + sweeps
+    X = np.atleast_2d(np.asarray(X, dtype=float))
+    bad = np.zeros(X.shape[0], dtype=int)
+    out = []
+    shared: list[Damper] | None = None
+    for r, rec in enumerate(recordings):
+        if shared is None or layout.has_per_recording:
+            pop = _dampers(layout, X, r)
+            if not layout.has_per_recording:
+                shared = pop
+        else:
+            pop = shared
+        els = [nonlinear_elements(layout.damper, layout.nonlinear_values(x, r),
+                                  strand_spread=settings.strand_spread) for x in X]
+        rr = rows[r] if r < len(rows) else None
+        if rr is None:
+            rr = np.zeros(0, dtype=int)  # no channel uses a step of this recording
+        ch, nonconverged, _ = population_nonlinear_response(
+            pop, els, rec, rr, harmonics=settings.harmonics, tol=settings.tol,
+            max_iter=settings.max_iter, samples=settings.samples, cancel=cancel)
         bad += nonconverged
-        return ch
-
-    def __call__(
-        self, dampers: Sequence[Sequence[Damper]], recordings: Sequence[SteppedSine]
-    ) -> list[dict[str, np.ndarray]]:
-        """Per recording, channel -> (P, n), with the nonlinear values of ``nonlinear``."""
-        out = []
-        P = len(dampers[0]) if dampers else 0
-        bad = np.zeros(P, dtype=int)
-        for pop, rec in zip(dampers, recordings, strict=True):
-            els = [nonlinear_elements(d, self.nonlinear) for d in pop]
-            out.append(self._solve(pop, els, rec, None, bad))
-        self._stats["nonconverged"] = bad
-        return out
-
-    def evaluate_layout(
-        self,
-        layout: ParameterLayout,
-        X: np.ndarray,
-        recordings: Sequence[SteppedSine],
-        rows: Sequence[np.ndarray | None] = (),
-    ) -> list[dict[str, np.ndarray]]:
-        """Per recording, channel -> (P, n) for physical parameter vectors ``X`` (P, k).
-
-        Steps outside ``rows`` (per recording; ``None`` or missing: all) and steps that
-        did not converge are NaN.
-        """
-        X = np.atleast_2d(np.asarray(X, dtype=float))
-        P = X.shape[0]
-        bad = np.zeros(P, dtype=int)
-        out = []
-        shared: list[Damper] | None = None
-        for r, rec in enumerate(recordings):
-            if shared is None or layout.has_per_recording:
-                pop = _dampers(layout, X, r)
-                if not layout.has_per_recording:
-                    shared = pop
-            else:
-                pop = shared
-            els = []
-            for x in X:
-                values = dict(self.nonlinear)
-                values.update(layout.nonlinear_values(x, r))
-                els.append(nonlinear_elements(layout.damper, values))
-            rr = rows[r] if r < len(rows) else None
-            if rr is None and r < len(rows):
-                rr = np.zeros(0, dtype=int)  # the objective uses no step of this recording
-            out.append(self._solve(pop, els, rec, rr, bad))
-        self._stats["nonconverged"] = bad
-        return out
+        out.append(ch)
+    return out, bad
 
 
 def _dampers(layout: ParameterLayout, X: np.ndarray, recording: int) -> list[Damper]:
@@ -286,8 +234,7 @@ def population_nonlinear_response(
     harmonics, tol, max_iter, samples
         Harmonic-balance settings.
     cancel : callable, optional
-        Polled before each member's sweep (0.05-0.5 s each); true raises
-        :class:`EvaluationCancelled`, so a cancelled job ends within one sweep.
+        Polled before each member's sweep; true raises :class:`EvaluationCancelled`.
 
     Returns
     -------

@@ -6,14 +6,17 @@ import math
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..atomic import write_json_atomic
 from ..model import Damper
 
-__all__ = ["FitProgress", "FitResult", "write_json_atomic"]
+if TYPE_CHECKING:
+    from .spec import ParameterLayout
+
+__all__ = ["FitProgress", "FitResult"]
 
 FORMAT = "sbcore-fit/1"
 
@@ -52,11 +55,12 @@ class FitResult:
     Attributes
     ----------
     parameters : mapping str -> float
-        Fitted values by name (``spec/formats.md`` section 3); a per-recording parameter
+        Fitted values by name (``docs/formats.md``); a per-recording parameter
         appears once per recording as ``name[label]``; tied parameters are included.
     standard_errors : mapping str -> float
         One standard error per free coordinate (same keys, tied ones excluded), from
-        the Jacobian and the residual variance; ``inf`` if not identifiable.
+        the Jacobian and the residual variance; ``inf`` if not identifiable, NaN for a
+        coordinate at a bound (:attr:`at_bound`) or without residual degrees of freedom.
     correlation_names : tuple of str
         Order of the rows of ``correlations``.
     correlations : numpy.ndarray
@@ -94,6 +98,24 @@ class FitResult:
     nonconverged_points : int
         Harmonic-balance model: steps at the result where Newton did not converge
         (penalised in the objective; 0 for the linear model).
+    nonfinite_residuals : int
+        Residuals at the result whose model value was not finite (given the penalty of
+        :data:`sbcore.fitting.problem.NONFINITE_RESIDUAL`).
+    rss : float
+        Sum of squared weighted log residuals at the result under the problem's own
+        weights (a chi-square when the weights are the noise).
+    at_bound : tuple of str
+        Free coordinates that ended at a bound of their search range: not identified
+        (their standard error is NaN).
+    points_per_parameter : float
+        Data points (complex steps of all channels) per free coordinate.
+    warnings : tuple of str
+        What limits the result, in words (too little data, parameters at bounds,
+        non-converged steps).
+    layout : ParameterLayout or None
+        The search vector of the fit (to refit or extend it).
+    z : numpy.ndarray or None
+        (k,) the result in search coordinates.
     """
 
     parameters: Mapping[str, float]
@@ -116,6 +138,23 @@ class FitResult:
     residual_variance: float = float("nan")
     history: tuple[float, ...] = field(default=(), repr=False)
     nonconverged_points: int = 0
+    nonfinite_residuals: int = 0
+    rss: float = float("nan")
+    at_bound: tuple[str, ...] = ()
+    points_per_parameter: float = float("nan")
+    warnings: tuple[str, ...] = ()
+    layout: ParameterLayout | None = field(default=None, repr=False)
+    z: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def values(self) -> Mapping[str, float]:
+        """The fitted parameters (:attr:`parameters`)."""
+        return self.parameters
+
+    @property
+    def n_free(self) -> int:
+        """Free coordinates of the fit."""
+        return len(self.correlation_names)
 
     def fitted_damper(self, recording: int | str | None = None) -> Damper:
         """The fitted model, or that of one recording (index or label)."""
@@ -158,6 +197,10 @@ class FitResult:
             "residual_variance": num(self.residual_variance),
             "recordings": list(self.recording_labels),
             "nonconverged_points": int(self.nonconverged_points),
+            "nonfinite_residuals": int(self.nonfinite_residuals),
+            "at_bound": list(self.at_bound),
+            "points_per_parameter": num(self.points_per_parameter),
+            "warnings": list(self.warnings),
         }
 
     def to_json(self, path: str | os.PathLike[str]) -> None:

@@ -1,7 +1,7 @@
 """Which model parameters a fit varies, within which bounds, and how they map to dampers.
 
 A fit is described by a set of :class:`FitParameter`; names are those of
-``spec/formats.md`` section 3 (resolved through :mod:`sbcore.parameters`).  A parameter
+``docs/formats.md`` (resolved through :mod:`sbcore.parameters`).  A parameter
 is *free* (searched within ``[lower, upper]``), *fixed* (held at ``value`` or the model's
 value) or *tied* (always equal to ``ratio`` times another parameter).  A free parameter
 with ``per_recording=True`` gets one value per recording (e.g. the paper's bending
@@ -13,7 +13,7 @@ value itself otherwise, so that relative changes of stiffness or damping are sea
 evenly.
 
 Nonlinear parameters of the harmonic-balance model (:mod:`sbcore.fitting.nonlinear`) are
-addressed the same way, per arm: ``<arm>.cubic_k3_N_m3``, ``<arm>.friction_slip_force_N``,
+addressed the same way, per arm: ``<arm>.cubic_k3_N_per_m3``, ``<arm>.friction_slip_force_N``,
 ``<arm>.strand_slip_fraction`` and ``<arm>.strand_slip_curvature_per_m``
 (:data:`NONLINEAR_KEYS`).  They are not fields of a :class:`~sbcore.model.Damper`: the
 layout keeps them apart (:meth:`ParameterLayout.nonlinear_values`) and their model value
@@ -49,7 +49,7 @@ DAMPING_BOUNDS = {"eta": (1e-3, 1.0), "eta_i_rad_s": (0.05, 60.0)}
 BOUND_FACTOR = 4.0
 #: per-arm nonlinear parameters of the harmonic-balance model (key -> meaning)
 NONLINEAR_KEYS = (
-    "cubic_k3_N_m3",  # paper's beta (eqs. 15/19): cubic spring on the weight node deflection
+    "cubic_k3_N_per_m3",  # paper's beta (eqs. 15/19): cubic spring on the weight node deflection
     "friction_slip_force_N",  # paper's gamma (eq. 21): Coulomb slip force, weight node
     "strand_slip_fraction",  # strand friction: fraction of EI carried by the sliders (0..1)
     "strand_slip_curvature_per_m",  # strand friction: slip curvature threshold [1/m]
@@ -89,7 +89,7 @@ class FitParameter:
     Parameters
     ----------
     name : str
-        A name of ``spec/formats.md`` section 3, e.g. ``"large.bending_stiffness_Nm2"``.
+        A name of ``docs/formats.md``, e.g. ``"large.bending_stiffness_Nm2"``.
     lower, upper : float or None
         Search bounds in the parameter's unit; ``None`` takes :func:`default_bounds`.
     free : bool
@@ -102,6 +102,10 @@ class FitParameter:
         Start value (free) or held value (fixed); ``None`` takes the model's value.
     ratio : float
         Factor of a tie.
+    scale : float
+        Unit of the search coordinate of a parameter searched in linear space (lower
+        bound <= 0): the search sees ``value / scale``.  Positive parameters are
+        searched in log space and ignore it.
     """
 
     name: str
@@ -112,13 +116,14 @@ class FitParameter:
     per_recording: bool = False
     value: float | None = None
     ratio: float = 1.0
+    scale: float = 1.0
 
 
 def default_bounds(damper: Damper, name: str) -> tuple[float, float]:
     """Default search bounds of parameter ``name`` of ``damper``.
 
     Damping coefficients get the wide ranges of :data:`DAMPING_BOUNDS`, nonlinear ones
-    those of :data:`NONLINEAR_BOUNDS` (none for ``cubic_k3_N_m3``); other positive
+    those of :data:`NONLINEAR_BOUNDS` (none for ``cubic_k3_N_per_m3``); other positive
     parameters ``value / 4 .. value * 4``.  A zero, negative or infinite model value has
     no default: give explicit bounds.
     """
@@ -188,6 +193,7 @@ class _Coordinate:
     lower: float
     upper: float
     start: float
+    scale: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -213,6 +219,11 @@ class ParameterLayout:
     coordinates: tuple[_Coordinate, ...]
     ties: tuple[tuple[str, str, float], ...]
     nonlinear_fixed: tuple[tuple[str, float], ...] = ()
+
+    @classmethod
+    def fixed(cls, damper: Damper, recording_labels: Sequence[str]) -> ParameterLayout:
+        """A layout with nothing searched: the model as it is (evaluation only)."""
+        return cls(damper, tuple(recording_labels), (), ())
 
     # -- nonlinear parameters -----------------------------------------------------
     def base_value(self, name: str) -> float:
@@ -281,6 +292,16 @@ class ParameterLayout:
     def log_mask(self) -> np.ndarray:
         return np.array([c.log for c in self.coordinates], dtype=bool)
 
+    @property
+    def scales(self) -> np.ndarray:
+        """(k,) units of the linear search coordinates (1 for log ones)."""
+        return np.array([1.0 if c.log else c.scale for c in self.coordinates], dtype=float)
+
+    def physical_errors(self, x: np.ndarray, se_search: np.ndarray) -> np.ndarray:
+        """Standard errors in search coordinates -> in the parameters' units (delta
+        method: ``x * se`` for log coordinates, ``scale * se`` for linear ones)."""
+        return np.where(self.log_mask, np.asarray(x) * se_search, self.scales * se_search)
+
     def search_bounds(self) -> np.ndarray:
         """(k, 2) bounds in search coordinates."""
         return np.array([self.to_search_1(c, (c.lower, c.upper)) for c in self.coordinates])
@@ -294,17 +315,33 @@ class ParameterLayout:
     @staticmethod
     def to_search_1(c: _Coordinate, v: object) -> np.ndarray:
         v = np.asarray(v, dtype=float)
-        return np.log(v) if c.log else v
+        return np.log(v) if c.log else v / c.scale
 
     def to_physical(self, z: np.ndarray) -> np.ndarray:
         """Search coordinates (..., k) -> parameter values (..., k)."""
         z = np.asarray(z, dtype=float)
-        return np.where(self.log_mask, np.exp(np.where(self.log_mask, z, 0.0)), z)
+        return np.where(self.log_mask, np.exp(np.where(self.log_mask, z, 0.0)),
+                        z * self.scales)
 
     def to_search(self, x: np.ndarray) -> np.ndarray:
         """Parameter values (..., k) -> search coordinates (..., k)."""
         x = np.asarray(x, dtype=float)
-        return np.where(self.log_mask, np.log(np.where(self.log_mask, x, 1.0)), x)
+        return np.where(self.log_mask, np.log(np.where(self.log_mask, x, 1.0)),
+                        x / self.scales)
+
+    def start_points(self, starts: Sequence[Mapping[str, float]] = ()) -> np.ndarray:
+        """(1 + len(starts), k) search coordinates: :meth:`start`, then each start point
+        (parameter name -> value; unnamed coordinates keep the start value), clipped into
+        the bounds."""
+        z0 = self.start()
+        out = [z0]
+        for s in starts:
+            x = self.to_physical(z0).copy()
+            for i, c in enumerate(self.coordinates):
+                if c.name in s:
+                    x[i] = float(np.clip(s[c.name], c.lower, c.upper))
+            out.append(self.to_search(x))
+        return np.array(out).reshape(len(out), self.size)
 
     # -- values and dampers -------------------------------------------------------
     def values(self, x: np.ndarray, recording: int) -> dict[str, float]:
@@ -414,8 +451,8 @@ def resolve_parameters(
         raise ParameterError(f"recording labels must be unique and non-empty, got {labels}")
 
     base = damper
-    fixed_values = {p.name: p.value for p in params if not p.free and p.tied_to is None}
-    fixed_values = {n: v for n, v in fixed_values.items() if v is not None}
+    fixed_values = {p.name: float(p.value) for p in params
+                    if not p.free and p.tied_to is None and p.value is not None}
     nl_fixed = tuple((n, float(v)) for n, v in fixed_values.items()
                      if is_nonlinear_name(damper, n))
     fixed_values = {n: v for n, v in fixed_values.items() if not is_nonlinear_name(damper, n)}
@@ -451,11 +488,15 @@ def resolve_parameters(
         if not np.isfinite(start):
             start = np.sqrt(lower * upper) if lower > 0 else 0.5 * (lower + upper)
         log = lower > 0
+        if not (np.isfinite(p.scale) and p.scale > 0):
+            raise ParameterError(f"parameter {p.name!r}: scale must be positive, got {p.scale}")
         if p.per_recording or p.name in per:
             for r, lab in enumerate(labels):
-                coords.append(_Coordinate(p.name, f"{p.name}[{lab}]", r, log, lower, upper, start))
+                coords.append(_Coordinate(p.name, f"{p.name}[{lab}]", r, log, lower, upper,
+                                          start, float(p.scale)))
         else:
-            coords.append(_Coordinate(p.name, p.name, None, log, lower, upper, start))
+            coords.append(_Coordinate(p.name, p.name, None, log, lower, upper, start,
+                                      float(p.scale)))
     tied_names = {t[0] for t in ties}
     for name, target, _ in ties:
         if name in {c.name for c in coords}:

@@ -8,7 +8,7 @@ made from any :class:`~sbcore.fitting.FitResult` (one row per recording).
 
 With ``nonlinear=True`` :func:`paper_table` adds per level a nonlinear row: the
 harmonic-balance model (:mod:`sbcore.fitting.nonlinear`) with the bending stiffness,
-the damping coefficient and the paper's cubic-stiffness (beta, ``<arm>.cubic_k3_N_m3``)
+the damping coefficient and the paper's cubic-stiffness (beta, ``<arm>.cubic_k3_N_per_m3``)
 and friction (gamma, ``<arm>.friction_slip_force_N``) coefficients, started from the
 level's linear fit.
 """
@@ -29,7 +29,7 @@ from ..atomic import write_text_atomic
 from ..errors import InputError
 from ..model import Damper
 from .driver import fit
-from .objective import paper_error, recording_labels
+from .problem import paper_error, recording_labels
 from .result import FitResult
 from .spec import FitParameter, FreeSpec, _as_parameters, is_nonlinear_name
 
@@ -180,15 +180,9 @@ def result_table(result: FitResult, recordings: Sequence[SteppedSine]) -> Parame
                 if key in result.standard_errors:
                     ses[n] = result.standard_errors[key]
         d = result.fitted_damper(i) if result.recording_dampers else result.damper
-        ev = None
-        nl = {n: v for n, v in vals.items() if is_nonlinear_name(d, n)}
-        if result.model != "linear":
-            from .nonlinear import HarmonicBalanceEvaluator
-
-            ev = HarmonicBalanceEvaluator(nonlinear=nl)
+        # the fitted model carries the nonlinear elements it found
         rows.append(TableRow(lab, rec.test, _ecc(rec), "linear" if result.model == "linear"
-                             else "nonlinear", paper_error(d, rec, evaluator=ev), vals, ses,
-                             result.cost))
+                             else "nonlinear", paper_error(d, rec), vals, ses, result.cost))
     return ParameterTable(tuple(rows), tuple(names))
 
 
@@ -240,8 +234,8 @@ def paper_table(
         gamma of every arm).
     nonlinear_options : mapping, optional
         Extra :func:`~sbcore.fitting.fit` keywords for the nonlinear fits only (e.g.
-        ``population``, ``generations``, ``model`` as a configured
-        :class:`~sbcore.fitting.nonlinear.HarmonicBalanceEvaluator`).
+        ``population``, ``generations``, ``model`` as configured
+        :class:`~sbcore.fitting.problem.HarmonicBalance` settings).
     **fit_options
         Passed to :func:`sbcore.fitting.fit`.
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from ..errors import RecordingError
 from ._table import read_text
 from .csvfile import check_against, load_steppedsine
 from .steppedsine import SteppedSine
@@ -20,7 +21,10 @@ from .uff import load_steppedsine_uff, read_uff_sets
 if TYPE_CHECKING:
     from ..model import Damper
 
-__all__ = ["load_recording", "load_recording_with_quality"]
+__all__ = ["RECORDING_SUFFIXES", "load_recording", "load_recording_with_quality"]
+
+#: file endings of the recordings :func:`load_recording` reads (and folders of time histories)
+RECORDING_SUFFIXES = (".csv", ".txt", ".uff", ".unv", ".tdms")
 
 
 def _is_timehistory_csv(path: Path) -> bool:
@@ -42,10 +46,26 @@ def load_recording_with_quality(
 ) -> tuple[SteppedSine, tuple[StepQuality, ...]]:
     """Load a stepped-sine CSV or UFF file, or reduce a time-history file/folder.
 
-    Returns the recording and, for time histories, the quality of each step.
+    Returns the recording and, for time histories, the quality of each step.  The one
+    loader of the command line and the GUI: a missing path, an unknown file type or a
+    file that is not text is a :class:`~sbcore.errors.RecordingError` naming the file.
     """
     path = Path(path)
     suffix = path.suffix.lower()
+    if not path.exists():
+        raise RecordingError("no such file or folder", file=str(path))
+    if path.is_file() and suffix not in RECORDING_SUFFIXES:
+        raise RecordingError(f"unknown recording type {path.suffix!r} (expected one of "
+                             f"{', '.join(RECORDING_SUFFIXES)} or a folder of time "
+                             "histories)", file=str(path))
+    try:
+        return _load(path, suffix, damper)
+    except UnicodeDecodeError as err:
+        raise RecordingError(f"not a text file ({err.reason})", file=str(path)) from err
+
+
+def _load(path: Path, suffix: str, damper: Damper | None
+          ) -> tuple[SteppedSine, tuple[StepQuality, ...]]:
     quality: tuple[StepQuality, ...] = ()
     if path.is_dir() or suffix == ".tdms" or (
             suffix in (".csv", ".txt") and path.is_file() and _is_timehistory_csv(path)):

@@ -1,4 +1,4 @@
-"""Read and write ``sbcore-steppedsine/1`` CSV files (spec/formats.md §2).
+"""Read and write ``sbcore-steppedsine/1`` CSV files (docs/formats.md).
 
 Reading is tolerant of what real exports contain (see :mod:`._table`) and strict about the
 numbers: every bad input of the spec is refused with a :class:`RecordingError` naming the

@@ -1,6 +1,6 @@
 """Qt-free fit set-up: the parameter table and the genetic-algorithm settings.
 
-Rows use the parameter names of ``spec/formats.md`` section 3.  They translate to
+Rows use the parameter names of ``docs/formats.md``.  They translate to
 :class:`sbcore.fitting.spec.FitParameter` for the engine; bounds default to the engine's
 :func:`sbcore.fitting.spec.default_bounds`.
 """

@@ -1,6 +1,6 @@
 """Forms for clamp, arms (cable + weight) and sensors, with units and validation.
 
-Every numeric field is bound to a parameter name of ``spec/formats.md`` section 3 and
+Every numeric field is bound to a parameter name of ``docs/formats.md`` and
 writes through :func:`sbcore.parameters.with_parameters`; the model is checked by
 :func:`sbcore.modelfile.validate_damper` before it reaches the project, so a bad value is
 shown next to the form and never enters the model.

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import sbcore
-from sbcore import synthetic
+from sbcore import testing as synthetic
 from sbcore.compare import model_residuals, residuals
 from sbcore.model import Sensor
 from sbcore.response import frequency_response

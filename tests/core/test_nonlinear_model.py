@@ -15,7 +15,7 @@ from sbcore.modelfile import damper_to_dict, load_damper, save_damper
 from sbcore.nonlinear import CubicStiffness, FrictionDamping, StrandFriction
 from sbcore.prediction import predict
 from sbcore.response import frequency_response
-from sbcore.synthetic import CamTest, Noise, Truth, simulate
+from sbcore.testing import CamTest, Noise, Truth, simulate
 
 from .models import asymmetric
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import sbcore
-from sbcore import synthetic
+from sbcore import testing as synthetic
 from sbcore.quality import noise_level, robust_sigma
 
 SAMPLE = Path(__file__).resolve().parents[2] / "sample_data"

@@ -33,7 +33,7 @@ from sbcore.model import (
 )
 from sbcore.parameters import with_parameters
 from sbcore.recordings import SteppedSine
-from sbcore.synthetic import CamTest, Noise, ShakerTest, Truth, simulate_campaign
+from sbcore.testing import CamTest, Noise, ShakerTest, Truth, simulate_campaign
 
 __all__ = ["QA_CASES", "QACase", "TEST_SELECTION"]
 

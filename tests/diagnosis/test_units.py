@@ -11,15 +11,15 @@ import pytest
 
 from sbcore.cli import main
 from sbcore.diagnosis import Diagnoser, Diagnosis, DiagnosisProgress, diagnose, diagnose_iter
-from sbcore.diagnosis.campaign import CalibratedEvaluator, make_campaign
+from sbcore.diagnosis.campaign import make_campaign
 from sbcore.diagnosis.effects import clamp_compliance, damping_law, missing_arm, sensor_mass
-from sbcore.diagnosis.estimate import bic
+from sbcore.diagnosis.fits import bic
 from sbcore.diagnosis.report import CURVE_COLUMNS
 from sbcore.errors import InputError
 from sbcore.quality import estimate_noise, robust_sigma
 from sbcore.recordings import save_steppedsine
 from sbcore.response import frequency_response, natural_frequencies
-from sbcore.synthetic import CamTest, Noise, Truth, simulate_campaign
+from sbcore.testing import CamTest, Noise, Truth, simulate_campaign
 
 from .suite import half, sample_damper
 
@@ -96,13 +96,27 @@ def test_missing_arm_adds_the_other_side() -> None:
 
 
 def test_calibration_is_bounded(paper_campaign) -> None:
+    from sbcore.fitting import Problem
+    from sbcore.fitting.problem import MAX_GAIN_PHASE_DEG, MAX_GAIN_REL
+    from sbcore.fitting.spec import ParameterLayout
+
     full, _hm, recs = paper_campaign
     camp = make_campaign(full, recs)
-    ev = CalibratedEvaluator()
-    raw = CalibratedEvaluator(enabled=False)([[full]] * 2, recs)
-    cal = ev([[full]] * 2, recs)
-    ratio = np.abs(cal[0]["acc1"] / raw[0]["acc1"])
-    assert np.all(np.abs(ratio - 1) <= 0.0301)
+    layout = ParameterLayout.fixed(full, camp.labels)
+    # a 10 % / 5 deg calibration error on acc1 of the first recording: more than the bound
+    bad = replace(recs[0], channels={**recs[0].channels,
+                                     "acc1": recs[0].channels["acc1"] * 1.1 * np.exp(0.087j)})
+    recs2 = (bad,) + tuple(recs[1:])
+    raw = Problem(layout, recs2, camp.channels, calibration=False).model_channels(np.zeros((1, 0)))
+    cal = Problem(layout, recs2, camp.channels, calibration=True).model_channels(np.zeros((1, 0)))
+    ratio = cal[0]["acc1"] / raw[0]["acc1"]
+    # the profiled factor is pinned at its bound in magnitude and phase: exercised
+    assert np.allclose(np.abs(ratio), np.exp(MAX_GAIN_REL), rtol=1e-9)
+    assert np.allclose(np.angle(ratio), np.deg2rad(MAX_GAIN_PHASE_DEG), rtol=1e-9)
+    # the untouched channel of that recording gets its own factor, inside the bounds
+    inner = cal[0]["acc2"] / raw[0]["acc2"]
+    assert np.all(np.abs(np.abs(inner) - 1) < 0.9 * MAX_GAIN_REL)
+    assert np.all(np.abs(np.angle(inner)) < 0.9 * np.deg2rad(MAX_GAIN_PHASE_DEG))
     assert camp.n_residuals == 2 * sum(c.size for c in camp.channels)
 
 

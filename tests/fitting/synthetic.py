@@ -1,4 +1,4 @@
-"""Seeded synthetic stepped-sine recordings built from the linear model (test helpers)."""
+"""Models and seeded recordings of the fitting tests (recordings by :mod:`sbcore.testing`)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 
 from sbcore.model import Arm, Cable, Clamp, Damper, InverseFrequencyDamping, Sensor, Weight
 from sbcore.recordings import SteppedSine
-from sbcore.response import frequency_response
+from sbcore.testing import CamTest, Noise, ShakerTest, Truth, simulate
 
 CAM_FREQS_HZ = np.arange(5.0, 17.0 + 1e-9, 0.25)  # the paper's 49 steps
 ECCENTRICITIES_MM = (0.25, 0.5, 0.75, 1.25, 1.5)
@@ -45,27 +45,13 @@ def synthetic_recording(
     force: bool = False,
     source: str | None = None,
 ) -> SteppedSine:
-    """A noisy recording of ``damper``: cam (constant displacement) or shaker test."""
-    f = np.asarray(freqs_hz, dtype=float)
-    w = 2 * np.pi * f
-    if eccentricity_mm is not None:
-        base = w**2 * eccentricity_mm * 1e-3
-        test = "cam"
-    else:  # shaker: clamp velocity held near 0.1 m/s
-        base = 0.1 * w
-        test = "shaker"
-    resp = frequency_response(damper, f)
-
-    def noisy(h: np.ndarray) -> np.ndarray:
-        m = np.exp(rng.normal(0.0, magnitude_noise, h.size))
-        p = np.exp(1j * np.deg2rad(rng.normal(0.0, phase_noise_deg, h.size)))
-        return h * m * p
-
-    channels = {name: noisy(h) * base for name, h in resp.acceleration.items()}
-    frc = noisy(resp.force) * base if force else None
-    return SteppedSine(f, base, channels, frc, test,
-                       eccentricity_mm if eccentricity_mm is not None else None,
-                       source=source)
+    """A noisy recording of ``damper`` by :func:`sbcore.testing.simulate`: cam (constant
+    displacement) or shaker test (clamp velocity held at 0.1 m/s), no calibration error."""
+    f = tuple(float(v) for v in freqs_hz)
+    test = CamTest(eccentricity_mm, frequencies_hz=f) if eccentricity_mm is not None else \
+        ShakerTest(frequencies_hz=f, clamp_velocity_m_s=0.1, ripple=False)
+    noise = Noise(magnitude_noise, phase_noise_deg, 0.0, 0.0)
+    return simulate(Truth(damper), test, rng=rng, noise=noise, force=force, source=source)
 
 
 def cam_campaign(damper: Damper, seed: int, **kwargs) -> list[SteppedSine]:

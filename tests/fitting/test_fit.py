@@ -14,7 +14,6 @@ from sbcore.fitting import (
     FitProgress,
     FitResult,
     Fitter,
-    LinearEvaluator,
     fit,
     fit_iter,
 )
@@ -139,28 +138,38 @@ def test_fit_iter_yields_progress_then_result(campaign):
     assert {i.stage for i in items[:-1]} == {"ga", "polish", "done"}
 
 
-class RecordingEvaluator(LinearEvaluator):
-    """The linear model, remembering every population it was asked for."""
+def test_bounds_respected_and_population_vectorised(campaign, monkeypatch):
+    from sbcore.fitting import problem
 
-    def __init__(self) -> None:
-        object.__setattr__(self, "calls", [])
+    calls: list[np.ndarray] = []
+    linear = problem._linear_channels
 
-    def __call__(self, dampers, recordings):
-        self.calls.append([[d.arms[0].cable.bending_stiffness_Nm2 for d in pop]
-                           for pop in dampers])
-        return super().__call__(dampers, recordings)
+    def recording(layout, X, recordings):
+        calls.append(np.array(X[:, 0]))
+        return linear(layout, X, recordings)
 
-
-def test_bounds_respected_and_population_vectorised(campaign):
-    ev = RecordingEvaluator()
+    monkeypatch.setattr(problem, "_linear_channels", recording)
     # truth (1.62) lies below the box: the fit must stop at the lower bound
     r = fit(half_model(), campaign, [FitParameter(EI, 1.7, 3.0), FitParameter(ETA, 1.0, 20.0)],
-            seed=5, model=ev, population=30)
-    values = np.concatenate([np.ravel(c) for c in ev.calls])
+            seed=5, population=30)
+    values = np.concatenate(calls)
     assert values.min() >= 1.7 * (1 - 1e-9) and values.max() <= 3.0 * (1 + 1e-9)
     assert r.parameters[EI] == pytest.approx(1.7, rel=1e-6)
     # one model call per generation for the whole population
-    assert len(ev.calls[0][0]) == 30 and len(ev.calls[1][0]) == 28
+    assert len(calls[0]) == 30 and len(calls[1]) == 28
+    # at its bound the parameter is flagged, with no standard error shown as if identified
+    assert r.at_bound == (EI,) and np.isnan(r.standard_errors[EI])
+    assert np.isfinite(r.standard_errors[ETA])
+    assert any("at a bound" in w for w in r.warnings)
+
+
+def test_too_little_data_is_said():
+    truth = half_model(2.4, 8.0)
+    rng = np.random.default_rng(5)
+    one = synthetic_recording(truth, rng, eccentricity_mm=0.5, freqs_hz=np.array([7.0, 7.5]))
+    r = fit(half_model(), [one], seed=1, population=10, generations=3)
+    assert r.points_per_parameter < 5
+    assert any("too little data" in w for w in r.warnings)
 
 
 def test_per_recording_parameters():

@@ -1,6 +1,6 @@
 """Fits with the harmonic-balance model: nonlinear coefficients from synthetic cam campaigns.
 
-The campaigns come from :mod:`sbcore.synthetic` with nonlinear truths (one harmonic, as the
+The campaigns come from :mod:`sbcore.testing` with nonlinear truths (one harmonic, as the
 fitted model) and seeded measurement noise; the bands are cut around the first resonance
 and the GA kept small so that the file runs in well under a minute.
 """
@@ -11,16 +11,16 @@ import numpy as np
 import pytest
 
 from sbcore.errors import InputError
-from sbcore.fitting import FitOptions, FitParameter, fit
-from sbcore.fitting.nonlinear import HarmonicBalanceEvaluator, nonlinear_elements
+from sbcore.fitting import FitOptions, FitParameter, HarmonicBalance, fit
+from sbcore.fitting.nonlinear import nonlinear_elements
 from sbcore.fitting.workflow import paper_table
 from sbcore.hbm.damper import CubicStiffness, FrictionDamping, StrandFriction
-from sbcore.synthetic import CamTest, Noise, Truth, simulate_campaign
+from sbcore.testing import CamTest, Noise, Truth, simulate_campaign
 
 from .synthetic import half_model
 
 EI, ETA = "large.bending_stiffness_Nm2", "large.eta_i_rad_s"
-K3, FS = "large.cubic_k3_N_m3", "large.friction_slip_force_N"
+K3, FS = "large.cubic_k3_N_per_m3", "large.friction_slip_force_N"
 ALPHA, KAPPA = "large.strand_slip_fraction", "large.strand_slip_curvature_per_m"
 NOISE = Noise(magnitude_rel=0.01, phase_deg=0.5, calibration_rel=0.0, calibration_phase_deg=0.0)
 TRUE_EI, TRUE_ETA = 1.62, 4.4
@@ -69,7 +69,7 @@ def test_recover_friction_damping():
 def test_recover_strand_friction():
     recs = _campaign([StrandFriction("large", 0.5, 0.3)], eccentricities=(0.25, 1.5),
                      f_stop=11.0)
-    ev = HarmonicBalanceEvaluator(samples=32)  # faster time march, ~0.1 % model change
+    ev = HarmonicBalance(samples=32)  # faster time march, ~0.1 % model change
     r = fit(_start(), recs, LIN + [FitParameter(ALPHA, 0.1, 0.9), FitParameter(KAPPA, 0.03, 3.0)],
             seed=3, model=ev, options=FitOptions(population=10, generations=3, reweight=False,
                                                  max_polish_evaluations=120))
@@ -103,19 +103,20 @@ def test_same_seed_same_result():
 
 def test_nonconverged_points_are_penalised_and_reported():
     recs = _campaign([CubicStiffness("large", -5e6)], eccentricities=(1.5,))
-    from sbcore.fitting.objective import Objective, build_channels
+    from sbcore.fitting import Problem, build_channels
     from sbcore.fitting.spec import resolve_parameters
 
     layout = resolve_parameters(_start(), [FitParameter(K3, -3e7, 3e7)], ("a",))
     chans = build_channels(layout.damper, recs)
     X = np.array([[-5e6], [0.0]])
-    good = Objective(layout, tuple(recs), chans, "log", HarmonicBalanceEvaluator())
-    bad = Objective(layout, tuple(recs), chans, "log", HarmonicBalanceEvaluator(max_iter=1,
-                                                                                tol=1e-14))
+    good = Problem(layout, tuple(recs), chans, "log", HarmonicBalance())
+    bad = Problem(layout, tuple(recs), chans, "log", HarmonicBalance(max_iter=1, tol=1e-14))
+    rg, rb = good.residuals(X), bad.residuals(X)
+    assert rg.nonconverged.tolist() == [0, 0] and rg.nonfinite.tolist() == [0, 0]
+    assert rb.nonconverged[0] > 0  # the nonlinear member failed
+    assert rb.nonconverged[1] == 0  # zero coefficient: the linear engine
+    assert rb.nonfinite[0] > 0 and rb.nonfinite[1] == 0  # counted by the one rule
     cg, cb = good.cost(X), bad.cost(X)
-    assert good.evaluator.last_nonconverged.tolist() == [0, 0]
-    assert bad.evaluator.last_nonconverged[0] > 0  # the nonlinear member failed
-    assert bad.evaluator.last_nonconverged[1] == 0  # zero coefficient: the linear engine
     assert cb[0] > 1e6 * cg[0] and cb[1] == cg[1]
     model = bad.model_channels(X[:1])[0]["acc2"]
     assert np.isnan(model).any()

@@ -14,7 +14,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 import sbcore  # noqa: E402
-from sbcore import synthetic  # noqa: E402
+from sbcore import testing as synthetic  # noqa: E402
 from sbcore.recordings import save_steppedsine  # noqa: E402
 
 SAMPLE = Path(__file__).resolve().parents[2] / "sample_data"

@@ -19,9 +19,8 @@ def test_run_diagnosis_and_apply(make_window, half_model, campaign, qtbot) -> No
     assert panel.running
     qtbot.waitUntil(lambda: not panel.running, timeout=60_000)
     view = project.diagnosis
-    assert view is not None and view.verdict in {
-        "none", "friction_hysteresis", "cubic_stiffness", "damping_law", "sensor_mass",
-        "clamp_compliance", "missing_arm"}
+    # the recordings are simulated from the model itself: nothing is missing
+    assert view is not None and view.verdict == "none", view.explanation
     assert panel.verdict.text().startswith("Verdict")
     assert panel.candidates.rowCount() == len(view.candidates) > 0
     assert panel.explanation.toPlainText().startswith(view.explanation[:40])

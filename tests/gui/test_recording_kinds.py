@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sbcore import synthetic
+from sbcore import testing as synthetic
 from sbcore.compare import model_residuals
 from sbcore.recordings import save_steppedsine_uff
 from sbgui.panels.recordings import COLUMNS, FILE_FILTER, QUALITY_COLUMN

@@ -7,7 +7,7 @@ import pytest
 
 from sbcore.modelfile import load_damper
 from sbcore.response import frequency_response
-from sbcore.synthetic import CamTest, Noise, ShakerTest, Truth, base_excitation, simulate
+from sbcore.testing import CamTest, Noise, ShakerTest, Truth, base_excitation, simulate
 
 from ..core.models import asymmetric
 

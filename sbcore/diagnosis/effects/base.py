@@ -1,58 +1,62 @@
-"""What every catalogue effect provides: a hypothesis to fit on top of the baseline.
+"""What every catalogue effect provides, and the hypothesis it hands to the fit.
 
-An effect is a model transformation (``extend(damper, ...) -> Damper`` in each effect
-module).  A :class:`Hypothesis` is one concrete way of applying it to the fitted
-baseline — which sensor gets a mass, which law replaces the damping — with the
-parameters the fit may vary, their bounds and start points, and the model evaluator
-(linear, or harmonic balance for a nonlinear effect).
+An effect is a model transformation.  Each effect module defines an :class:`Effect`:
+``hypotheses(model, evidence)`` returns the concrete candidates to fit on top of the
+fitted baseline (which sensor gets a mass, which law replaces the damping, ...) and
+``extend(model, values)`` applies the effect with named parameter values
+(:mod:`sbcore.fitting.spec` names, nonlinear ones included) to a model.
+
+A :class:`Hypothesis` is plain data — the transformed model at its start values, the
+parameters the fit varies (their bounds, ties and start points), and the model kind
+(linear, or harmonic balance for a nonlinear effect) — so that it pickles and can be
+sent to another process; the diagnosis fits it with the one fitting engine
+(:func:`sbcore.fitting.solve.solve`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field, replace
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Protocol
 
-import numpy as np
-
-from ...fitting.objective import ModelEvaluator
+from ...fitting.problem import HarmonicBalance
 from ...fitting.spec import FitParameter
 from ...model import Damper
-from ...nonlinear import Nonlinearity
 
-__all__ = ["EFFECT_IDS", "ExtraParameter", "Hypothesis"]
+if TYPE_CHECKING:
+    from ..campaign import Campaign
+    from ..evidence import Localisation
 
-#: the catalogue of spec/formats.md section 3, in the order they are described
+__all__ = ["EFFECT_IDS", "Effect", "Evidence", "Hypothesis", "baseline_parameters"]
+
+#: the catalogue of docs/formats.md ("Diagnosis report"), in the order it describes them
 EFFECT_IDS = ("friction_hysteresis", "cubic_stiffness", "damping_law", "sensor_mass",
               "clamp_compliance", "missing_arm")
 
 
-@dataclass(frozen=True)
-class ExtraParameter:
-    """A parameter of a nonlinear element (not a field of the damper model).
+@dataclass(frozen=True, eq=False)
+class Evidence:
+    """What the effects may look at to propose hypotheses.
 
     Attributes
     ----------
-    name : str
-        Report name, e.g. ``"large.slip_fraction"``.
-    lower, upper : float
-        Search bounds (positive: searched in log coordinates).
-    start : float
-        Start value.
+    campaign : Campaign
+        The recordings, their channels and noise.
+    localisation : Localisation or None
+        Where and how the baseline misses the data.
     """
 
-    name: str
-    lower: float
-    upper: float
-    start: float
+    campaign: Campaign
+    localisation: Localisation | None = None
 
     @property
-    def log(self) -> bool:
-        return self.lower > 0
+    def has_force(self) -> bool:
+        return self.campaign.has_force
 
 
 @dataclass(frozen=True, eq=False)
 class Hypothesis:
-    """One candidate extension of the baseline model.
+    """One candidate extension of the baseline model (plain, picklable data).
 
     Attributes
     ----------
@@ -63,7 +67,8 @@ class Hypothesis:
     damper : Damper
         The extended model at its start values.
     free : tuple of FitParameter
-        The baseline's free parameters plus the effect's own (and ties).
+        The baseline's free parameters plus the effect's own (and ties); nonlinear
+        parameters by their names (``<arm>.strand_slip_fraction``, ...).
     own : tuple of str
         Names of the parameters the effect adds (reported with uncertainties).
     report_keys : mapping str -> str
@@ -74,19 +79,8 @@ class Hypothesis:
         Extra start points (parameter name -> value) for the GA population.
     extra_p : int
         Discrete structural choices counted as parameters in BIC.
-    evaluator : ModelEvaluator or None
-        Model evaluator; ``None`` is the linear model.
-    nonlinear : bool
-        Needs the harmonic-balance model (expensive).
-    extra : tuple of ExtraParameter
-        Parameters of the nonlinear elements, fitted with the damper's.
-    make_evaluator : callable or None
-        ``make_evaluator(E, rows)`` with ``E`` (P, len(extra)) physical values and ``rows``
-        (per recording, the steps to compute, or None to skip it) -> the evaluator of
-        that population.
-    elements : callable or None
-        ``elements(e)`` with ``e`` (len(extra),) physical values -> the nonlinear elements
-        (:mod:`sbcore.nonlinear`) the extended model carries.
+    harmonic_balance : HarmonicBalance or None
+        The harmonic-balance model a nonlinear effect needs; ``None``: linear.
     """
 
     effect: str
@@ -98,16 +92,30 @@ class Hypothesis:
     words: Mapping[str, str] = field(default_factory=dict)
     starts: tuple[Mapping[str, float], ...] = ()
     extra_p: int = 0
-    evaluator: ModelEvaluator | None = None
-    nonlinear: bool = False
-    extra: tuple[ExtraParameter, ...] = ()
-    make_evaluator: Callable[[np.ndarray, tuple[np.ndarray | None, ...]], ModelEvaluator] | None \
-        = None
-    elements: Callable[[np.ndarray], tuple[Nonlinearity, ...]] | None = None
+    harmonic_balance: HarmonicBalance | None = None
 
-    def extended_model(self, damper: Damper, values: Mapping[str, float]) -> Damper:
-        """``damper`` with this hypothesis' nonlinear elements at the fitted ``values``."""
-        if self.elements is None:
-            return damper
-        e = np.array([values[x.name] for x in self.extra], dtype=float)
-        return replace(damper, nonlinear=tuple(damper.nonlinear) + tuple(self.elements(e)))
+    @property
+    def nonlinear(self) -> bool:
+        """Needs the harmonic-balance model (expensive)."""
+        return self.harmonic_balance is not None
+
+
+class Effect(Protocol):
+    """A catalogue effect: a model transformation and the hypotheses it proposes."""
+
+    id: str
+
+    def hypotheses(self, model: Damper, evidence: Evidence) -> tuple[Hypothesis, ...]:
+        """The candidates of this effect on top of the fitted baseline ``model``."""
+        ...
+
+    def extend(self, model: Damper, values: Mapping[str, float]) -> Damper:
+        """``model`` with the effect applied at named parameter ``values``."""
+        ...
+
+
+def baseline_parameters(damper: Damper) -> tuple[FitParameter, ...]:
+    """The baseline's free set: every cable's bending stiffness and damping coefficient."""
+    from ...parameters import default_free_parameters
+
+    return tuple(FitParameter(n) for n in default_free_parameters(damper))

@@ -7,12 +7,14 @@ sensors.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 from ...fitting.spec import FitParameter
 from ...model import Damper
 from ...parameters import with_parameters
-from .base import Hypothesis
+from .base import Evidence, Hypothesis, baseline_parameters
 
-__all__ = ["EFFECT", "STIFFNESS_BOUNDS", "extend", "hypotheses"]
+__all__ = ["EFFECT", "STIFFNESS_BOUNDS", "ClampCompliance", "extend", "hypotheses"]
 
 EFFECT = "clamp_compliance"
 NAME = "clamp.rotational_stiffness_Nm_per_rad"
@@ -37,3 +39,15 @@ def hypotheses(damper: Damper, base_free: tuple[FitParameter, ...]) -> tuple[Hyp
         own=(NAME,), report_keys={"rotational_stiffness_Nm_per_rad": NAME},
         starts=tuple({NAME: k} for k in _STARTS),
     ),)
+
+
+class ClampCompliance:
+    """The effect: ``clamp.rotational_stiffness_Nm_per_rad`` of a rigid clamp."""
+
+    id = EFFECT
+
+    def hypotheses(self, model: Damper, evidence: Evidence) -> tuple[Hypothesis, ...]:
+        return hypotheses(model, baseline_parameters(model))
+
+    def extend(self, model: Damper, values: Mapping[str, float]) -> Damper:
+        return extend(model, values[NAME]) if NAME in values else model

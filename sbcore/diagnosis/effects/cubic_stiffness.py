@@ -2,39 +2,43 @@
 
 Modelled by :class:`sbcore.hbm.damper.CubicStiffness` on the deflection of each cable's
 end node (the weight's attachment), to the clamp: ``f = k3 x^3``, hardening for
-``k3 > 0``, softening for ``k3 < 0``.  The coefficient is searched as the dimensionless
-``cubic_ratio = 3/4 k3 X^2 / k_lin``, the relative stiffness change at the largest
-measured deflection X (``k_lin = 3 EI / L^3``), so that one bound serves every damper;
-the report also gives ``<arm>.k3_N_per_m3``.  Solved by harmonic balance with one
-harmonic (the describing function ``k + 3/4 k3 X^2``).
+``k3 > 0``, softening for ``k3 < 0`` (``<arm>.cubic_k3_N_per_m3``).  The coefficient is
+searched in units of the dimensionless ratio ``3/4 k3 X^2 / k_lin``, the relative
+stiffness change at the largest measured deflection X (``k_lin = 3 EI / L^3``), so that
+one bound (:data:`MIN_RATIO`..:data:`MAX_RATIO`) serves every damper; the cables share
+one ratio (the other arms' coefficients are tied to the first's in proportion).  Solved
+by harmonic balance with one harmonic (the describing function ``k + 3/4 k3 X^2``).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from dataclasses import replace
 
-import numpy as np
-
+from ...fitting.nonlinear import nonlinear_elements
+from ...fitting.problem import HarmonicBalance
 from ...fitting.spec import FitParameter
-from ...hbm.damper import CubicStiffness
 from ...model import Damper
-from ..campaign import CalibratedEvaluator, Campaign
+from ..campaign import Campaign
 from ._amplitude import reference_deflection_m
-from ._hbm import HarmonicBalanceEvaluator
-from .base import ExtraParameter, Hypothesis
+from .base import Evidence, Hypothesis, baseline_parameters
 
-__all__ = ["EFFECT", "elements", "extend", "hypotheses", "k3_per_ratio"]
+__all__ = ["EFFECT", "CubicStiffnessEffect", "extend", "hypotheses", "k3_per_ratio"]
 
 EFFECT = "cubic_stiffness"
-RATIO = "cubic_ratio"
-#: bounds of cubic_ratio: softening to -0.6 (the stiffness must stay positive), hardening
-#: to +1.5 (a resonance up to ~60 % higher at the largest measured deflection)
+#: bounds of the stiffness ratio: softening to -0.6 (the stiffness must stay positive),
+#: hardening to +1.5 (a resonance up to ~60 % higher at the largest measured deflection)
 MIN_RATIO = -0.6
 MAX_RATIO = 1.5
+_RATIO_STARTS = (-0.2, -0.05, 0.05, 0.2, 0.6)
+
+
+def _name(arm: str) -> str:
+    return f"{arm}.cubic_k3_N_per_m3"
 
 
 def k3_per_ratio(damper: Damper, campaign: Campaign) -> dict[str, float]:
-    """Arm name -> k3 [N/m^3] per unit ``cubic_ratio``."""
+    """Arm name -> k3 [N/m^3] per unit stiffness ratio."""
     out = {}
     for a in damper.arms:
         x = reference_deflection_m(damper, campaign, a.name)
@@ -43,19 +47,14 @@ def k3_per_ratio(damper: Damper, campaign: Campaign) -> dict[str, float]:
     return out
 
 
-def elements(scale: dict[str, float], ratio: float) -> tuple[CubicStiffness, ...]:
-    """Cubic springs on every cable's end node for a ``cubic_ratio``."""
-    return tuple(CubicStiffness(arm, float(ratio) * s) for arm, s in scale.items())
+def extend(damper: Damper, k3_N_per_m3: float, arm: str | None = None) -> Damper:
+    """``damper`` with a cubic spring of ``k3_N_per_m3`` on an arm's end node."""
+    return CubicStiffnessEffect().extend(
+        damper, {_name(arm or damper.arms[0].name): float(k3_N_per_m3)})
 
 
-def extend(damper: Damper, k3_N_per_m3: float, arm: str | None = None
-           ) -> tuple[Damper, tuple[CubicStiffness, ...]]:
-    """The model and a cubic spring of ``k3_N_per_m3`` on an arm's end node."""
-    return damper, (CubicStiffness(arm or damper.arms[0].name, float(k3_N_per_m3)),)
-
-
-def hypotheses(damper: Damper, base_free: Sequence[FitParameter], campaign: Campaign, *,
-               calibration: bool = True) -> tuple[Hypothesis, ...]:
+def hypotheses(damper: Damper, base_free: Sequence[FitParameter], campaign: Campaign
+               ) -> tuple[Hypothesis, ...]:
     """One hypothesis: a cubic spring at the end of every cable whose deflection is
     measured (one shared ratio); every cable when no arm carries a recorded sensor.
 
@@ -67,16 +66,27 @@ def hypotheses(damper: Damper, base_free: Sequence[FitParameter], campaign: Camp
     measured = {s.arm for s in damper.sensors if s.name in recorded}
     if measured:
         scale = {arm: v for arm, v in scale.items() if arm in measured}
-
-    def make(E: np.ndarray, rows: tuple[np.ndarray | None, ...]) -> CalibratedEvaluator:
-        nl = tuple(elements(scale, e[0]) for e in np.atleast_2d(E))
-        return CalibratedEvaluator(HarmonicBalanceEvaluator(nl, rows), enabled=calibration)
-
+    arms = list(scale)
+    first, s0 = _name(arms[0]), scale[arms[0]]
+    own = FitParameter(first, MIN_RATIO * s0, MAX_RATIO * s0, value=0.0, scale=s0)
+    ties = tuple(FitParameter(_name(a), tied_to=first, ratio=scale[a] / s0) for a in arms[1:])
     return (Hypothesis(
         effect=EFFECT, label="cubic stiffness at the cable end", damper=damper,
-        free=tuple(base_free), own=(RATIO,),
-        starts=tuple({RATIO: r} for r in (-0.2, -0.05, 0.05, 0.2, 0.6)), nonlinear=True,
-        extra=(ExtraParameter(RATIO, MIN_RATIO, MAX_RATIO, 0.0),),
-        make_evaluator=make,
-        elements=lambda e: elements(scale, e[0]),
+        free=tuple(base_free) + (own,) + ties, own=(first,),
+        starts=tuple({first: r * s0} for r in _RATIO_STARTS),
+        harmonic_balance=HarmonicBalance(),
     ),)
+
+
+class CubicStiffnessEffect:
+    """The effect: ``<arm>.cubic_k3_N_per_m3`` become
+    :class:`~sbcore.nonlinear.CubicStiffness` elements."""
+
+    id = EFFECT
+
+    def hypotheses(self, model: Damper, evidence: Evidence) -> tuple[Hypothesis, ...]:
+        return hypotheses(model, baseline_parameters(model), evidence.campaign)
+
+    def extend(self, model: Damper, values: Mapping[str, float]) -> Damper:
+        nl = {n: v for n, v in values.items() if n.endswith(".cubic_k3_N_per_m3")}
+        return replace(model, nonlinear=tuple(model.nonlinear) + nonlinear_elements(model, nl))

@@ -9,6 +9,7 @@ high modes.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import replace
 from typing import Literal
 
@@ -16,10 +17,11 @@ import numpy as np
 
 from ...fitting.spec import FitParameter
 from ...model import ConstantDamping, Damper, InverseFrequencyDamping
+from ...parameters import with_parameters
 from ...response import natural_frequencies
-from .base import Hypothesis
+from .base import Evidence, Hypothesis, baseline_parameters
 
-__all__ = ["EFFECT", "extend", "hypotheses", "other_law"]
+__all__ = ["EFFECT", "DampingLaw", "extend", "hypotheses", "other_law"]
 
 EFFECT = "damping_law"
 Law = Literal["constant", "inverse_frequency"]
@@ -67,3 +69,23 @@ def hypotheses(damper: Damper, base_free: tuple[FitParameter, ...]) -> tuple[Hyp
         effect=EFFECT, label=f"{law.replace('_', '-')} loss factor", damper=new, free=free,
         own=own, words={"law": law}, extra_p=1,
     ),)
+
+
+class DampingLaw:
+    """The effect: every cable's law replaced; ``<arm>.eta`` values give the constant
+    law, ``<arm>.eta_i_rad_s`` values the inverse-frequency law."""
+
+    id = EFFECT
+
+    def hypotheses(self, model: Damper, evidence: Evidence) -> tuple[Hypothesis, ...]:
+        return hypotheses(model, baseline_parameters(model))
+
+    def extend(self, model: Damper, values: Mapping[str, float]) -> Damper:
+        keys = {n.rpartition(".")[2] for n in values}
+        law: Law | None = "constant" if "eta" in keys else \
+            "inverse_frequency" if "eta_i_rad_s" in keys else None
+        if law is None:
+            return model
+        out = model if {a.cable.damping.law for a in model.arms} == {law} else extend(model, law)
+        return with_parameters(out, {n: v for n, v in values.items()
+                                     if n.rpartition(".")[2] in ("eta", "eta_i_rad_s")})

@@ -11,16 +11,18 @@ weight's and whose radius of gyration is the existing weight's.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import replace
 
 import numpy as np
 
 from ...fitting.spec import FitParameter
 from ...model import Arm, Damper, Weight
+from ...parameters import with_parameters
 from ...response import natural_frequencies
-from .base import Hypothesis
+from .base import Evidence, Hypothesis, baseline_parameters
 
-__all__ = ["EFFECT", "extend", "hypotheses", "new_arm_name"]
+__all__ = ["EFFECT", "MissingArm", "extend", "hypotheses", "new_arm_name"]
 
 EFFECT = "missing_arm"
 _MASS_FACTORS = (0.25, 0.45, 0.7, 1.1, 1.7)
@@ -130,3 +132,28 @@ def hypotheses(damper: Damper, base_free: tuple[FitParameter, ...], *, has_force
         report_keys={"mass_kg": f"{name}.mass_kg", "length_m": f"{name}.length_m"},
         starts=tuple(starts), extra_p=0,
     ),)
+
+
+class MissingArm:
+    """The effect: a second arm; values ``<new>.mass_kg`` and ``<new>.length_m`` (and
+    optionally its other parameters) name the arm to add."""
+
+    id = EFFECT
+
+    def hypotheses(self, model: Damper, evidence: Evidence) -> tuple[Hypothesis, ...]:
+        loc = evidence.localisation
+        extra: tuple[float, ...] = ()
+        if loc is not None:
+            extra = tuple(sorted({round(r.data.frequency_hz, 1) for r in loc.resonances
+                                  if r.channel == "force" and r.model is None
+                                  and r.data is not None}))
+        return hypotheses(model, baseline_parameters(model), has_force=evidence.has_force,
+                          extra_resonances_hz=extra)
+
+    def extend(self, model: Damper, values: Mapping[str, float]) -> Damper:
+        known = {a.name for a in model.arms}
+        new = {n.partition(".")[0] for n in values} - known - set(model.sensor_names) - {"clamp"}
+        out = model
+        for name in sorted(new):
+            out = extend(out, values[f"{name}.mass_kg"], values[f"{name}.length_m"], name=name)
+        return with_parameters(out, dict(values))

@@ -7,11 +7,13 @@ sensor drop most.  One hypothesis per sensor of the model.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 from ...fitting.spec import FitParameter
 from ...model import Damper
-from .base import Hypothesis
+from .base import Evidence, Hypothesis, baseline_parameters
 
-__all__ = ["EFFECT", "MASS_BOUNDS_KG", "extend", "hypotheses"]
+__all__ = ["EFFECT", "MASS_BOUNDS_KG", "SensorMass", "extend", "hypotheses"]
 
 EFFECT = "sensor_mass"
 #: search range of a sensor mass [kg]
@@ -39,3 +41,20 @@ def hypotheses(damper: Damper, base_free: tuple[FitParameter, ...]) -> tuple[Hyp
             starts=tuple({name: m} for m in _STARTS_KG),
         ))
     return tuple(out)
+
+
+class SensorMass:
+    """The effect: ``<sensor>.mass_kg`` of a sensor the model holds massless."""
+
+    id = EFFECT
+
+    def hypotheses(self, model: Damper, evidence: Evidence) -> tuple[Hypothesis, ...]:
+        return hypotheses(model, baseline_parameters(model))
+
+    def extend(self, model: Damper, values: Mapping[str, float]) -> Damper:
+        out = model
+        for name, v in values.items():
+            sensor, _, key = name.rpartition(".")
+            if key == "mass_kg" and sensor in model.sensor_names:
+                out = extend(out, sensor, v)
+        return out

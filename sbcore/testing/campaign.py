@@ -8,7 +8,8 @@ simulates by harmonic balance.  :func:`simulate` turns it into a
 accelerometer on the clamp, sensor accelerometers and a force transducer, each with a
 small calibration error and random noise (1--3 % in magnitude, about 1 degree in phase).
 
-Used by ``sample_data/make_sample_campaign.py`` and by the diagnosis test suite.
+The one synthetic-campaign generator of the repository: used by the tests, the
+benchmarks and ``sample_data/make_sample_campaign.py``, never by production code.
 """
 
 from __future__ import annotations
@@ -19,17 +20,16 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from .atomic import write_text_atomic
-from .model import Damper
-from .recordings import SteppedSine
-from .response import frequency_response
+from ..model import Damper
+from ..recordings import SteppedSine
+from ..response import frequency_response
 
 if TYPE_CHECKING:
-    from .recordings.timehistory import StepRecord
+    from ..recordings.timehistory import StepRecord
 
 __all__ = [
     "Truth", "CamTest", "ShakerTest", "Noise", "simulate", "simulate_campaign", "base_excitation",
-    "time_histories", "write_timehistory_csv",
+    "time_histories",
 ]
 
 
@@ -65,6 +65,8 @@ class CamTest:
         Frequency steps [Hz] (the paper: 5--17 Hz in 0.25 Hz steps).
     direction : {"up", "down"}
         Sweep direction; rows follow it.
+    frequencies_hz : tuple of float, optional
+        Explicit steps [Hz] in sweep order (then the range and step are not used).
     """
 
     eccentricity_mm: float
@@ -72,6 +74,7 @@ class CamTest:
     f_stop_hz: float = 17.0
     step_hz: float = 0.25
     direction: Literal["up", "down"] = "up"
+    frequencies_hz: tuple[float, ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -86,8 +89,12 @@ class ShakerTest:
         Logarithmically spaced steps.
     clamp_velocity_m_s : float
         Target clamp velocity amplitude [m/s]; the controller holds it within a few
-        per cent (a smooth ripple is simulated).
+        per cent (a smooth ripple is simulated; ``ripple=False``: held exactly).
     direction : {"up", "down"}
+    frequencies_hz : tuple of float, optional
+        Explicit steps [Hz] in sweep order (then the range and count are not used).
+    ripple : bool
+        Simulate the controller's few-per-cent velocity ripple.
     """
 
     f_start_hz: float = 5.0
@@ -95,6 +102,8 @@ class ShakerTest:
     points: int = 150
     clamp_velocity_m_s: float = 0.1
     direction: Literal["up", "down"] = "up"
+    frequencies_hz: tuple[float, ...] | None = None
+    ripple: bool = True
 
 
 @dataclass(frozen=True)
@@ -123,6 +132,8 @@ DEFAULT_NOISE = Noise()
 
 
 def _frequencies(test: CamTest | ShakerTest) -> np.ndarray:
+    if test.frequencies_hz is not None:
+        return np.asarray(test.frequencies_hz, dtype=float)
     if isinstance(test, CamTest):
         n = int(round((test.f_stop_hz - test.f_start_hz) / test.step_hz)) + 1
         f = test.f_start_hz + test.step_hz * np.arange(n)
@@ -136,6 +147,8 @@ def base_excitation(test: CamTest | ShakerTest, frequency_hz: np.ndarray) -> np.
     omega = 2 * np.pi * np.asarray(frequency_hz, dtype=float)
     if isinstance(test, CamTest):
         return omega**2 * test.eccentricity_mm * 1e-3
+    if not test.ripple:
+        return omega * test.clamp_velocity_m_s
     # the shaker controller holds the velocity to within a smooth few-per-cent ripple
     ripple = 1 + 0.04 * np.sin(1.7 * np.log(frequency_hz)) + 0.02 * np.cos(5.3 * np.log(frequency_hz))
     return omega * test.clamp_velocity_m_s * ripple
@@ -146,12 +159,12 @@ def _response(truth: Truth, f: np.ndarray, base_acc: np.ndarray):
     if not truth.nonlinearities:
         r = frequency_response(truth.damper, f)
         return r.acceleration, r.force
-    from .hbm import damper as hbm_damper
+    from ..hbm import damper as hbm_damper
 
-    r = hbm_damper.nonlinear_frequency_response(
+    nl = hbm_damper.nonlinear_frequency_response(
         truth.damper, f, base_acc, truth.nonlinearities, harmonics=truth.harmonics
     )
-    return r.acceleration, r.force
+    return nl.acceleration, nl.force
 
 
 @dataclass(frozen=True)
@@ -184,6 +197,7 @@ def simulate(
     noise: Noise = DEFAULT_NOISE,
     force: bool = True,
     metadata: dict[str, str] | None = None,
+    source: str | None = None,
 ) -> SteppedSine:
     """Simulate one stepped-sine recording of ``truth`` on a rig.
 
@@ -200,6 +214,8 @@ def simulate(
         Record the clamp force too.
     metadata : dict, optional
         Extra ``key: value`` comments for the file.
+    source : str, optional
+        File name the recording reports as its source (its label in fits).
 
     Returns
     -------
@@ -215,15 +231,16 @@ def simulate(
     measured_a0 = np.abs(reference.apply(a0.astype(complex), rng))  # the reference defines phase 0
     channels = {name: _channel_errors(noise, rng).apply(acc[name] * a0, rng) for name in names}
     force_values = _channel_errors(noise, rng).apply(f_unit * a0, rng) if force else None
-    cam = isinstance(test, CamTest)
+    eccentricity = test.eccentricity_mm if isinstance(test, CamTest) else None
     return SteppedSine(
         frequency_hz=f,
         base_acc_amp_m_s2=measured_a0,
         channels=channels,
         force=force_values,
-        test="cam" if cam else "shaker",
-        eccentricity_mm=test.eccentricity_mm if cam else None,
+        test="cam" if isinstance(test, CamTest) else "shaker",
+        eccentricity_mm=eccentricity,
         metadata=dict(metadata or {}),
+        source=source,
     )
 
 
@@ -278,7 +295,7 @@ def time_histories(
     list of StepRecord
         In the sweep's order; reducing them gives back ``rec`` within the noise.
     """
-    from .recordings.timehistory import StepRecord
+    from ..recordings.timehistory import StepRecord
 
     rng = np.random.default_rng(rng)
     steps = []
@@ -318,25 +335,3 @@ def _sampled(
         y += d * amp * np.cos(h * w * t + rng.uniform(0, 2 * np.pi))
     y += 0.002 * amp * (t - t[0]) / (t[-1] - t[0])  # slow drift
     return y + noise_rel * amp * rng.standard_normal(t.size)
-
-
-def write_timehistory_csv(
-    steps: Sequence[StepRecord], path: str, *, test: str, eccentricity_mm: float | None = None
-) -> None:
-    """Write steps as one ``sbcore-timehistory/1`` CSV (a ``step`` column), atomically."""
-    names = list(steps[0].channels)
-    header = ["step", "frequency_hz", "time_s", "reference_m_s2", *[f"{n}_m_s2" for n in names]]
-    with_force = steps[0].force_N is not None
-    if with_force:
-        header.append("force_N")
-    lines = ["# format: sbcore-timehistory/1", f"# test: {test}"]
-    if eccentricity_mm is not None:
-        lines.append(f"# eccentricity_mm: {eccentricity_mm:g}")
-    lines.append(",".join(header))
-    for k, s in enumerate(steps, start=1):
-        cols = [s.time_s, s.reference_m_s2, *[s.channels[n] for n in names]]
-        if with_force:
-            cols.append(s.force_N)
-        block = np.column_stack(cols)
-        lines += [f"{k},{s.frequency_hz:.6g}," + ",".join(f"{v:.6g}" for v in row) for row in block]
-    write_text_atomic(path, "\n".join(lines) + "\n")

@@ -1,4 +1,7 @@
-"""Where the baseline model and the recordings disagree, in numbers and in words.
+"""The evidence: where the baseline model and the recordings disagree, in numbers and words.
+
+Also the noise refined from the baseline's residuals (:func:`refined_noise`) and the
+report's error measure (:func:`fit_error`).  The thresholds are those of :mod:`.decide`.
 
 - **Residual map**: the noise-weighted residuals of the fitted baseline, summed by
   frequency band x channel x recording into a chi-square per point (about 1 where the
@@ -21,9 +24,21 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..quality import ChannelNoise, residual_noise
 from ..recordings import SteppedSine
 from ..recordings.resonance import ResonanceEstimate, estimate_resonances
 from .campaign import FORCE, Campaign
+from .decide import (
+    BANDS,
+    DAMPING_TREND_REL,
+    FLAG_CHI2,
+    FLAG_SIGMA,
+    FREQUENCY_TREND_REL,
+    MATCH_REL,
+    PEAK_PROMINENCE,
+    SAME_RESONANCE_SPREAD,
+    TREND_CORRELATION,
+)
 
 __all__ = [
     "BandResidual",
@@ -31,18 +46,11 @@ __all__ = [
     "Localisation",
     "Mismatch",
     "ResonanceMatch",
+    "fit_error",
     "localise",
+    "log_ratios",
+    "refined_noise",
 ]
-
-#: bands per recording (equal widths in log-frequency)
-BANDS = 8
-#: a band is flagged when its chi-square per point exceeds this ...
-FLAG_CHI2 = 3.0
-#: ... and its excess over the point count is this many standard deviations
-FLAG_SIGMA = 4.0
-#: relative frequency window within which a data and a model peak are the same resonance
-MATCH_REL = 0.08
-
 
 @dataclass(frozen=True)
 class Mismatch:
@@ -291,14 +299,14 @@ def _homogeneity(campaign: Campaign, data_res: Sequence[Sequence[ResonanceEstima
         rows.sort()
         a = np.array([r[0] for r in rows])
         fn = np.array([r[1] for r in rows])
-        if np.ptp(fn) > 0.15 * np.mean(fn):  # not the same resonance at every level
+        if np.ptp(fn) > SAME_RESONANCE_SPREAD * np.mean(fn):  # not the same resonance at every level
             continue
         z = np.array([r[2] for r in rows])
         df, rf = _trend(a, fn)
         dz, rz = _trend(a, z)
         out.append(Homogeneity(ch, tuple(a), tuple(fn), tuple(z), df, dz,
-                               abs(df) > 0.006 and abs(rf) > 0.8,
-                               abs(dz) > 0.12 and abs(rz) > 0.8))
+                               abs(df) > FREQUENCY_TREND_REL and abs(rf) > TREND_CORRELATION,
+                               abs(dz) > DAMPING_TREND_REL and abs(rz) > TREND_CORRELATION))
     return out
 
 
@@ -333,7 +341,7 @@ def localise(campaign: Campaign, blocks: Sequence[np.ndarray], raw: Sequence[np.
     campaign : Campaign
     blocks : sequence of complex ndarray
         Per channel entry, the weighted residuals of the baseline
-        (:func:`~.estimate.channel_blocks`).
+        (:meth:`sbcore.fitting.Problem.residual_blocks`).
     raw : sequence of complex ndarray
         Per channel entry, the unweighted ``log(model / data)``.
     model : sequence of mapping
@@ -344,10 +352,10 @@ def localise(campaign: Campaign, blocks: Sequence[np.ndarray], raw: Sequence[np.
     Localisation
     """
     bands = _bands(campaign, blocks, raw)
-    data_res = [estimate_resonances(r, min_prominence=0.15) for r in campaign.recordings]
+    data_res = [estimate_resonances(r, min_prominence=PEAK_PROMINENCE) for r in campaign.recordings]
     matches: list[ResonanceMatch] = []
     for i, rec in enumerate(campaign.recordings):
-        mres = estimate_resonances(_model_recording(rec, model[i]), min_prominence=0.15)
+        mres = estimate_resonances(_model_recording(rec, model[i]), min_prominence=PEAK_PROMINENCE)
         matches += _match(campaign.labels[i], data_res[i], mres)
     homog = _homogeneity(campaign, data_res)
 
@@ -360,9 +368,10 @@ def localise(campaign: Campaign, blocks: Sequence[np.ndarray], raw: Sequence[np.
         c = campaign.channels[i]
         label = campaign.labels[c.recording]
         run: list[BandResidual] = []
-        for b in bl + [None]:  # type: ignore[list-item]
-            if b is not None and b.flagged:
-                run.append(b)
+        ended: list[BandResidual | None] = [*bl, None]
+        for band in ended:
+            if band is not None and band.flagged:
+                run.append(band)
                 continue
             if run:
                 lo, hi = run[0].f_low_hz, run[-1].f_high_hz
@@ -421,3 +430,46 @@ def localise(campaign: Campaign, blocks: Sequence[np.ndarray], raw: Sequence[np.
         m.chi2_per_point) else 0.0)))
     return Localisation(tuple(bands), tuple(matches), tuple(homog), tuple(mism),
                         tuple(flagged))
+
+
+def fit_error(model: Sequence[Mapping[str, np.ndarray]], campaign: Campaign) -> float:
+    """RMS over all points and channels of ``|model - data| / |data|`` (complex)."""
+    acc, n = 0.0, 0
+    for c in campaign.channels:
+        m = model[c.recording][c.channel][c.rows]
+        e = np.abs(m - c.data) / np.abs(c.data)
+        acc += float(np.sum(e * e))
+        n += e.size
+    return float(np.sqrt(acc / max(n, 1)))
+
+
+def log_ratios(model: Sequence[Mapping[str, np.ndarray]], campaign: Campaign
+               ) -> list[np.ndarray]:
+    """Per channel entry, the unweighted ``log(model / data)``; 0 where not finite (such
+    steps carry no information on the noise or the shape of the misfit)."""
+    out = []
+    for c in campaign.channels:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            z = np.log(model[c.recording][c.channel][c.rows] / c.data)
+        out.append(np.where(np.isfinite(z), z, 0.0))
+    return out
+
+
+def refined_noise(campaign: Campaign, raw: Sequence[np.ndarray]) -> list[ChannelNoise]:
+    """Noise re-estimated from the baseline residuals' second differences (per group).
+
+    The baseline removes the resonances' curvature that biases the raw estimate upward;
+    where the baseline misfits, its residuals are not smooth and the raw estimate is kept:
+    the smaller of the two, never below half the raw estimate (a safety against a
+    degenerate residual).
+    """
+    out: list[ChannelNoise] = list(campaign.noise)
+    for members in campaign.groups().values():
+        est = residual_noise([campaign.channels[i].frequency_hz for i in members],
+                             [raw[i] for i in members])
+        for i in members:
+            first = campaign.noise[i]
+            out[i] = ChannelNoise(
+                float(np.clip(est.magnitude_rel, 0.5 * first.magnitude_rel, first.magnitude_rel)),
+                float(np.clip(est.phase_rad, 0.5 * first.phase_rad, first.phase_rad)), est.points)
+    return out

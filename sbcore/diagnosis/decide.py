@@ -1,0 +1,374 @@
+"""The statistics of the diagnosis: every threshold, the held-out checks, the decision.
+
+Thresholds (all of them, in one place)
+--------------------------------------
+Decision (:func:`decide`), in this order:
+
+- :data:`MIN_POINTS_PER_PARAMETER` (of :mod:`sbcore.fitting.solve`): with fewer data
+  points per baseline parameter there is too little data to judge; nothing is reported.
+- :data:`CHI2_EXPLAINED`: a baseline whose reduced chi-square is at most this already
+  explains the recordings within their noise: verdict ``none``.
+- :data:`DELTA_BIC`: the leading candidate must lower BIC by more than this (Kass &
+  Raftery's "very strong" evidence is a drop of 10).
+- :data:`HELDOUT_MARGIN`: refitted without each held-out part, the candidate must
+  predict the held-out data with a chi-square lower than the baseline's by this much,
+  and better in at least half of the folds.
+- :data:`REGION_GAIN`: it must remove this fraction of the baseline's excess chi-square
+  in the regions the localisation flagged ...
+- :data:`EXCESS_GAIN`: ... and this fraction of the excess reduced chi-square overall.
+
+Search of the candidates (:mod:`.ladder`):
+
+- :data:`NONLINEAR_ENOUGH`: a nonlinear candidate with a reduced chi-square below this
+  makes trying the other nonlinear effect unnecessary.
+- :data:`LEVEL_TEST_FACTOR`, :data:`LEVEL_TEST_MIN`, :data:`LEVEL_TEST_SHARE`: the
+  per-level test (:func:`level_test`) counts as amplitude dependence when the baseline
+  refitted on each amplitude level alone lowers the chi-square by more than
+  ``max(LEVEL_TEST_MIN, LEVEL_TEST_FACTOR x added parameters)`` and by
+  ``LEVEL_TEST_SHARE`` of the excess chi-square.
+- :data:`FALLBACK_CHI2`, :data:`FALLBACK_GAIN`: without amplitude dependence the
+  nonlinear candidates are still tried when no linear one brings the reduced chi-square
+  below ``FALLBACK_CHI2`` nor removes ``FALLBACK_GAIN`` of the baseline's excess.
+
+Localisation (:mod:`.evidence`):
+
+- :data:`BANDS` log-frequency bands per channel; a band is flagged when its chi-square
+  per point exceeds :data:`FLAG_CHI2` and its excess over the point count is
+  :data:`FLAG_SIGMA` standard deviations.
+- :data:`MATCH_REL`: a data and a model peak within this relative distance are the same
+  resonance; :data:`PEAK_PROMINENCE` the least relative prominence of a peak.
+- :data:`FREQUENCY_TREND_REL`, :data:`DAMPING_TREND_REL`, :data:`TREND_CORRELATION`,
+  :data:`SAME_RESONANCE_SPREAD`: a channel's main resonance drifts with the amplitude
+  level when its frequency changes by more than ``FREQUENCY_TREND_REL`` (or its damping
+  ratio by ``DAMPING_TREND_REL``) from the lowest to the highest level with a
+  correlation above ``TREND_CORRELATION``; peaks spread by more than
+  ``SAME_RESONANCE_SPREAD`` are not the same resonance.
+
+Calibration bounds: :data:`sbcore.fitting.problem.MAX_GAIN_REL` and
+:data:`~sbcore.fitting.problem.MAX_GAIN_PHASE_DEG`.
+
+The values were set on the development suite ``tests/diagnosis/suite.py`` (20
+campaigns); ``tests/diagnosis/qa_suite.py`` was written afterwards as an independent
+check and not used to tune them (``docs/diagnosis.md``).
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..fitting.solve import MIN_POINTS_PER_PARAMETER
+from .campaign import Campaign
+from .effects.base import Hypothesis, baseline_parameters
+from .fits import FittedModel, chi2, refit
+
+__all__ = [
+    "BANDS",
+    "CHI2_EXPLAINED",
+    "DAMPING_TREND_REL",
+    "DELTA_BIC",
+    "EXCESS_GAIN",
+    "FALLBACK_CHI2",
+    "FALLBACK_GAIN",
+    "FLAG_CHI2",
+    "FLAG_SIGMA",
+    "FREQUENCY_TREND_REL",
+    "HELDOUT_MARGIN",
+    "LEVEL_TEST_FACTOR",
+    "LEVEL_TEST_MIN",
+    "LEVEL_TEST_SHARE",
+    "MATCH_REL",
+    "MIN_POINTS_PER_PARAMETER",
+    "NONLINEAR_ENOUGH",
+    "PEAK_PROMINENCE",
+    "REGION_GAIN",
+    "SAME_RESONANCE_SPREAD",
+    "TREND_CORRELATION",
+    "CandidateResult",
+    "Decision",
+    "Generalisation",
+    "decide",
+    "enough_data",
+    "fallback_needed",
+    "folds",
+    "generalisation",
+    "level_test",
+    "nonlinear_generalisation",
+    "nonlinear_split",
+    "ranking",
+]
+
+# -- decision ---------------------------------------------------------------------------
+CHI2_EXPLAINED = 1.25
+DELTA_BIC = -10.0
+HELDOUT_MARGIN = 10.0
+REGION_GAIN = 0.3
+EXCESS_GAIN = 0.5
+# -- search of the candidates -----------------------------------------------------------
+NONLINEAR_ENOUGH = 1.3
+LEVEL_TEST_FACTOR = 5.0
+LEVEL_TEST_MIN = 30.0
+LEVEL_TEST_SHARE = 0.3
+FALLBACK_CHI2 = 2.0
+FALLBACK_GAIN = 0.8
+# -- localisation -----------------------------------------------------------------------
+BANDS = 8
+FLAG_CHI2 = 3.0
+FLAG_SIGMA = 4.0
+MATCH_REL = 0.08
+PEAK_PROMINENCE = 0.15
+FREQUENCY_TREND_REL = 0.006
+DAMPING_TREND_REL = 0.12
+TREND_CORRELATION = 0.8
+SAME_RESONANCE_SPREAD = 0.15
+
+
+@dataclass(frozen=True)
+class Generalisation:
+    """Prediction of held-out data by a candidate and by the baseline.
+
+    Attributes
+    ----------
+    scheme : str
+        ``"leave one recording out"``, ``"held-out frequency bands"``, ``"held-out
+        amplitude levels"`` or ``"held-out steps"``.
+    folds : int
+    baseline_chi2, candidate_chi2 : float
+        Total chi-square of the held-out data, each model refitted without them.
+    improved_folds : int
+        Folds in which the candidate predicted better.
+    """
+
+    scheme: str
+    folds: int
+    baseline_chi2: float
+    candidate_chi2: float
+    improved_folds: int
+
+    @property
+    def passed(self) -> bool:
+        return (self.candidate_chi2 < self.baseline_chi2 - HELDOUT_MARGIN
+                and 2 * self.improved_folds >= self.folds)
+
+
+@dataclass(frozen=True, eq=False)
+class CandidateResult:
+    """A fitted hypothesis and its statistics.
+
+    Attributes
+    ----------
+    hypothesis : Hypothesis
+    fit : FittedModel
+    delta_bic : float
+        BIC minus the baseline's (negative = better).
+    error : float
+        Fit error (:func:`~.evidence.fit_error`).
+    region_gain : float
+        Fraction of the baseline's excess chi-square in the flagged regions removed.
+    generalisation : Generalisation or None
+        Held-out check (computed for the leading candidates only).
+    """
+
+    hypothesis: Hypothesis
+    fit: FittedModel
+    delta_bic: float
+    error: float
+    region_gain: float
+    generalisation: Generalisation | None = None
+
+    @property
+    def effect(self) -> str:
+        return self.hypothesis.effect
+
+    @property
+    def bic(self) -> float:
+        return self.fit.bic
+
+
+@dataclass(frozen=True)
+class Decision:
+    """Outcome of the selection.
+
+    Attributes
+    ----------
+    verdict : str
+        Effect id, or ``"none"``.
+    best : int or None
+        Index of the accepted candidate.
+    leader : int or None
+        Index of the lowest-BIC candidate (accepted or not).
+    runner_up : int or None
+        Lowest-BIC candidate of another effect than the leader.
+    reason : str
+        Why, in words.
+    judged : bool
+        False when there was too little data to judge (:func:`enough_data`).
+    """
+
+    verdict: str
+    best: int | None
+    leader: int | None
+    runner_up: int | None
+    reason: str
+    judged: bool = True
+
+
+def enough_data(baseline: FittedModel) -> bool:
+    """At least :data:`MIN_POINTS_PER_PARAMETER` data points per baseline parameter."""
+    return baseline.n / 2 >= MIN_POINTS_PER_PARAMETER * max(baseline.p, 1)
+
+
+def ranking(candidates: Sequence[CandidateResult]) -> list[int]:
+    """Candidate indices by increasing BIC."""
+    return sorted(range(len(candidates)), key=lambda i: candidates[i].bic)
+
+
+def decide(baseline: FittedModel, candidates: Sequence[CandidateResult]) -> Decision:
+    """Apply the decision rules of the module docstring."""
+    if not enough_data(baseline):
+        return Decision("none", None, None, None,
+                        f"there is too little data to judge: {baseline.n // 2} data point(s) "
+                        f"for {baseline.p} baseline parameter(s), fewer than "
+                        f"{MIN_POINTS_PER_PARAMETER:g} per parameter", judged=False)
+    order = ranking(candidates)
+    leader = order[0] if order else None
+    runner = next((i for i in order[1:] if candidates[i].effect != candidates[order[0]].effect),
+                  None) if order else None
+    chi2_b = baseline.reduced_chi2
+    if chi2_b <= CHI2_EXPLAINED:
+        return Decision("none", None, leader, runner,
+                        f"the baseline already explains the recordings within their noise "
+                        f"(reduced chi-square {chi2_b:.2f} <= {CHI2_EXPLAINED})")
+    if leader is None:
+        return Decision("none", None, None, None, "no candidate could be tried")
+    c = candidates[leader]
+    if not c.delta_bic < DELTA_BIC:
+        return Decision("none", None, leader, runner,
+                        f"no extension wins clearly (best delta BIC {c.delta_bic:.1f} for "
+                        f"{c.hypothesis.label}, needed below {DELTA_BIC:.0f})")
+    g = c.generalisation
+    if g is not None and not g.passed:
+        return Decision("none", None, leader, runner,
+                        f"{c.hypothesis.label} fits better but does not predict held-out data "
+                        f"({g.scheme}: chi-square {g.candidate_chi2:.0f} vs the baseline's "
+                        f"{g.baseline_chi2:.0f}, better in {g.improved_folds} of {g.folds})")
+    if np.isfinite(c.region_gain) and c.region_gain < REGION_GAIN:
+        return Decision("none", None, leader, runner,
+                        f"{c.hypothesis.label} removes only {100 * c.region_gain:.0f} % of the "
+                        f"excess misfit where the model disagrees with the data")
+    gain = (chi2_b - c.fit.reduced_chi2) / (chi2_b - 1.0)
+    if gain < EXCESS_GAIN:
+        return Decision("none", None, leader, runner,
+                        f"{c.hypothesis.label} explains only {100 * gain:.0f} % of the misfit "
+                        f"beyond the noise (reduced chi-square {chi2_b:.2f} -> "
+                        f"{c.fit.reduced_chi2:.2f})")
+    return Decision(c.effect, leader, leader, runner,
+                    f"{c.hypothesis.label} wins by delta BIC {c.delta_bic:.1f}")
+
+
+def fallback_needed(baseline: FittedModel, candidates: Sequence[CandidateResult]) -> bool:
+    """No linear candidate explains the misfit: try the nonlinear ones too."""
+    return baseline.reduced_chi2 > CHI2_EXPLAINED and not any(
+        c.fit.reduced_chi2 < FALLBACK_CHI2 or
+        c.fit.reduced_chi2 - 1.0 < (1 - FALLBACK_GAIN) * (baseline.reduced_chi2 - 1.0)
+        for c in candidates)
+
+
+def level_test(campaign: Campaign, baseline: FittedModel, cancel: threading.Event
+               ) -> tuple[bool, float]:
+    """Do the cam levels need different linear parameters? (significant, delta chi2).
+
+    The baseline is refitted on each cam level alone; the drop of the total chi-square
+    against the joint fit is, for a linear truth, a chi-square with p (L - 1) degrees of
+    freedom (calibration is profiled per recording anyway).  Works from two levels on,
+    where the resonance-trend check needs three.
+    """
+    levels: dict[float, list[int]] = {}
+    for i, r in enumerate(campaign.recordings):
+        if r.test == "cam" and r.eccentricity_mm is not None:
+            levels.setdefault(float(r.eccentricity_mm), []).append(i)
+    if len(levels) < 2:
+        return False, 0.0
+    joint = split = 0.0
+    for recs in levels.values():
+        masks = [np.full(c.size, c.recording in recs) for c in campaign.channels]
+        part = campaign.rows_subset(masks)
+        joint += chi2(baseline.blocks(part))
+        alone = refit(baseline, part, polish_evaluations=25, cancel=cancel)
+        split += chi2(alone.blocks(part))
+    n_lvl = 2 * sum(c.size for c in campaign.channels
+                    if any(c.recording in recs for recs in levels.values()))
+    dof = len(baseline_parameters(baseline.damper)) * (len(levels) - 1)
+    drop = joint - split
+    excess = joint - n_lvl
+    significant = drop > max(LEVEL_TEST_MIN, LEVEL_TEST_FACTOR * dof) and \
+        excess > 0 and drop > LEVEL_TEST_SHARE * excess
+    return bool(significant), float(drop)
+
+
+def folds(campaign: Campaign) -> tuple[str, list[list[np.ndarray]]]:
+    """Per fold, per channel entry, the held-out steps: each recording in turn, or (one
+    recording) four interleaved frequency bands."""
+    n_rec = len(campaign.recordings)
+    if n_rec >= 2:
+        return "leave one recording out", [
+            [np.full(c.size, c.recording == r) for c in campaign.channels] for r in range(n_rec)]
+    out = []
+    for k in range(4):
+        fold = []
+        for c in campaign.channels:
+            rank = np.argsort(np.argsort(c.frequency_hz))
+            w = max(2, c.size // 16)
+            fold.append((rank // w) % 4 == k)
+        out.append(fold)
+    return "held-out frequency bands", out
+
+
+def generalisation(campaign: Campaign, baseline: FittedModel, candidate: FittedModel,
+                   cancel: threading.Event) -> Generalisation:
+    """Both models refitted without each fold, predicting it (:func:`folds`)."""
+    scheme, fs = folds(campaign)
+    tb = tc = 0.0
+    better = 0
+    for fold in fs:
+        train = campaign.rows_subset([~m for m in fold])
+        test = campaign.rows_subset(fold)
+        cb = chi2(refit(baseline, train, cancel=cancel).blocks(test))
+        cc = chi2(refit(candidate, train, cancel=cancel).blocks(test))
+        tb, tc = tb + cb, tc + cc
+        better += int(cc < cb)
+    return Generalisation(scheme, len(fs), tb, tc, better)
+
+
+def nonlinear_split(campaign: Campaign) -> tuple[list[int], list[int]]:
+    """(fit, held-out) recordings of a nonlinear fit: the extreme (and middle) levels are
+    fitted, the other levels held out."""
+    order = sorted(range(len(campaign.recordings)),
+                   key=lambda i: campaign.recordings[i].eccentricity_mm or 0.0)
+    fit = [order[0], order[len(order) // 2], order[-1]] if len(order) >= 4 else \
+        [order[0], order[-1]]
+    return fit, [i for i in order if i not in fit]
+
+
+def nonlinear_generalisation(campaign: Campaign, baseline: FittedModel,
+                             blocks: Sequence[np.ndarray], fit_recordings: Sequence[int],
+                             held: Sequence[int], train_masks: Sequence[np.ndarray],
+                             cancel: threading.Event) -> Generalisation:
+    """A nonlinear candidate fitted on some levels (and steps) against the baseline
+    refitted on the same: the chi-square of the held-out levels (or steps)."""
+    if held:
+        scheme = "held-out amplitude levels"
+        held_mask = [np.full(c.size, c.recording in held) for c in campaign.channels]
+        train_lin = campaign.rows_subset([np.full(c.size, c.recording in fit_recordings)
+                                          for c in campaign.channels])
+    else:  # no level to hold out (two levels, one recording): the steps not fitted
+        scheme = "held-out steps"
+        held_mask = [~m for m in train_masks]
+        train_lin = campaign.rows_subset(train_masks)
+    test = campaign.rows_subset(held_mask)
+    cb = chi2(refit(baseline, train_lin, cancel=cancel).blocks(test))
+    cc = chi2(blocks, held_mask)
+    return Generalisation(scheme, 1, cb, cc, int(cc < cb))

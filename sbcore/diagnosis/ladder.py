@@ -1,0 +1,323 @@
+"""The diagnosis job, step by step: noise, baseline, localisation, candidates, verdict.
+
+:class:`Diagnoser` is the iterable job (``for progress in job: ...``, then
+``job.result``; :meth:`Diagnoser.stop` cancels at the next model evaluation), so that
+the GUI can run it on a worker thread; :func:`diagnose` runs it to the end.  This module
+only orders the steps: the fits are :mod:`.fits` (the fitting engine), the evidence
+:mod:`.evidence`, the hypotheses :mod:`.effects`, the statistics and every threshold
+:mod:`.decide`, the words :mod:`.explain`.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Generator, Iterator, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError
+from ..fitting.problem import HarmonicBalance
+from ..fitting.solve import FitOptions, check_seed
+from ..model import Damper
+from ..recordings import SteppedSine
+from . import effects
+from .campaign import Campaign, make_campaign
+from .decide import (
+    CHI2_EXPLAINED,
+    DELTA_BIC,
+    NONLINEAR_ENOUGH,
+    CandidateResult,
+    Generalisation,
+    decide,
+    enough_data,
+    fallback_needed,
+    generalisation,
+    level_test,
+    nonlinear_generalisation,
+    nonlinear_split,
+    ranking,
+)
+from .effects.base import Evidence, Hypothesis, baseline_parameters
+from .evidence import Localisation, fit_error, localise, log_ratios, refined_noise
+from .explain import explain
+from .fits import Cancelled, FittedModel, chi2, fit, refit
+from .result import Diagnosis
+
+__all__ = ["Diagnoser", "Diagnosis", "DiagnosisOptions", "DiagnosisProgress", "diagnose",
+           "diagnose_iter"]
+
+
+@dataclass(frozen=True)
+class DiagnosisOptions:
+    """Settings of a diagnosis.
+
+    Parameters
+    ----------
+    population, generations : int
+        GA size of each linear fit (seeded from the baseline and the effect's starts).
+    nonlinear : bool
+        Try the harmonic-balance effects (friction, cubic stiffness) when the recordings
+        show amplitude dependence.
+    calibration : bool
+        Profile out a bounded calibration factor per channel
+        (:mod:`sbcore.fitting.problem`).
+    """
+
+    population: int = 20
+    generations: int = 15
+    nonlinear: bool = True
+    calibration: bool = True
+
+
+@dataclass(frozen=True)
+class DiagnosisProgress:
+    """Progress of a running diagnosis.
+
+    Attributes
+    ----------
+    stage : str
+        ``"noise"``, ``"baseline"``, ``"localise"``, ``"candidate"``, ``"holdout"``,
+        ``"done"``.
+    fraction : float
+        Rough fraction of the work done, 0..1.
+    message : str
+        What is happening, in words.
+    """
+
+    stage: str
+    fraction: float
+    message: str
+
+
+#: search settings of the nonlinear (harmonic-balance) candidates: a short GA and polish
+#: on a third of the steps of the fitted levels (each evaluation is a set of HB sweeps)
+NONLINEAR_SEARCH = FitOptions(population=8, generations=2, patience=3, tol=1e-3,
+                              reweight=False, max_polish_evaluations=5, polish_tol=1e-6,
+                              paper_error=False)
+
+
+class Diagnoser:
+    """A diagnosis as an iterable job.
+
+    Parameters
+    ----------
+    damper : Damper
+        The engineer's model.
+    recordings : sequence of SteppedSine
+        The campaign (cam levels and/or shaker recordings).
+    seed : int, optional
+        Random seed of the GA fits (default 0; the same seed reproduces the diagnosis).
+    options : DiagnosisOptions
+    """
+
+    def __init__(self, damper: Damper, recordings: Sequence[SteppedSine], *,
+                 seed: int | None = None, options: DiagnosisOptions = DiagnosisOptions()
+                 ) -> None:
+        self.seed = check_seed(0 if seed is None else seed)
+        self.damper = damper
+        self.recordings = tuple(recordings)
+        if not self.recordings:
+            raise InputError("no recordings to diagnose")
+        self.options = options
+        # a model that already carries nonlinear elements is solved with them
+        self.harmonic_balance = HarmonicBalance() if damper.nonlinear else None
+        self._cancel = threading.Event()
+        self._result: Diagnosis | None = None
+
+    def stop(self) -> None:
+        """Cancel soon (thread-safe: it only sets a flag)."""
+        self._cancel.set()
+
+    @property
+    def outcome(self) -> Diagnosis | None:
+        """The diagnosis once finished, ``None`` while running or after a cancel."""
+        return self._result
+
+    @property
+    def result(self) -> Diagnosis:
+        if self._result is None:
+            raise RuntimeError("the diagnosis has not finished; iterate it first")
+        return self._result
+
+    # -- fits ----------------------------------------------------------------------------
+    def _linear_search(self, starts: int) -> FitOptions:
+        o = self.options
+        return FitOptions(population=max(o.population, starts + 4), generations=o.generations,
+                          patience=6, tol=1e-4, reweight=False, max_polish_evaluations=60,
+                          polish_tol=1e-8, paper_error=False)
+
+    def _fit(self, h: Hypothesis, campaign: Campaign) -> FittedModel:
+        return fit(h.damper, h.free, campaign, harmonic_balance=h.harmonic_balance
+                   or self.harmonic_balance, calibration=self.options.calibration,
+                   starts=h.starts, extra_p=h.extra_p, seed=self.seed,
+                   options=self._linear_search(len(h.starts)), cancel=self._cancel)
+
+    def _fit_nonlinear(self, h: Hypothesis, campaign: Campaign, baseline: FittedModel
+                       ) -> tuple[FittedModel, list[dict[str, np.ndarray]], Generalisation]:
+        """Fit on the extreme (and middle) levels, every third step; judge on all."""
+        fit_recs, held = nonlinear_split(campaign)
+        masks = []
+        for c in campaign.channels:
+            rank = np.argsort(np.argsort(c.frequency_hz))
+            masks.append((rank % 3 == 0) & (c.recording in fit_recs))
+        train = campaign.rows_subset(masks)
+        f = fit(h.damper, h.free, train, harmonic_balance=h.harmonic_balance,
+                calibration=self.options.calibration, starts=h.starts, extra_p=h.extra_p,
+                seed=self.seed, options=NONLINEAR_SEARCH, cancel=self._cancel)
+        curves = f.curves(campaign)
+        blocks = f.blocks(campaign)
+        full = f.with_chi2(chi2(blocks), campaign.n_residuals)
+        g = nonlinear_generalisation(campaign, baseline, blocks, fit_recs, held, masks,
+                                     self._cancel)
+        return full, curves, g
+
+    def _hypotheses(self, fitted: Damper, evidence: Evidence, amplitude_dependent: bool
+                    ) -> tuple[list[Hypothesis], list[Hypothesis]]:
+        """(hypotheses to fit, nonlinear fallbacks if no linear one explains the data)."""
+        linear = effects.linear_hypotheses(fitted, evidence)
+        if not self.options.nonlinear:
+            return linear, []
+        nonlinear = effects.nonlinear_hypotheses(fitted, evidence)
+        if amplitude_dependent:
+            return nonlinear + linear, []
+        return linear, nonlinear
+
+    # -- the job -----------------------------------------------------------------------
+    def __iter__(self) -> Iterator[DiagnosisProgress]:
+        try:
+            yield from self._steps()
+        except Cancelled:
+            self._result = None
+            yield DiagnosisProgress("done", 1.0, "cancelled")
+
+    def _steps(self) -> Iterator[DiagnosisProgress]:
+        t_start = time.perf_counter()
+        timings: dict[str, float] = {}
+        yield DiagnosisProgress("noise", 0.0, "estimating the noise of every channel")
+        t = time.perf_counter()
+        campaign = make_campaign(self.damper, self.recordings)
+        base_hyp = Hypothesis("baseline", "baseline", self.damper,
+                              baseline_parameters(self.damper), ())
+        base0 = self._fit(base_hyp, campaign)
+        raw0 = log_ratios(base0.curves(campaign), campaign)
+        campaign = campaign.with_noise(refined_noise(campaign, raw0))
+        baseline = refit(base0, campaign, standard_errors=True, cancel=self._cancel)
+        timings["baseline"] = time.perf_counter() - t
+        yield DiagnosisProgress("baseline", 0.15,
+                                f"baseline fitted: reduced chi-square {baseline.reduced_chi2:.2f}")
+        t = time.perf_counter()
+        bcurves = baseline.curves(campaign)
+        bblocks = baseline.blocks(campaign)
+        loc = localise(campaign, bblocks, log_ratios(bcurves, campaign), bcurves)
+        timings["localise"] = time.perf_counter() - t
+        yield DiagnosisProgress("localise", 0.2, f"{len(loc.mismatches)} region(s) of mismatch")
+        judged = enough_data(baseline)
+        amp_dep = loc.amplitude_dependent
+        if judged and not amp_dep and baseline.reduced_chi2 > CHI2_EXPLAINED and \
+                self.options.nonlinear:
+            amp_dep, _ = level_test(campaign, baseline, self._cancel)
+            timings["level test"] = time.perf_counter() - t
+        hyps, fallback = self._hypotheses(baseline.damper, Evidence(campaign, loc), amp_dep) \
+            if judged else ([], [])
+        cands = yield from self._candidates(campaign, baseline, loc, hyps, fallback, timings)
+        t = time.perf_counter()
+        order = ranking(cands)
+        if order and cands[order[0]].delta_bic < DELTA_BIC and \
+                cands[order[0]].generalisation is None:
+            c = cands[order[0]]
+            yield DiagnosisProgress("holdout", 0.85, f"checking that {c.hypothesis.label} "
+                                                     f"predicts held-out data")
+            g = generalisation(campaign, baseline, c.fit, self._cancel)
+            cands[order[0]] = CandidateResult(c.hypothesis, c.fit, c.delta_bic, c.error,
+                                              c.region_gain, g)
+        timings["holdout"] = time.perf_counter() - t
+        decision = decide(baseline, cands)
+        best = cands[decision.best] if decision.best is not None else None
+        best_curves = best.fit.curves(campaign) if best is not None else bcurves
+        timings["total"] = time.perf_counter() - t_start
+        berror = fit_error(bcurves, campaign)
+        text = explain(baseline, berror, cands, decision, loc)
+        self._result = Diagnosis(decision.verdict, baseline, berror, tuple(cands), best,
+                                 decision, loc, campaign, text, tuple(bcurves),
+                                 tuple(best_curves), timings, self.seed)
+        yield DiagnosisProgress("done", 1.0, f"verdict: {decision.verdict}")
+
+    def _candidates(self, campaign: Campaign, baseline: FittedModel, loc: Localisation,
+                    hyps: list[Hypothesis], fallback: list[Hypothesis],
+                    timings: dict[str, float]
+                    ) -> Generator[DiagnosisProgress, None, list[CandidateResult]]:
+        bblocks = baseline.blocks(campaign)
+        flag_n = 2 * sum(int(m.sum()) for m in loc.flagged_rows)
+        chi2_flag_b = chi2(bblocks, loc.flagged_rows)
+        cands: list[CandidateResult] = []
+        t = time.perf_counter()
+        k = 0
+        while k < len(hyps):
+            h = hyps[k]
+            k += 1
+            if h.nonlinear and any(c.hypothesis.nonlinear and c.fit.reduced_chi2 <
+                                   NONLINEAR_ENOUGH for c in cands):
+                continue  # a nonlinear effect already explains the data: spare the other
+            yield DiagnosisProgress("candidate", 0.2 + 0.6 * (k - 1) / max(len(hyps), 1),
+                                    f"fitting {h.label}")
+            th = time.perf_counter()
+            g: Generalisation | None = None
+            if h.nonlinear:
+                f, curves, g = self._fit_nonlinear(h, campaign, baseline)
+                blocks = f.blocks(campaign)
+            else:
+                f = self._fit(h, campaign)
+                curves, blocks = f.curves(campaign), f.blocks(campaign)
+            gain = float("nan")
+            if flag_n and chi2_flag_b > flag_n:
+                gain = (chi2_flag_b - chi2(blocks, loc.flagged_rows)) / (chi2_flag_b - flag_n)
+            cands.append(CandidateResult(h, f, f.bic - baseline.bic, fit_error(curves, campaign),
+                                         gain, g))
+            timings[f"candidate {h.label}"] = time.perf_counter() - th
+            if k == len(hyps) and fallback and fallback_needed(baseline, cands):
+                hyps += fallback  # no linear effect explains it: try the nonlinear ones
+                fallback = []
+        timings["candidates"] = time.perf_counter() - t
+        return cands
+
+
+def diagnose_iter(damper: Damper, recordings: Sequence[SteppedSine], *,
+                  seed: int | None = None, options: DiagnosisOptions = DiagnosisOptions()
+                  ) -> Iterator[DiagnosisProgress | Diagnosis]:
+    """Yield :class:`DiagnosisProgress` items, then the :class:`Diagnosis` (if not cancelled)."""
+    job = Diagnoser(damper, recordings, seed=seed, options=options)
+    yield from job
+    if job.outcome is not None:
+        yield job.outcome
+
+
+def diagnose(damper: Damper, recordings: Sequence[SteppedSine], *, seed: int | None = None,
+             options: DiagnosisOptions = DiagnosisOptions()) -> Diagnosis:
+    """Diagnose the physics ``damper`` leaves out of ``recordings``.
+
+    Parameters
+    ----------
+    damper : Damper
+        The engineer's model; its cables' bending stiffness and damping coefficient are
+        fitted (the baseline), then each catalogue effect is fitted on top.
+    recordings : sequence of SteppedSine
+        All recordings of the campaign.
+    seed : int, optional
+        Seed of the GA fits.
+    options : DiagnosisOptions
+
+    Returns
+    -------
+    Diagnosis
+
+    Raises
+    ------
+    InputError
+        No recordings, a channel that is not a sensor of the model.
+    """
+    job = Diagnoser(damper, recordings, seed=seed, options=options)
+    for _ in job:
+        pass
+    return job.result
