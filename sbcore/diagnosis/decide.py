@@ -230,7 +230,7 @@ def decide(baseline: FittedModel, candidates: Sequence[CandidateResult]) -> Deci
     """Apply the decision rules of the module docstring."""
     if not enough_data(baseline):
         return Decision("none", None, None, None,
-                        f"there is too little data to judge: {baseline.n // 2} data point(s) "
+                        f"too little data to judge: {baseline.n // 2} data point(s) "
                         f"for {baseline.p} baseline parameter(s), fewer than "
                         f"{MIN_POINTS_PER_PARAMETER:g} per parameter", judged=False)
     order = ranking(candidates)

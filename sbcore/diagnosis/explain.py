@@ -64,7 +64,7 @@ def explain(baseline: FittedModel, baseline_error: float, candidates: Sequence[C
     """A paragraph for the engineer."""
     out = []
     if not decision.judged:
-        return (f"Verdict: too little data to judge — {decision.reason}. No missing physics "
+        return (f"Verdict: {decision.reason}. No missing physics "
                 f"is reported, and none is ruled out: record more frequency steps (or "
                 f"channels) and diagnose again.")
     regions = [m for m in loc.mismatches]

@@ -208,3 +208,17 @@ def test_noise_level_does_not_fake_an_effect() -> None:
     recs = simulate_campaign(Truth(full), [CamTest(0.5), CamTest(1.0), CamTest(1.5)], rng=9,
                              noise=Noise(0.05, 2.5, 0.02, 1.0))
     assert diagnose(full, recs, seed=1).verdict == "none"
+
+
+@pytest.mark.parametrize("steps", [(8.0,), (7.5, 8.0, 8.5)])
+def test_too_little_data_is_not_called_a_fit(steps) -> None:
+    from sbcore.testing import CamTest as Cam
+    from sbcore.testing import simulate
+
+    hm = half(sample_damper())
+    rec = simulate(Truth(hm), Cam(0.5, frequencies_hz=steps), rng=1, force=False)
+    d = diagnose(hm, [rec], seed=1)
+    assert not d.decision.judged and d.verdict == "none" and d.candidates == ()
+    assert d.explanation.startswith("Verdict: too little data to judge")
+    assert "explains" not in d.explanation
+    assert d.to_dict()["judged"] is False
