@@ -22,7 +22,7 @@ from sbcore.cli import main
 from sbcore.errors import InputError
 from sbcore.recordings import SteppedSine, load_steppedsine
 from sbcore.recordings.derived import dissipated_power_W
-from sbcore.synthetic import Noise, ShakerTest, Truth, simulate
+from sbcore.testing import Noise, ShakerTest, Truth, simulate
 
 SAMPLE = Path(__file__).resolve().parents[2] / "sample_data"
 

@@ -222,3 +222,50 @@ def test_too_little_data_is_not_called_a_fit(steps) -> None:
     assert d.explanation.startswith("Verdict: too little data to judge")
     assert "explains" not in d.explanation
     assert d.to_dict()["judged"] is False
+
+
+# -- effects as data ------------------------------------------------------------------
+def test_hypotheses_and_problems_are_plain_picklable_data(paper_campaign) -> None:
+    import pickle
+
+    from sbcore.diagnosis.effects import EFFECTS, Evidence
+    from sbcore.diagnosis.fits import problem_of
+    from sbcore.fitting.spec import resolve_parameters
+
+    full, hm, recs = paper_campaign
+    camp = make_campaign(hm, recs[:1])
+    hyps = [h for e in EFFECTS.values() for h in e.hypotheses(hm, Evidence(camp))]
+    assert {h.effect for h in hyps} == set(EFFECTS)  # every effect proposes one here
+    for h in hyps:
+        back = pickle.loads(pickle.dumps(h))
+        assert back.effect == h.effect and back.damper == h.damper and back.free == h.free
+        layout = resolve_parameters(h.damper, list(h.free), camp.labels)
+        problem = problem_of(layout, camp, h.harmonic_balance, True)
+        again = pickle.loads(pickle.dumps(problem))
+        x = layout.to_physical(layout.start())[None]
+        if not h.nonlinear:  # (the nonlinear ones are slow; their data pickle the same way)
+            np.testing.assert_array_equal(again.residuals(x).values, problem.residuals(x).values)
+
+
+def test_effects_extend_a_model_by_named_values() -> None:
+    from sbcore.diagnosis.effects import EFFECTS
+    from sbcore.nonlinear import CubicStiffness, StrandFriction
+
+    hm = half(sample_damper())
+    assert EFFECTS["sensor_mass"].extend(hm, {"acc2.mass_kg": 0.05}) == \
+        sensor_mass.extend(hm, "acc2", 0.05)
+    pitch = EFFECTS["clamp_compliance"].extend(
+        hm, {"clamp.rotational_stiffness_Nm_per_rad": 200.0})
+    assert pitch == clamp_compliance.extend(hm, 200.0)
+    law = EFFECTS["damping_law"].extend(hm, {"large.eta": 0.07})
+    assert law.arms[0].cable.damping.law == "constant" and \
+        law.arms[0].cable.damping.loss_factor(10.0) == pytest.approx(0.07)
+    two = EFFECTS["missing_arm"].extend(hm, {"other.mass_kg": 0.55, "other.length_m": 0.07})
+    assert two == missing_arm.extend(hm, 0.55, 0.07, name="other")
+    fr = EFFECTS["friction_hysteresis"].extend(
+        hm, {"large.strand_slip_fraction": 0.3, "large.strand_slip_curvature_per_m": 0.1})
+    (e,) = fr.nonlinear
+    assert isinstance(e, StrandFriction) and e.slip_fraction == 0.3
+    assert tuple(e.thresholds) == pytest.approx((0.05, 0.1, 0.2))
+    cu = EFFECTS["cubic_stiffness"].extend(hm, {"large.cubic_k3_N_per_m3": -4e6})
+    assert cu.nonlinear == (CubicStiffness("large", -4e6),)

@@ -122,3 +122,46 @@ def test_cli_bad_input_exits_2(files, tmp_path, capsys, extra):
     err = capsys.readouterr().err
     assert err.startswith("sbcore:") and "Traceback" not in err
     assert not (tmp_path / "r.json").exists()
+
+
+def test_cli_reads_every_recording_kind_the_gui_opens(tmp_path):
+    """UFF, a time-history CSV and a folder of them: the same fit as their stepped-sine CSV."""
+    from sbcore.recordings import save_steppedsine_uff
+    from sbcore.recordings.timewriter import write_timehistory_csv
+    from sbcore.testing import time_histories
+
+    truth = half_model(1.7, 5.0)
+    rng = np.random.default_rng(4)
+    recs = [synthetic_recording(truth, rng, eccentricity_mm=e, source=f"e{i}.csv")
+            for i, e in enumerate((0.5, 1.5))]
+    model = tmp_path / "model.json"
+    save_damper(half_model(), model)
+    uff = tmp_path / "e0.uff"
+    save_steppedsine_uff(recs[0], uff)
+    folder = tmp_path / "th"
+    folder.mkdir()
+    write_timehistory_csv(time_histories(recs[1], rng=5), str(folder / "e1_th.csv"),
+                          test="cam", eccentricity_mm=1.5)
+    out = tmp_path / "r.json"
+    assert main(["fit", str(model), str(uff), str(folder), "--out", str(out), "--seed", "1",
+                 "--quiet"]) == 0
+    r = json.loads(out.read_text())
+    assert r["recordings"] == ["e0", "th"]
+    assert r["parameters"][EI] == pytest.approx(1.7, rel=0.02)
+    assert r["parameters"][ETA] == pytest.approx(5.0, rel=0.05)
+    report = tmp_path / "REPORT.json"
+    assert main(["diagnose", str(model), str(uff), "--report", str(report), "--seed", "1",
+                 "--quiet"]) == 0
+    assert json.loads(report.read_text())["verdict"] == "none"
+    assert (report.stat().st_mode & 0o777) == 0o666 & ~_umask()
+    bad = tmp_path / "model.xyz"
+    bad.write_text("x")
+    assert main(["fit", str(model), str(bad), "--out", str(out)]) == 2
+
+
+def _umask() -> int:
+    import os
+
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
