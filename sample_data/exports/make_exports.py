@@ -126,7 +126,7 @@ def _campaign_truth():
 
 def characteristic(folder: Path, seed: int) -> None:
     from sbcore.characteristic import evaluate_characteristic
-    from sbcore.synthetic import Noise, ShakerTest, simulate
+    from sbcore.testing import Noise, ShakerTest, simulate
 
     # the damper as it behaves at 0.1 m/s (strand friction included), without reading noise
     quiet = Noise(0.0, 0.0, 0.0, 0.0)

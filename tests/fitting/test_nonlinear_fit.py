@@ -179,3 +179,35 @@ def test_cli_nonlinear(tmp_path):
     d = json.loads(out.read_text())
     assert d["model_kind"] == "harmonic_balance" and d["nonconverged_points"] == 0
     assert {K3, FS} <= set(d["parameters"]) and d["parameters"][K3] < 0
+
+
+def test_cancel_stops_within_one_sweep(monkeypatch):
+    """A cancel during a generation ends the fit before the next member's sweep."""
+    import sbcore.fitting.nonlinear as nl
+    from sbcore.fitting import make_problem, solve
+
+    recs = _campaign([CubicStiffness("large", -5e6)], eccentricities=(1.5,))
+    problem = make_problem(_start(), recs, LIN + [FitParameter(K3, -3e7, 3e7)],
+                           model="harmonic_balance")
+    sweeps = [0]
+    real = nl.nonlinear_frequency_response
+
+    def counted(*args, **kwargs):
+        sweeps[0] += 1
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(nl, "nonlinear_frequency_response", counted)
+
+    class AfterThreeSweeps:
+        def is_set(self) -> bool:
+            return sweeps[0] >= 3
+
+        def set(self) -> None:  # Solve.stop
+            sweeps[0] = 10**6
+
+    job = solve(problem, options=FitOptions(population=12, generations=5), seed=1,
+                cancel=AfterThreeSweeps())  # type: ignore[arg-type]
+    result = job.run()
+    assert result.cancelled and result.generations == 0
+    assert sweeps[0] == 3  # no sweep after the cancel, no standard errors computed
+    assert all(np.isnan(v) for v in result.standard_errors.values())
