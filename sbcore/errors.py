@@ -6,7 +6,7 @@ nothing else catches broad exceptions.
 
 from __future__ import annotations
 
-from pathlib import Path
+import os
 
 __all__ = ["InputError", "ModelError", "RecordingError"]
 
@@ -32,7 +32,7 @@ class InputError(ValueError):
         self,
         message: str,
         *,
-        file: str | Path | None = None,
+        file: str | os.PathLike[str] | None = None,
         line: int | None = None,
         column: str | None = None,
         field: str | None = None,
