@@ -439,7 +439,9 @@ def model_curves(damper: Damper, frequency_hz: np.ndarray, nominal_velocity_m_s:
     fine = np.geomspace(f.min(), f.max(), 4000)
     zf = impedance(frequency_response(damper, fine))
     peaks = []
-    for curve, y in (("impedance", np.abs(zf)), ("power", zf.real)):
+    curves: tuple[tuple[Curve, np.ndarray], ...] = (("impedance", np.abs(zf)),
+                                                    ("power", zf.real))
+    for curve, y in curves:
         logy = np.log(np.maximum(y, max(float(y.max()) * 1e-9, np.finfo(float).tiny)))
         idx, _ = find_peaks(logy, prominence=MIN_PROMINENCE_LOG)
         for i in idx:
@@ -507,7 +509,8 @@ def load_minimum_power(path: str | Path) -> MinimumPower:
         raise RecordingError("a minimum-power curve needs at least 2 rows", file=src,
                              line=table.header_line)
     fi, pi = table.header.index(fcol), table.header.index(pcol)
-    f, p = [], []
+    f: list[float] = []
+    p: list[float] = []
     for line, cells in table.rows:
         fv = table.number(line, fcol, cells[fi])
         pv = table.number(line, pcol, cells[pi])
