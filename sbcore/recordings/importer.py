@@ -381,6 +381,10 @@ class _Columns:
         return out
 
 
+def _has_comma(cell: Cell) -> bool:
+    return isinstance(cell, str) and "," in cell
+
+
 def _decimal_comma(table: ForeignTable, imap: ImportMap, notes: list[str]) -> bool:
     if imap.decimal is not None:
         if imap.decimal == "," and table.delimiter == ",":
@@ -390,8 +394,8 @@ def _decimal_comma(table: ForeignTable, imap: ImportMap, notes: list[str]) -> bo
     if table.delimiter in (None, ","):
         return False
     columns = [table.header.index(c) for c in imap.columns if c in table.header]
-    found = any(isinstance(cells[i], str) and "," in cells[i]
-                for _, cells in table.rows for i in columns if i < len(cells))
+    found = any(_has_comma(cells[i]) for _, cells in table.rows for i in columns
+                if i < len(cells))
     if found:
         notes.append("the map gives no 'decimal'; read ',' in numbers as the decimal point "
                      f"({'semicolon' if table.delimiter == ';' else 'tab'}-separated file)")

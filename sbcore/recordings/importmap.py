@@ -255,7 +255,11 @@ def _kind(value: Any) -> str:
         return f"the number {value!r}"
     if isinstance(value, str):
         return f"'{value}'" if value.strip() else "an empty text"
-    return {list: "a list", dict: "an object"}.get(type(value), type(value).__name__)
+    if isinstance(value, list):
+        return "a list"
+    if isinstance(value, dict):
+        return "an object"
+    return type(value).__name__
 
 
 def _channel(r: _Reader, value: Any, where: str, quantities: tuple[str, ...]) -> ChannelMap:
