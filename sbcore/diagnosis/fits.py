@@ -106,6 +106,15 @@ class FittedModel:
         """Per channel of ``campaign``, the weighted complex residual of this model."""
         return on_campaign(self.problem, campaign).residual_blocks(self._x)
 
+    def curves_and_blocks(self, campaign: Campaign
+                          ) -> tuple[list[dict[str, np.ndarray]], list[np.ndarray]]:
+        """:meth:`curves` and :meth:`blocks` from one model evaluation (a harmonic-balance
+        model costs a set of sweeps per evaluation)."""
+        problem = on_campaign(self.problem, campaign)
+        model = problem.model_channels(self._x[None])
+        blocks = [b[0] for b in problem.blocks_of(model)]
+        return [{k: v[0] for k, v in ch.items()} for ch in model], blocks
+
     @property
     def _x(self) -> np.ndarray:
         assert self.result.z is not None

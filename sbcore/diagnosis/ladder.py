@@ -155,7 +155,8 @@ class Diagnoser:
                    options=self._linear_search(len(h.starts)), cancel=self._cancel)
 
     def _fit_nonlinear(self, h: Hypothesis, campaign: Campaign, baseline: FittedModel
-                       ) -> tuple[FittedModel, list[dict[str, np.ndarray]], Generalisation]:
+                       ) -> tuple[FittedModel, list[dict[str, np.ndarray]], list[np.ndarray],
+                                  Generalisation]:
         """Fit on the extreme (and middle) levels, every third step; judge on all."""
         fit_recs, held = nonlinear_split(campaign)
         masks = []
@@ -166,12 +167,11 @@ class Diagnoser:
         f = fit(h.damper, h.free, train, harmonic_balance=h.harmonic_balance,
                 calibration=self.options.calibration, starts=h.starts, extra_p=h.extra_p,
                 seed=self.seed, options=NONLINEAR_SEARCH, cancel=self._cancel)
-        curves = f.curves(campaign)
-        blocks = f.blocks(campaign)
+        curves, blocks = f.curves_and_blocks(campaign)
         full = f.with_chi2(chi2(blocks), campaign.n_residuals)
         g = nonlinear_generalisation(campaign, baseline, blocks, fit_recs, held, masks,
                                      self._cancel)
-        return full, curves, g
+        return full, curves, blocks, g
 
     def _hypotheses(self, fitted: Damper, evidence: Evidence, amplitude_dependent: bool
                     ) -> tuple[list[Hypothesis], list[Hypothesis]]:
@@ -208,8 +208,7 @@ class Diagnoser:
         yield DiagnosisProgress("baseline", 0.15,
                                 f"baseline fitted: reduced chi-square {baseline.reduced_chi2:.2f}")
         t = time.perf_counter()
-        bcurves = baseline.curves(campaign)
-        bblocks = baseline.blocks(campaign)
+        bcurves, bblocks = baseline.curves_and_blocks(campaign)
         loc = localise(campaign, bblocks, log_ratios(bcurves, campaign), bcurves)
         timings["localise"] = time.perf_counter() - t
         yield DiagnosisProgress("localise", 0.2, f"{len(loc.mismatches)} region(s) of mismatch")
@@ -221,7 +220,8 @@ class Diagnoser:
             timings["level test"] = time.perf_counter() - t
         hyps, fallback = self._hypotheses(baseline.damper, Evidence(campaign, loc), amp_dep) \
             if judged else ([], [])
-        cands = yield from self._candidates(campaign, baseline, loc, hyps, fallback, timings)
+        cands, cand_curves = yield from self._candidates(campaign, baseline, bblocks, loc, hyps, fallback,
+                                            timings)
         t = time.perf_counter()
         order = ranking(cands)
         if order and cands[order[0]].delta_bic < DELTA_BIC and \
@@ -235,7 +235,7 @@ class Diagnoser:
         timings["holdout"] = time.perf_counter() - t
         decision = decide(baseline, cands)
         best = cands[decision.best] if decision.best is not None else None
-        best_curves = best.fit.curves(campaign) if best is not None else bcurves
+        best_curves = cand_curves[decision.best] if decision.best is not None else bcurves
         timings["total"] = time.perf_counter() - t_start
         berror = fit_error(bcurves, campaign)
         text = explain(baseline, berror, cands, decision, loc)
@@ -244,14 +244,16 @@ class Diagnoser:
                                  tuple(best_curves), timings, self.seed)
         yield DiagnosisProgress("done", 1.0, f"verdict: {decision.verdict}")
 
-    def _candidates(self, campaign: Campaign, baseline: FittedModel, loc: Localisation,
-                    hyps: list[Hypothesis], fallback: list[Hypothesis],
-                    timings: dict[str, float]
-                    ) -> Generator[DiagnosisProgress, None, list[CandidateResult]]:
-        bblocks = baseline.blocks(campaign)
+    def _candidates(self, campaign: Campaign, baseline: FittedModel,
+                    bblocks: list[np.ndarray], loc: Localisation, hyps: list[Hypothesis],
+                    fallback: list[Hypothesis], timings: dict[str, float]
+                    ) -> Generator[DiagnosisProgress, None,
+                                   tuple[list[CandidateResult], list[list[dict[str, np.ndarray]]]]]:
+        """Fit the hypotheses in turn; the candidates and each one's curves."""
         flag_n = 2 * sum(int(m.sum()) for m in loc.flagged_rows)
         chi2_flag_b = chi2(bblocks, loc.flagged_rows)
         cands: list[CandidateResult] = []
+        curves_of: list[list[dict[str, np.ndarray]]] = []
         t = time.perf_counter()
         k = 0
         while k < len(hyps):
@@ -265,22 +267,22 @@ class Diagnoser:
             th = time.perf_counter()
             g: Generalisation | None = None
             if h.nonlinear:
-                f, curves, g = self._fit_nonlinear(h, campaign, baseline)
-                blocks = f.blocks(campaign)
+                f, curves, blocks, g = self._fit_nonlinear(h, campaign, baseline)
             else:
                 f = self._fit(h, campaign)
-                curves, blocks = f.curves(campaign), f.blocks(campaign)
+                curves, blocks = f.curves_and_blocks(campaign)
             gain = float("nan")
             if flag_n and chi2_flag_b > flag_n:
                 gain = (chi2_flag_b - chi2(blocks, loc.flagged_rows)) / (chi2_flag_b - flag_n)
             cands.append(CandidateResult(h, f, f.bic - baseline.bic, fit_error(curves, campaign),
                                          gain, g))
+            curves_of.append(curves)
             timings[f"candidate {h.label}"] = time.perf_counter() - th
             if k == len(hyps) and fallback and fallback_needed(baseline, cands):
                 hyps += fallback  # no linear effect explains it: try the nonlinear ones
                 fallback = []
         timings["candidates"] = time.perf_counter() - t
-        return cands
+        return cands, curves_of
 
 
 def diagnose_iter(damper: Damper, recordings: Sequence[SteppedSine], *,
