@@ -4,7 +4,8 @@ Problem: the paper's half model, 2 free parameters (bending stiffness, eta_i), 5
 recordings x 49 steps x 2 sensors with 2 % / 1 deg noise, the default weighted
 log-magnitude + phase objective, the same search box (log coordinates).
 
-sbcore runs with ``reweight=False`` so that both minimise exactly the same cost.
+sbcore runs with ``reweight=False`` and fixed 2 % / 1 deg weights so that both minimise
+exactly the same cost.
 
 Reference: :func:`scipy.optimize.differential_evolution` with its defaults (one
 individual per cost call, ``updating="immediate"``, L-BFGS-B polish), stopped as soon as
@@ -25,10 +26,10 @@ import time
 import numpy as np
 from scipy.optimize import differential_evolution
 
-from sbcore.fitting import FitOptions, Fitter
+from sbcore.fitting import FitOptions, Fitter, NoiseModel
 from sbcore.model import Arm, Cable, Clamp, Damper, InverseFrequencyDamping, Sensor, Weight
 from sbcore.recordings import SteppedSine
-from sbcore.response import frequency_response
+from sbcore.testing import CamTest, Noise, Truth, simulate
 
 FREQS_HZ = np.arange(5.0, 17.0 + 1e-9, 0.25)
 ECCENTRICITIES_MM = (0.25, 0.5, 0.75, 1.25, 1.5)
@@ -42,17 +43,13 @@ def half_model(ei: float, eta_i: float) -> Damper:
 
 
 def campaign(truth: Damper, seed: int) -> list[SteppedSine]:
+    """Five cam levels by the repository's one generator (:mod:`sbcore.testing`)."""
     rng = np.random.default_rng(seed)
-    resp = frequency_response(truth, FREQS_HZ)
-    recs = []
-    for e in ECCENTRICITIES_MM:
-        base = (2 * np.pi * FREQS_HZ) ** 2 * e * 1e-3
-        ch = {}
-        for name, h in resp.acceleration.items():
-            noise = np.exp(rng.normal(0, 0.02, h.size) + 1j * np.deg2rad(rng.normal(0, 1, h.size)))
-            ch[name] = h * noise * base
-        recs.append(SteppedSine(FREQS_HZ, base, ch, None, "cam", e, source=f"cam_{e}mm.csv"))
-    return recs
+    noise = Noise(magnitude_rel=0.02, phase_deg=1.0, calibration_rel=0.0,
+                  calibration_phase_deg=0.0)
+    return [simulate(Truth(truth), CamTest(e, frequencies_hz=tuple(FREQS_HZ)), rng=rng,
+                     noise=noise, force=False, source=f"cam_{e}mm.csv")
+            for e in ECCENTRICITIES_MM]
 
 
 def main() -> None:
@@ -64,7 +61,8 @@ def main() -> None:
     times, results = [], []
     for seed in range(3):
         t0 = time.perf_counter()
-        job = Fitter(start, recs, seed=seed, options=FitOptions(reweight=False))
+        job = Fitter(start, recs, seed=seed, options=FitOptions(reweight=False),
+                     noise=NoiseModel(0.02, 1.0))
         for _ in job:
             pass
         times.append(time.perf_counter() - t0)
@@ -80,7 +78,7 @@ def main() -> None:
     print("  parameters     " + ", ".join(f"{k}={v:.5g}" for k, v in res.parameters.items()))
 
     # --- the same objective, one individual at a time ----------------------------
-    objective = job.objective
+    objective = job.problem
     layout = job.layout
     bounds = layout.search_bounds()
     count = [0]
