@@ -11,7 +11,7 @@ limit                  what                             default    environment v
 ``population``         GA population size               20000      ``SBCORE_MAX_POPULATION``
 ``generations``        GA generations                   100000     ``SBCORE_MAX_GENERATIONS``
 ``frequency_points``   frequencies of one response      1000000    ``SBCORE_MAX_FREQUENCY_POINTS``
-``file_mib``           size of one input file [MiB]     512        ``SBCORE_MAX_FILE_MIB``
+``file_mib``           size of one input file [MiB]     256        ``SBCORE_MAX_FILE_MIB``
 ``model_file_mib``     size of one model file [MiB]     16         ``SBCORE_MAX_MODEL_FILE_MIB``
 ``samples``            samples of a tolerance study     10000000   ``SBCORE_MAX_SAMPLES``
 ``workers``            local worker processes           256        ``SBCORE_MAX_WORKERS``
@@ -79,7 +79,7 @@ class Limits:
     population: int = 20000
     generations: int = 100000
     frequency_points: int = 1_000_000
-    file_mib: float = 512.0
+    file_mib: float = 256.0
     model_file_mib: float = 16.0
     samples: int = 10_000_000
     workers: int = 256

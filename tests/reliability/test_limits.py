@@ -85,7 +85,7 @@ def test_file_size_limit_is_checked_from_the_size(tmp_path, monkeypatch):
     huge = tmp_path / "huge.csv"
     with huge.open("wb") as fh:
         fh.truncate(3 << 30)  # holes: reading it would take 3 GiB
-    with pytest.raises(RecordingError, match="3072.0 MiB exceeds the limit of 512 MiB"):
+    with pytest.raises(RecordingError, match="3072.0 MiB exceeds the limit of 256 MiB"):
         load_recording(huge)
     model = tmp_path / "huge.json"
     with model.open("wb") as fh:
