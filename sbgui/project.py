@@ -210,6 +210,8 @@ class Project:
         self.preview_changed = Event()
         self._preview: Damper | None = None
         self.preview_label = "fit (best so far)"
+        self._hidden: set[str] = set()
+        self.visibility_changed = Event()
         self.path_changed = Event()
         self.dirty_changed = Event()
         self._span: SpanState | None = None  # the "On the line" page's conductor library
@@ -336,6 +338,17 @@ class Project:
         del self._missing[index]
         self._set_dirty(True)
         self.recordings_changed.emit()
+
+    @property
+    def hidden_recordings(self) -> frozenset[str]:
+        """Paths of the recordings hidden in every plot (a view choice, not saved)."""
+        return frozenset(self._hidden)
+
+    def set_recording_shown(self, path: str, shown: bool) -> None:
+        if shown == (path not in self._hidden):
+            return
+        (self._hidden.discard if shown else self._hidden.add)(path)
+        self.visibility_changed.emit()
 
     def remove_recording(self, index: int) -> None:
         del self._recordings[index]

@@ -55,6 +55,12 @@ TEXT_COLOR = "#202020"
 LEGEND_BRUSH = pg.mkBrush(255, 255, 255, 210)
 
 
+def _is_magnitude(key: str) -> bool:
+    """Item key of a magnitude (|T|, force, impedance): shown in dB when asked."""
+    head = key.split("/")[0]
+    return head.endswith(".magnitude") or head in ("force", "impedance")
+
+
 def recording_color(index: int) -> str:
     return PALETTE[index % len(PALETTE)]
 
@@ -157,12 +163,21 @@ class ResponsePlots(QWidget):
         self.log_magnitude.setChecked(True)
         self.show_phase = QCheckBox("phase")
         self.show_phase.setChecked(True)
-        self.readout = QLabel("move the mouse over a plot")
+        self.decibel = QCheckBox("dB")
+        self.decibel.setObjectName("magnitude_db")
+        self.log_frequency.setToolTip("Frequency axes logarithmic (ticks 5, 10, 20, 50 Hz) or "
+                                      "linear")
+        self.log_magnitude.setToolTip("Magnitude axes logarithmic or linear")
+        self.show_phase.setToolTip("Show the phase plots under the magnitudes")
+        self.decibel.setToolTip("Magnitudes in dB (20 log10 |T|) instead of linear values "
+                                "(power stays in W)")
+        self.readout = QLabel("move the mouse over a plot: the cursor snaps to the nearest "
+                              "point; click to fix a reference")
         self.readout.setObjectName("crosshair_readout")
         self.readout.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
         controls = QHBoxLayout()
-        for w in (self.log_frequency, self.log_magnitude) + (() if compact else
-                                                              (self.show_phase,)):
+        for w in (self.log_frequency, self.log_magnitude, self.decibel) + (
+                () if compact else (self.show_phase,)):
             controls.addWidget(w)
             w.toggled.connect(self.redraw)
         self.nonlinear_status = QLabel("")
@@ -183,6 +198,23 @@ class ResponsePlots(QWidget):
         if not compact:
             self.tabs.addTab(self.exciter_view, "Force · impedance · power")
             self.tabs.addTab(self.residual_view, "Residuals")
+            self.nyquist_view = pg.GraphicsLayoutWidget()
+            self.nyquist_view.setBackground("w")
+            self.nyquist_view.setToolTip("Nyquist view: imaginary against real part of T per "
+                                         "sensor; points measured, line the model")
+            self.tabs.addTab(self.nyquist_view, "Nyquist")
+            from PySide6.QtWidgets import QTableWidget
+
+            from ..components.resonances import RESONANCE_COLUMNS
+
+            self.resonance_table = QTableWidget(0, len(RESONANCE_COLUMNS))
+            self.resonance_table.setObjectName("resonance_table")
+            self.resonance_table.setHorizontalHeaderLabels(RESONANCE_COLUMNS)
+            self.resonance_table.setToolTip("Resonances per recording and of the model: peak "
+                                            "frequency, damping ratio (SDOF fit, else half "
+                                            "power), peak value, half-power band")
+            self.resonance_table.verticalHeader().setVisible(False)
+            self.tabs.addTab(self.resonance_table, "Resonances")
         layout = QVBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
         layout.addLayout(controls)
@@ -206,6 +238,11 @@ class ResponsePlots(QWidget):
         for event in (project.model_changed, project.recordings_changed,
                       project.preview_changed, project.diagnosis_changed):
             event.connect(self.redraw)
+        project.visibility_changed.connect(self.apply_visibility)
+        self._rec_items = {}
+        self._item_recording = {}
+        self.reference: tuple[str, str, float, float] | None = None
+        self._snapped: tuple[str, str, float, float] | None = None
 
     def shutdown(self) -> None:
         """Stop the nonlinear-curve workers after the recording being solved."""
@@ -221,7 +258,8 @@ class ResponsePlots(QWidget):
         p = self._project
         return (p.damper.sensor_names, tuple(id(e.recording) for e in p.recordings),
                 self.log_frequency.isChecked(), self.log_magnitude.isChecked(),
-                self.show_phase.isChecked(), id(p.diagnosis), self._nonlinear)
+                self.show_phase.isChecked(), id(p.diagnosis), self._nonlinear,
+                self.decibel.isChecked())
 
     @property
     def _nonlinear(self) -> bool:
@@ -307,7 +345,7 @@ class ResponsePlots(QWidget):
             if key in self._predicted:
                 continue  # the worker's results (_apply_predictions) keep these
             x, y = series.get(key, (np.empty(0), np.empty(0)))
-            item.setData(x, y)
+            item.setData(x, self._db(key, y))
             if key.endswith("/preview"):  # in the legend only while a fit runs
                 legend = self.plots[key.split("/")[0]].legend
                 if legend is not None:
@@ -320,6 +358,37 @@ class ResponsePlots(QWidget):
         self._items[key] = plot.plot([], [], pen=pen, name=name, **style)
         if predicted:
             self._predicted.add(key)
+        tail = key.rpartition("/")[2]
+        for tag in ("rec", "pnl", "nl"):
+            if tail.startswith(tag) and tail[len(tag):].isdigit():
+                self._own(int(tail[len(tag):]), self._items[key])
+                break
+
+    def _own(self, k: int, item: pg.PlotDataItem) -> pg.PlotDataItem:
+        """Register ``item`` as drawn for recording ``k`` (shown/hidden together)."""
+        self._rec_items.setdefault(k, []).append(item)
+        self._item_recording[id(item)] = k
+        item.setVisible(self._shown(k))
+        return item
+
+    def _shown(self, k: int) -> bool:
+        entries = self._project.recordings
+        return k >= len(entries) or entries[k].path not in self._project.hidden_recordings
+
+    def apply_visibility(self) -> None:
+        """Show or hide every recording's items in every plot (the project's choice)."""
+        for k, items in self._rec_items.items():
+            shown = self._shown(k)
+            for item in items:
+                item.setVisible(shown)
+
+    def _legend_clicked(self, legend: object, item: object) -> None:
+        """A click on a legend entry hides (shows) that recording in every plot."""
+        k = self._item_recording.get(id(item))
+        if k is None or k >= len(self._project.recordings):
+            return
+        path = self._project.recordings[k].path
+        self._project.set_recording_shown(path, path in self._project.hidden_recordings)
 
     # --- nonlinear model: per-recording predictions from the worker ---------------
     def _request_predictions(self) -> None:
@@ -338,8 +407,16 @@ class ResponsePlots(QWidget):
         self._fill(self.preview_runner, "pnl")
         self._show_runner_state()
 
+    def _db(self, key: str, y: np.ndarray) -> np.ndarray:
+        """Magnitudes (|T|, force, impedance) in dB when the dB box is ticked."""
+        if not self.decibel.isChecked() or not _is_magnitude(key):
+            return y
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return 20.0 * np.log10(np.asarray(y, dtype=float))
+
     def _set(self, key: str, x: np.ndarray, y: np.ndarray) -> None:
         item = self._items.get(key)
+        y = self._db(key, y)
         if item is not None:
             item.setData(x, y, connect="finite")  # non-converged steps: gaps
 
@@ -407,11 +484,15 @@ class ResponsePlots(QWidget):
         entries = project.recordings
         measured = [measured_curves(e.recording) for e in entries]
         labels = project.recording_labels
-        for view in (self.transmissibility_view, self.exciter_view, self.residual_view):
-            view.clear()
+        for view in (self.transmissibility_view, self.exciter_view, self.residual_view,
+                     getattr(self, "nyquist_view", None)):
+            if view is not None:
+                view.clear()
         self.plots = {}
         self._items = {}
         self._predicted = set()
+        self._rec_items: dict[int, list[pg.PlotDataItem]] = {}
+        self._item_recording: dict[int, int] = {}
         nonlinear = self._nonlinear
         model_pen, model_name = (LINEAR_PART_PEN, "linear part (small amplitude)") \
             if nonlinear else (MODEL_PEN, "model")
@@ -422,13 +503,17 @@ class ResponsePlots(QWidget):
         for col, name in enumerate(damper.sensor_names):
             mag = _new_plot(self.transmissibility_view, 0, col,
                             f"{name}: |T| = |a_{name} / a_reference|", "|T|")
-            mag.setLogMode(x=log_x, y=log_y)
+            db = self.decibel.isChecked()
+            mag.setLogMode(x=log_x, y=log_y and not db)
+            if db:
+                mag.setLabel("left", "|T|", units="dB", color=TEXT_COLOR)
             self.plots[f"{name}.magnitude"] = mag
             for k, (c, lab) in enumerate(zip(measured, labels, strict=True)):
                 if name in c.transmissibility:
-                    mag.plot(c.frequency_hz, np.abs(c.transmissibility[name]), pen=None,
-                             symbol="o", symbolSize=5, symbolBrush=recording_color(k),
-                             symbolPen=None, name=lab)
+                    self._own(k, mag.plot(
+                        c.frequency_hz, self._db(".magnitude", np.abs(c.transmissibility[name])),
+                        pen=None, symbol="o", symbolSize=5, symbolBrush=recording_color(k),
+                        symbolPen=None, name=lab))
             self._curve(mag, f"{name}.magnitude/model", model_pen, model_name)
             self._curve(mag, f"{name}.magnitude/preview", PREVIEW_PEN)
             if nonlinear:
@@ -442,9 +527,10 @@ class ResponsePlots(QWidget):
                 self.plots[f"{name}.phase"] = ph
                 for k, c in enumerate(measured):
                     if name in c.transmissibility:
-                        ph.plot(c.frequency_hz, np.degrees(np.angle(c.transmissibility[name])),
-                                pen=None, symbol="o", symbolSize=5,
-                                symbolBrush=recording_color(k), symbolPen=None)
+                        self._own(k, ph.plot(
+                            c.frequency_hz, np.degrees(np.angle(c.transmissibility[name])),
+                            pen=None, symbol="o", symbolSize=5,
+                            symbolBrush=recording_color(k), symbolPen=None))
                 self._curve(ph, f"{name}.phase/model", model_pen)
                 self._curve(ph, f"{name}.phase/preview", PREVIEW_PEN)
                 if nonlinear:
@@ -470,6 +556,13 @@ class ResponsePlots(QWidget):
             _side_legend(self.residual_view, self.plots[f"{[*sensors, 'force'][0]}.residual"],
                          len(sensors) + 1)
         self._link_and_crosshair()
+        if not self._compact:
+            self._build_nyquist(measured, labels)
+            self._fill_resonances()
+        for plot in self.plots.values():
+            if plot.legend is not None and hasattr(plot.legend, "sigSampleClicked"):
+                plot.legend.sigSampleClicked.connect(
+                    lambda item, lg=plot.legend: self._legend_clicked(lg, item))
         self._built = self._structure()
 
     def _nonlinear_curves(self, plot: pg.PlotItem, prefix: str, channel: str | None,
@@ -497,14 +590,18 @@ class ResponsePlots(QWidget):
                 title += (": points measured, lines model at each recording's base motion"
                           if have_recordings else " at 0.1 m/s clamp velocity")
             plot = _new_plot(self.exciter_view, row, 0, title, left, units)
-            plot.setLogMode(x=log_x, y=log_y)
+            db = self.decibel.isChecked() and key != "power"
+            plot.setLogMode(x=log_x, y=log_y and not db)
+            if db:
+                plot.setLabel("left", left, units="dB", color=TEXT_COLOR)
             self.plots[key] = plot
             for k, (c, lab) in enumerate(zip(measured, labels, strict=True)):
                 values = pick(c)
                 if values is not None:
-                    plot.plot(c.frequency_hz, np.abs(values), pen=None, symbol="o",
-                              symbolSize=5, symbolBrush=recording_color(k), symbolPen=None,
-                              name=lab)
+                    self._own(k, plot.plot(c.frequency_hz, self._db(key, np.abs(values)),
+                                           pen=None, symbol="o", symbolSize=5,
+                                           symbolBrush=recording_color(k), symbolPen=None,
+                                           name=lab))
                 if key == "power":  # power depends on each recording's base motion
                     self._curve(plot, f"power/rec{k}", nonlinear_pen(k) if nonlinear else
                                 pg.mkPen(recording_color(k), width=1.5), predicted=nonlinear)
@@ -571,6 +668,8 @@ class ResponsePlots(QWidget):
             proxy = pg.SignalProxy(view.scene().sigMouseMoved, rateLimit=30,
                                    slot=self._mouse_moved)
             self._proxies.append(proxy)
+            view.scene().sigMouseClicked.connect(self._clicked)
+        self._markers: dict[str, pg.ScatterPlotItem] = {}
 
     def _x_range_changed(self, view: pg.ViewBox, x_range: tuple[float, float]) -> None:
         if self._syncing:
@@ -589,7 +688,79 @@ class ResponsePlots(QWidget):
             if plot.sceneBoundingRect().contains(pos):
                 point = plot.vb.mapSceneToView(pos)
                 self.show_crosshair(key, point.x(), point.y())
+                self.snap(key, pos)
                 return
+
+    def snap(self, key: str, scene_pos: object) -> tuple[str, str, float, float] | None:
+        """Snap the cursor to the nearest shown point of plot ``key`` (within 30 px) and
+        read it out; returns (plot, curve name, frequency Hz, value) or None."""
+        plot = self.plots[key]
+        t = plot.vb.childGroup.sceneTransform()
+        best = None
+        for item in plot.listDataItems():
+            if not item.isVisible():
+                continue
+            x, y = item.getData()
+            if x is None or len(x) == 0:
+                continue
+            x, y = np.asarray(x, float), np.asarray(y, float)
+            sx = t.m11() * x + t.m21() * y + t.dx()
+            sy = t.m12() * x + t.m22() * y + t.dy()
+            d = np.hypot(sx - scene_pos.x(), sy - scene_pos.y())
+            d[~np.isfinite(d)] = np.inf
+            if item.opts.get("symbol") is None:
+                d = d + 6.0  # a measured point near the cursor wins over a curve through it
+            i = int(np.argmin(d))
+            if d[i] < 30 and (best is None or d[i] < best[0]):
+                best = (float(d[i]), item, float(x[i]), float(y[i]))
+        marker = self._markers.get(key)
+        if best is None:
+            if marker is not None:
+                marker.setData([], [])
+            return None
+        _, item, xv, yv = best
+        if marker is None:
+            marker = pg.ScatterPlotItem(size=11, pen=pg.mkPen("#000000", width=1.5),
+                                        brush=pg.mkBrush(255, 235, 59, 200))
+            plot.addItem(marker, ignoreBounds=True)
+            self._markers[key] = marker
+        marker.setData([xv], [yv])
+        log_x, log_y = plot.ctrl.logXCheck.isChecked(), plot.ctrl.logYCheck.isChecked()
+        f = 10**xv if log_x else xv
+        value = 10**yv if log_y else yv
+        k = self._item_recording.get(id(item))
+        labels = self._project.recording_labels
+        name = item.name() or (labels[k] if k is not None and k < len(labels) else
+                               next((n for n, i in self._items.items() if i is item), "curve"))
+        self._snapped = (key, str(name), f, value)
+        self._show_readout()
+        return self._snapped
+
+    def _clicked(self, event: object) -> None:
+        """A click fixes the snapped point as the reference of the difference cursor."""
+        if self._snapped is not None and event.button() == Qt.MouseButton.LeftButton:
+            self.set_reference(self._snapped)
+
+    def set_reference(self, point: tuple[str, str, float, float] | None) -> None:
+        self.reference = point
+        self._show_readout()
+
+    def _show_readout(self) -> None:
+        unit = {"residual": "dB", "phase_residual": "°", "phase": "°"}
+        s = self._snapped
+        if s is None:
+            return
+        key, name, f, value = s
+        quantity = key.rpartition(".")[2] if "." in key else key
+        u = unit.get(quantity, "dB" if self.decibel.isChecked() and _is_magnitude(key) else "")
+        text = f"{key} · {name}:  f = {f:.3f} Hz,  value = {value:.4g} {u}".rstrip()
+        r = self.reference
+        if r is not None and r != s:
+            text += f"    Δ to reference ({r[1]}, {r[2]:.3f} Hz): Δf = {f - r[2]:+.3f} Hz, " \
+                    f"Δ = {value - r[3]:+.4g}"
+            if r[3] > 0 and value > 0 and not u:
+                text += f" ({20 * math.log10(value / r[3]):+.2f} dB)"
+        self.readout.setText(text)
 
     def show_crosshair(self, key: str, x_view: float, y_view: float) -> None:
         """Put the crosshair at view coordinates of plot ``key`` and update the readout."""
@@ -601,3 +772,52 @@ class ResponsePlots(QWidget):
             line.setVisible(True)
             line.setPos(x_view)
         self.readout.setText(f"{key}:  f = {f:.3f} Hz,  value = {y:.4g}")
+
+    # --- Nyquist and resonances ------------------------------------------------------
+    def _build_nyquist(self, measured: Sequence[Curves], labels: Sequence[str]) -> None:
+        view = self.nyquist_view
+        damper = self._project.damper
+        model = model_curves(damper, self._grid())
+        self.nyquist_plots: dict[str, pg.PlotItem] = {}
+        for col, name in enumerate(damper.sensor_names):
+            plot = view.addPlot(row=0, col=col)
+            style_plot(plot, f"{name}: Nyquist, Im T against Re T")
+            plot.setLabel("bottom", "Re T", color=TEXT_COLOR)
+            plot.setLabel("left", "Im T", color=TEXT_COLOR)
+            plot.showGrid(x=True, y=True, alpha=0.25)
+            plot.setAspectLocked(True)
+            for k, c in enumerate(measured):
+                if name in c.transmissibility:
+                    t = c.transmissibility[name]
+                    self._own(k, plot.plot(t.real, t.imag, pen=None, symbol="o", symbolSize=5,
+                                           symbolBrush=recording_color(k), symbolPen=None,
+                                           name=labels[k] if col == 0 else None))
+            tm = model.transmissibility[name]
+            plot.plot(tm.real, tm.imag, pen=MODEL_PEN if not self._nonlinear else LINEAR_PART_PEN,
+                      name=("model" if not self._nonlinear else "linear part") if col == 0
+                      else None)
+            self.nyquist_plots[name] = plot
+        if damper.sensor_names:
+            _side_legend(view, self.nyquist_plots[damper.sensor_names[0]],
+                         len(damper.sensor_names))
+
+    def _fill_resonances(self) -> None:
+        from PySide6.QtWidgets import QTableWidgetItem
+
+        from ..components.resonances import resonance_rows
+
+        p = self._project
+        rows = resonance_rows(p.damper, list(zip(p.recording_labels,
+                                                 [e.recording for e in p.recordings],
+                                                 strict=True)))
+        table = self.resonance_table
+        table.setRowCount(len(rows))
+        for i, r in enumerate(rows):
+            for j, text in enumerate(r.cells()):
+                item = QTableWidgetItem(text)
+                if j == 0 and r.source != "model":
+                    k = list(p.recording_labels).index(r.source)
+                    item.setForeground(pg.mkColor(recording_color(k)))
+                table.setItem(i, j, item)
+        table.resizeColumnsToContents()
+        self.resonance_rows = rows

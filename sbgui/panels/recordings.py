@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from PySide6.QtCore import Signal
+from PySide6.QtCore import Qt, Signal
 from PySide6.QtGui import QColor
 from PySide6.QtWidgets import (
     QAbstractItemView,
@@ -47,6 +47,7 @@ class RecordingsPanel(QWidget):
     def __init__(self, project: Project, parent: QWidget | None = None) -> None:
         super().__init__(parent)
         self._project = project
+        self._filling = False
         self.table = QTableWidget(0, len(COLUMNS))
         self.table.setObjectName("recordings_table")
         self.table.setHorizontalHeaderLabels(COLUMNS)
@@ -83,7 +84,17 @@ class RecordingsPanel(QWidget):
         layout.addLayout(buttons)
         layout.addWidget(self.table)
         project.recordings_changed.connect(self.refresh)
+        project.visibility_changed.connect(self.refresh)
+        self.table.itemChanged.connect(self._on_item)
         self.refresh()
+
+    def _on_item(self, item: QTableWidgetItem) -> None:
+        """The "shown" box of a recording: hide or show it in every plot."""
+        entries = self._project.recordings
+        if item.column() != 0 or item.row() >= len(entries) or self._filling:
+            return
+        self._project.set_recording_shown(entries[item.row()].path,
+                                          item.checkState() == Qt.CheckState.Checked)
 
     def _import_export(self) -> None:
         from .import_dialog import open_import_dialog
@@ -95,6 +106,13 @@ class RecordingsPanel(QWidget):
             open_import_dialog(self.window(), path, self._project)
 
     def refresh(self) -> None:
+        self._filling = True
+        try:
+            self._refresh()
+        finally:
+            self._filling = False
+
+    def _refresh(self) -> None:
         entries = self._project.recordings
         labels = self._project.recording_labels
         missing = self._project.missing_recordings
@@ -109,7 +127,11 @@ class RecordingsPanel(QWidget):
                 item = QTableWidgetItem(text)
                 if col == 0:
                     item.setForeground(QColor(recording_color(row)))
-                    item.setToolTip(e.path)
+                    item.setToolTip(f"{e.path}\nuntick to hide it in every plot")
+                    item.setFlags(item.flags() | Qt.ItemFlag.ItemIsUserCheckable)
+                    item.setCheckState(Qt.CheckState.Unchecked if e.path in
+                                       self._project.hidden_recordings
+                                       else Qt.CheckState.Checked)
                 if col == QUALITY_COLUMN:
                     item.setToolTip(e.quality_details)
                     if any(q.flags for q in e.step_quality):
