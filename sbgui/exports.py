@@ -87,7 +87,8 @@ def plot_views(plots: object) -> list[tuple[str, pg.GraphicsLayoutWidget]]:
     """(title, view) of every plot page of a :class:`ResponsePlots`."""
     plots.refresh_now()  # type: ignore[attr-defined]
     tabs = plots.tabs  # type: ignore[attr-defined]
-    return [(tabs.tabText(i), tabs.widget(i)) for i in range(tabs.count())]
+    return [(tabs.tabText(i), tabs.widget(i)) for i in range(tabs.count())
+            if isinstance(tabs.widget(i), pg.GraphicsLayoutWidget)]
 
 
 def _ready(view: pg.GraphicsLayoutWidget) -> None:
@@ -102,6 +103,9 @@ def export_plots(plots: object, path: str | os.PathLike[str], page: int | None =
     plots.refresh_now()  # type: ignore[attr-defined]
     tabs = plots.tabs  # type: ignore[attr-defined]
     view = tabs.widget(tabs.currentIndex() if page is None else page)
+    if not isinstance(view, pg.GraphicsLayoutWidget):
+        raise InputError("the page shown is a table, not plots: choose a plot page (the "
+                         "resonance table is part of the HTML and PDF reports)", file=str(path))
     _ready(view)
     suffix = Path(path).suffix.lower()
     if suffix == ".png":
@@ -179,6 +183,13 @@ def report_html(project: Project, images: list[tuple[str, str]], image_width: in
                       e.quality, checks.get(e.path, "")[:16] + "…")
                      for lab, e in zip(project.recording_labels, project.recordings,
                                        strict=True)])]
+    if project.recordings:
+        from .components.resonances import RESONANCE_COLUMNS, resonance_rows
+
+        rows = resonance_rows(d, list(zip(project.recording_labels,
+                                          [e.recording for e in project.recordings],
+                                          strict=True)))
+        body += ["<h2>Resonances</h2>", _table(RESONANCE_COLUMNS, [r.cells() for r in rows])]
     fit = project.latest_fit
     if fit is not None:
         state = "cancelled (best so far)" if fit.stopped else "finished"

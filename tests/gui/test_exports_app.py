@@ -59,7 +59,7 @@ def test_plots_png_svg_and_html_report(make_window, tmp_path: Path,
     assert not root.findall(".//{http://www.w3.org/2000/svg}image")  # vectors, no bitmaps
     exports.export_report(fitted_project, window.plots, tmp_path / "r.html")
     text = (tmp_path / "r.html").read_text(encoding="utf-8")
-    assert text.count("data:image/png;base64,") == 3
+    assert text.count("data:image/png;base64,") == 4  # three frequency pages and Nyquist
     assert "large.bending_stiffness_Nm2" in text and "cam_0p5mm" in text and "<h2>Fit</h2>" in text
 
 
