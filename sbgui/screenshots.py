@@ -15,12 +15,15 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 __all__ = ["render_all", "SAMPLE_NONLINEAR", "PAGES"]
 
 #: the sample half model's parameters with strand friction, near the campaign's truth
 SAMPLE_NONLINEAR = {"large.bending_stiffness_Nm2": 2.05, "large.eta_i_rad_s": 3.5}
 PAGES = ("fit", "diagnosis", "model", "plots_transmissibility", "plots_force_impedance_power",
-         "plots_residuals")
+         "plots_residuals", "plots_nyquist", "plots_resonances", "cursor_readout",
+         "model_refused_value", "report")
 
 
 def _nonlinear_sample(damper):  # noqa: ANN001, ANN202
@@ -73,7 +76,10 @@ def render_all(folder: Path, size: tuple[int, int] = (1280, 800),
     order = [("fit", window.fit_panel, None), ("diagnosis", window.diagnosis_panel, None),
              ("model", window.model_tab, None), ("plots_transmissibility", window.plots, 0),
              ("plots_force_impedance_power", window.plots, 1),
-             ("plots_residuals", window.plots, 2)]
+             ("plots_residuals", window.plots, 2), ("plots_nyquist", window.plots, 3),
+             ("plots_resonances", window.plots, 4), ("cursor_readout", window.plots, 0),
+             ("model_refused_value", window.model_tab, None)]
+    window.show_guidance(True)
     folder.mkdir(parents=True, exist_ok=True)
     nonlinear_applied = False
     for name, page, sub in order:
@@ -105,13 +111,80 @@ def render_all(folder: Path, size: tuple[int, int] = (1280, 800),
                 editor.horizontalScrollBar().setValue(0)
             for _ in range(6):
                 app.processEvents()
+        if name == "cursor_readout":
+            _point_the_cursor(app, window.plots)
+        if name == "model_refused_value":
+            _type_a_refused_value(app, window.model_tab.editor)
         path = folder / f"{name}.png"
         window.grab().save(str(path))
         shots.append(path)
+    if "report" in pages:
+        shots += _report_pages(window, folder)
     window.autosaver.discard_own()
     window.project.mark_clean()  # type: ignore[attr-defined]
     window.close()
     return shots
+
+
+def _point_the_cursor(app, plots) -> None:  # noqa: ANN001
+    """Hover a measured point, click it (the reference), hover another: the readout shows
+    the snapped values and the difference."""
+    from PySide6.QtCore import QPoint, QPointF, Qt
+    from PySide6.QtTest import QTest
+
+    key = [k for k in plots.plots if k.endswith(".magnitude")][-1]
+    plot = plots.plots[key]
+    item = next(i for i in plot.listDataItems() if i.name() and i.opts.get("symbol"))
+    x, y = item.getData()
+    view = plots.transmissibility_view
+    vp = view.viewport()
+
+    def at(i: int) -> QPoint:
+        return view.mapFromScene(plot.vb.mapViewToScene(QPointF(x[i], y[i])))
+
+    i_peak = int(np.nanargmax(y))
+    for i, click in ((i_peak, True), (min(i_peak + 12, len(x) - 1), False)):
+        QTest.mouseMove(vp, at(i))
+        for _ in range(10):
+            app.processEvents()
+            time.sleep(0.01)
+        if click:
+            QTest.mouseClick(vp, Qt.MouseButton.LeftButton, Qt.KeyboardModifier.NoModifier,
+                             at(i))
+
+
+def _type_a_refused_value(app, editor) -> None:  # noqa: ANN001
+    from PySide6.QtCore import Qt
+    from PySide6.QtTest import QTest
+
+    field = editor.field(next(n for n in editor._fields if n.endswith("mass_per_length_kg_m")))  # noqa: SLF001
+    editor.ensureWidgetVisible(field)
+    field.edit.setFocus()
+    QTest.keyClick(field.edit, Qt.Key.Key_A, Qt.KeyboardModifier.ControlModifier)
+    QTest.keyClicks(field.edit, "25")
+    QTest.keyClick(field.edit, Qt.Key.Key_Return)
+    for _ in range(6):
+        app.processEvents()
+
+
+def _report_pages(window, folder: Path) -> list[Path]:  # noqa: ANN001
+    """The PDF report, and its pages as PNG (``pdftoppm``, poppler-utils) when available."""
+    import shutil
+    import subprocess
+
+    from . import exports
+
+    pdf = folder / "report.pdf"
+    exports.export_pdf_report(window.project, window.plots, pdf,
+                              schematic=window.model_tab.schematic)
+    if shutil.which("pdftoppm") is None:
+        print("pdftoppm not found (apt-get install poppler-utils): no report page PNGs")
+        return [pdf]
+    for old in folder.glob("report_page-*.png"):
+        old.unlink()
+    subprocess.run(["pdftoppm", "-r", "60", "-png", str(pdf), str(folder / "report_page")],
+                   check=True)
+    return [pdf, *sorted(folder.glob("report_page-*.png"))]
 
 
 if __name__ == "__main__":

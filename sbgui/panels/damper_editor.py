@@ -139,6 +139,7 @@ class DamperEditor(QScrollArea):
         self.name_edit = QLineEdit(d.name)
         self.name_edit.setObjectName("model_name")
         self.name_edit.editingFinished.connect(self._on_name)
+        self.name_edit.setToolTip("The model's name (written into files and reports)")
         top.addRow("Model name", self.name_edit)
         layout.addLayout(top)
 
@@ -150,6 +151,8 @@ class DamperEditor(QScrollArea):
         self.pitch_check.setObjectName("clamp_pitching")
         self.pitch_check.setChecked(d.clamp.pitching)
         self.pitch_check.toggled.connect(self._on_pitching)
+        self.pitch_check.setToolTip("Unticked: a rigid clamp; ticked: the clamp pitches on a "
+                                    "rotational spring")
         form.addRow(self.pitch_check)
         stiffness = self._field(f"clamp.{CLAMP_STIFFNESS.key}", CLAMP_STIFFNESS, form)
         stiffness.setEnabled(d.clamp.pitching)
@@ -162,6 +165,8 @@ class DamperEditor(QScrollArea):
                 remove_arm = QPushButton(f"Remove arm “{arm.name}” and its sensors")
                 remove_arm.setObjectName(f"remove_arm_{arm.name}")
                 remove_arm.clicked.connect(lambda _c=False, a=arm.name: self.remove_arm(a))
+                remove_arm.setToolTip("Remove this arm, its sensors and its nonlinear elements "
+                                      "(undoable)")
                 form.addRow(remove_arm)
             for spec in CABLE_FIELDS:
                 self._field(f"{arm.name}.{spec.key}", spec, form)
@@ -170,6 +175,7 @@ class DamperEditor(QScrollArea):
             elements.setRange(1, 64)
             elements.setValue(arm.cable.elements)
             elements.setKeyboardTracking(False)
+            elements.setToolTip("Finite elements of the cable (more: more accurate, slower)")
             elements.valueChanged.connect(lambda n, a=arm.name: self._on_elements(a, n))
             form.addRow("Finite elements", elements)
             law = QComboBox()
@@ -177,6 +183,7 @@ class DamperEditor(QScrollArea):
             law.addItem("η = η_i / ω (inverse frequency)", "inverse_frequency")
             law.addItem("η constant", "constant")
             law.setCurrentIndex(law.findData(arm.cable.damping.law))
+            law.setToolTip("How the cable's loss factor depends on frequency")
             law.currentIndexChanged.connect(
                 lambda _i, a=arm.name, w=law: self._on_law(a, str(w.currentData())))
             form.addRow("Damping law", law)
@@ -204,17 +211,20 @@ class DamperEditor(QScrollArea):
             for a in d.arms:
                 arm_box.addItem(a.name)
             arm_box.setCurrentText(s.arm)
+            arm_box.setToolTip("The arm the sensor sits on")
             arm_box.currentTextChanged.connect(lambda t, n=s.name: self._on_sensor_arm(n, t))
             form.addRow("On arm", arm_box)
             for spec in SENSOR_FIELDS:
                 self._field(f"{s.name}.{spec.key}", spec, form)
             remove = QPushButton(f"Remove {s.name}")
+            remove.setToolTip(f"Remove sensor {s.name} (undoable)")
             remove.clicked.connect(lambda _c=False, n=s.name: self._remove_sensor(n))
             form.addRow(remove)
             sensors_layout.addWidget(row)
         buttons = QHBoxLayout()
         add = QPushButton("Add sensor")
         add.setObjectName("add_sensor")
+        add.setToolTip("Add an accelerometer at the middle of the first arm (undoable)")
         add.clicked.connect(self._add_sensor)
         buttons.addWidget(add)
         buttons.addStretch(1)
@@ -273,6 +283,8 @@ class DamperEditor(QScrollArea):
             elif isinstance(e, (CubicStiffness, FrictionDamping)):
                 key = "k3" if isinstance(e, CubicStiffness) else "slip_force"
                 value = QLineEdit()
+                value.setToolTip("k3 of the cubic spring (either sign)" if key == "k3" else
+                                 "slip force (moment) of the friction damper, ≥ 0")
                 value.editingFinished.connect(
                     lambda k=i, w=value, f=key: self.edit_nonlinear(k, f, w.text()))
                 form.addRow("Cubic coefficient k3 [N/m³ or N m/rad³]" if key == "k3"
@@ -282,10 +294,14 @@ class DamperEditor(QScrollArea):
                 node.setRange(0, d.arm(e.arm).cable.elements)
                 node.setSpecialValueText("end (weight) node")
                 node.setKeyboardTracking(False)
+                node.setToolTip("The node it acts on, counted from the clamp (0: the end node "
+                                "at the weight)")
                 node.valueChanged.connect(lambda n, k=i: self.edit_nonlinear(k, "node", str(n)))
                 form.addRow("On node (counted from the clamp)", node)
                 widgets["node"] = node
                 rotation = QCheckBox("acts on the node's rotation (not its deflection)")
+                rotation.setToolTip("Ticked: a moment on the rotation; else a force on the "
+                                    "deflection")
                 rotation.toggled.connect(
                     lambda on, k=i: self.edit_nonlinear(k, "rotation", "1" if on else ""))
                 form.addRow(rotation)
@@ -294,6 +310,7 @@ class DamperEditor(QScrollArea):
                 w.setObjectName(f"nonlinear[{i}].{name}")
             remove = QPushButton("Remove")
             remove.setObjectName(f"remove_nonlinear_{i}")
+            remove.setToolTip("Remove this nonlinear element (undoable)")
             remove.clicked.connect(lambda _c=False, k=i: self.remove_nonlinear(k))
             form.addRow(remove)
             self._nl_widgets.append(widgets)
@@ -302,6 +319,7 @@ class DamperEditor(QScrollArea):
         add.addWidget(QLabel("Add on arm"))
         self.nonlinear_arm = QComboBox()
         self.nonlinear_arm.setObjectName("nonlinear_arm")
+        self.nonlinear_arm.setToolTip("The arm a new nonlinear element goes on")
         for a in d.arms:
             self.nonlinear_arm.addItem(a.name)
         add.addWidget(self.nonlinear_arm)
@@ -309,6 +327,8 @@ class DamperEditor(QScrollArea):
         for kind, text in ELEMENT_KINDS.items():
             button = QPushButton(f"Add {text}")
             button.setObjectName(f"add_{kind}")
+            button.setToolTip(f"Add {text} on the chosen arm (a moderate start value to edit; "
+                              "undoable)")
             button.clicked.connect(
                 lambda _c=False, k=kind: self.add_nonlinear(k, self.nonlinear_arm.currentText()))
             add.addWidget(button)

@@ -84,6 +84,9 @@ class FitPanel(QWidget):
         self.patience = QSpinBox()
         self.patience.setRange(1, 10000)
         self.patience.setToolTip("generations without improvement before the search stops")
+        self.population.setToolTip("individuals per generation of the genetic algorithm")
+        self.generations.setToolTip("most generations of the genetic algorithm")
+        self.seed.setToolTip("random seed: the same seed reproduces the fit")
         for box in (self.population, self.generations, self.seed, self.patience):
             box.setKeyboardTracking(False)
             box.valueChanged.connect(self._on_settings)
@@ -97,10 +100,13 @@ class FitPanel(QWidget):
         self.start_button = QPushButton("Start fit")
         self.start_button.setObjectName("start_fit")
         self.start_button.clicked.connect(self.start_fit)
+        self.start_button.setToolTip("Fit the ticked parameters to the recordings (Ctrl+Enter)")
         self.cancel_button = QPushButton("Cancel")
         self.cancel_button.setObjectName("cancel_fit")
         self.cancel_button.setEnabled(False)
         self.cancel_button.clicked.connect(self.cancel)
+        self.cancel_button.setToolTip("Stop the fit within a second; the best parameters so "
+                                      "far are kept (Esc)")
         self.progress = QProgressBar()
         self.progress.setObjectName("fit_progress")
         self.status = QLabel("ready")
@@ -124,6 +130,8 @@ class FitPanel(QWidget):
         self.apply_button.setObjectName("apply_fit")
         self.apply_button.setEnabled(False)
         self.apply_button.clicked.connect(self._apply)
+        self.apply_button.setToolTip("Merge the fitted parameters into the model as it is now "
+                                     "(edits made meanwhile stay; a conflict asks); undoable")
 
         left = QWidget()
         lv = QVBoxLayout(left)

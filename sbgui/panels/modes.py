@@ -48,6 +48,9 @@ class ModesPanel(QWidget):
         self.animate = QCheckBox("Animate")
         self.animate.setChecked(True)
         self.animate.toggled.connect(self._on_animate)
+        self.animate.setToolTip("Animate the selected mode shape")
+        self.frequency_list.setToolTip("Undamped natural frequencies; select one to see its "
+                                       "shape")
         self.plot = pg.PlotWidget()
         self.plot.setBackground("w")
         self.plot.setLabel("bottom", "x along the damper", units="m")

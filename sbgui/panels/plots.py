@@ -175,6 +175,9 @@ class ResponsePlots(QWidget):
                               "point; click to fix a reference")
         self.readout.setObjectName("crosshair_readout")
         self.readout.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
+        # a long readout must not widen the window: it is cut, the tooltip has all of it
+        self.readout.setSizePolicy(QSizePolicy.Policy.Ignored, QSizePolicy.Policy.Preferred)
+        self.readout.setMinimumWidth(120)
         controls = QHBoxLayout()
         for w in (self.log_frequency, self.log_magnitude, self.decibel) + (
                 () if compact else (self.show_phase,)):
@@ -185,7 +188,6 @@ class ResponsePlots(QWidget):
         self.nonlinear_status.setStyleSheet("color: #5d4037;")
         controls.addWidget(self.nonlinear_status)
         controls.addStretch(1)
-        controls.addWidget(self.readout)
 
         self.transmissibility_view = pg.GraphicsLayoutWidget()
         self.transmissibility_view.setBackground("w")
@@ -218,6 +220,7 @@ class ResponsePlots(QWidget):
         layout = QVBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
         layout.addLayout(controls)
+        layout.addWidget(self.readout)  # its own row: a long readout stays readable
         layout.addWidget(self.tabs)
         self.plots: dict[str, pg.PlotItem] = {}
         self._items: dict[str, pg.PlotDataItem] = {}
@@ -761,6 +764,7 @@ class ResponsePlots(QWidget):
             if r[3] > 0 and value > 0 and not u:
                 text += f" ({20 * math.log10(value / r[3]):+.2f} dB)"
         self.readout.setText(text)
+        self.readout.setToolTip(text)
 
     def show_crosshair(self, key: str, x_view: float, y_view: float) -> None:
         """Put the crosshair at view coordinates of plot ``key`` and update the readout."""
@@ -777,7 +781,9 @@ class ResponsePlots(QWidget):
     def _build_nyquist(self, measured: Sequence[Curves], labels: Sequence[str]) -> None:
         view = self.nyquist_view
         damper = self._project.damper
-        model = model_curves(damper, self._grid())
+        ranges = [r.frequency_range_hz for r in self._project.recordings]
+        # dense: a lightly damped resonance is a circle drawn in a few hertz
+        model = model_curves(damper, frequency_grid(damper, ranges, points=6000))
         self.nyquist_plots: dict[str, pg.PlotItem] = {}
         for col, name in enumerate(damper.sensor_names):
             plot = view.addPlot(row=0, col=col)

@@ -70,6 +70,12 @@ class RecordingsPanel(QWidget):
         import_button.setToolTip("Testlab, m+p, Dewesoft, LabVIEW or spreadsheet exports "
                                  "(text or .xlsx): map the columns, see the result, import")
         import_button.clicked.connect(self._import_export)
+        steps = QPushButton("Time-history steps…")
+        steps.setObjectName("show_steps")
+        steps.setToolTip("The raw samples of each step of the selected time-history "
+                         "recording, with the fitted sine (or double-click its row)")
+        steps.clicked.connect(self.show_steps)
+        self.table.cellDoubleClicked.connect(lambda row, _col: self.show_steps(row))
         remove = QPushButton("Remove")
         remove.setObjectName("remove_recordings")
         remove.setToolTip("Remove the selected recordings from the project (Delete)")
@@ -78,6 +84,7 @@ class RecordingsPanel(QWidget):
         buttons.addWidget(open_button)
         buttons.addWidget(folder_button)
         buttons.addWidget(import_button)
+        buttons.addWidget(steps)
         buttons.addWidget(remove)
         buttons.addStretch(1)
         layout = QVBoxLayout(self)
@@ -165,6 +172,32 @@ class RecordingsPanel(QWidget):
                 self._project.remove_missing(r - loaded)
             else:
                 self._project.remove_recording(r)
+
+    def show_steps(self, row: int | None = None) -> None:
+        """Open the step viewer of a time-history recording (the selected one)."""
+        from sbcore.errors import InputError
+
+        from .steps import StepViewer
+
+        rows = [row] if isinstance(row, int) else list(self.selected_rows())
+        entries = self._project.recordings
+        if not rows or rows[0] >= len(entries):
+            return
+        entry = entries[rows[0]]
+        if entry.kind != "time history":
+            window = self.window()
+            if hasattr(window, "statusBar"):
+                window.statusBar().showMessage(f"{entry.name} is stepped-sine data: it has no "
+                                               "time history", 5000)
+            return
+        try:
+            self.step_viewer = StepViewer(entry.path, self)
+        except InputError as err:
+            window = self.window()
+            if hasattr(window, "show_errors"):
+                window.show_errors("Cannot show the steps", [err])
+            return
+        self.step_viewer.show()
 
     def selected_rows(self) -> Sequence[int]:
         return sorted({i.row() for i in self.table.selectedIndexes()})

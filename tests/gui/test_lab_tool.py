@@ -84,3 +84,36 @@ def test_bundled_icons_and_style(make_window, half_model) -> None:
     bar = window.findChild(QToolBar, "main_toolbar")
     assert all(a.toolTip() and not a.icon().isNull() for a in bar.actions())
     app.setStyleSheet("")
+
+
+def test_every_control_of_the_core_pages_has_a_tooltip(make_window, half_model, campaign,
+                                                       qtbot) -> None:
+    """Buttons, fields, boxes and lists of Model, Plots, Fit, Diagnosis, the Recordings dock
+    and the toolbar explain themselves."""
+    from PySide6.QtWidgets import (
+        QAbstractButton,
+        QAbstractSpinBox,
+        QComboBox,
+        QLineEdit,
+        QListWidget,
+        QTableWidget,
+    )
+
+    project = Project(half_model)
+    project.add_recordings(campaign)
+    window = make_window(project)
+    roots = [window.model_tab, window.plots, window.fit_panel, window.diagnosis_panel,
+             window.recordings_panel]
+    missing = []
+    for root in roots:
+        for cls in (QAbstractButton, QLineEdit, QComboBox, QAbstractSpinBox, QListWidget):
+            for w in root.findChildren(cls):
+                if w.objectName().startswith("qt_") or w.objectName().startswith("Scroll") \
+                        or isinstance(w.parent(), QTableWidget):
+                    continue
+                if isinstance(w.parent(), (QComboBox, QAbstractSpinBox)):
+                    continue  # the line edit inside a box: the box has the tooltip
+                if not w.toolTip():
+                    missing.append((type(root).__name__, type(w).__name__, w.objectName(),
+                                    getattr(w, "text", lambda: "")()))
+    assert missing == []

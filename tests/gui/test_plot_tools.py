@@ -97,3 +97,38 @@ def test_hide_a_recording_in_every_plot(window, qtbot) -> None:
     legend.sigSampleClicked.emit(sample.item)
     assert path not in window.project.hidden_recordings
     assert all(i.isVisible() for i in items)
+
+
+def test_time_history_step_viewer_shows_samples_and_the_fitted_sine(make_window, half_model,
+                                                                     qtbot) -> None:
+    from pathlib import Path
+
+    from sbgui.panels.steps import fitted_wave
+
+    raw = Path(__file__).resolve().parents[2] / "sample_data" / "raw" / \
+        "cam_0p5mm_timehistory.csv"
+    project = Project(half_model)
+    project.add_recordings([raw])
+    window = make_window(project)
+    table = window.recordings_panel.table
+    assert project.recordings[0].kind == "time history"
+    rect = table.visualItemRect(table.item(0, 2))
+    QTest.mouseClick(table.viewport(), Qt.MouseButton.LeftButton,
+                     Qt.KeyboardModifier.NoModifier, rect.center())  # select the row
+    from PySide6.QtWidgets import QPushButton
+
+    qtbot.mouseClick(window.recordings_panel.findChild(QPushButton, "show_steps"),
+                     Qt.MouseButton.LeftButton)
+    viewer = window.recordings_panel.step_viewer
+    assert viewer.isVisible() and viewer.step_box.count() == len(viewer.data.steps) > 1
+    viewer.step_box.setCurrentIndex(2)
+    step = viewer.data.steps[2]
+    # the fitted wave follows the samples: the residual is the fit's small noise
+    for name, y in {"reference": step.reference_m_s2, **step.channels}.items():
+        fit = viewer.fits[name]
+        wave = fitted_wave(fit.harmonics, viewer.frequency_hz, step.time_s)
+        y = np.asarray(y, float)
+        residual = (y - wave) - np.mean(y - wave)
+        assert np.std(residual) < 0.2 * np.std(y), name
+    assert "SNR" in viewer.info.text()
+    viewer.close()
