@@ -126,3 +126,23 @@ def test_curvature_step_control_resolves_peak_and_folds():
     tp, tpd = b.omega[b.turning_points()], dense.omega[dense.turning_points()]
     assert len(tp) == len(tpd) == 2
     assert np.allclose(np.sort(tp), np.sort(tpd), rtol=1e-3)
+
+
+def test_beam_exact_friction_at_02N_converges_in_harmonics_to_time_integration():
+    """Mostly sticking contact (0.2 N): the dynamic Lagrangian converges to exact-Coulomb
+    time integration as H grows (the stick plateaus need many harmonics)."""
+    s, _, _, tip = nlvib_beam(0.2)
+    sx = hbm.System(s.M, s.K, C=s.C, force=s.force,
+                    elements=[replace(s.elements[0], velocity_scale=None)])
+    w = 190.0
+    ref = periodic_steady_state(sx, w, steps=512, harmonics=3, rtol_steady=1e-8,
+                                initial=stuck_linear_response(sx, w))
+    assert ref.settled
+    a_ref = abs(ref.harmonic(1)[tip])
+    errs = []
+    for H in (13, 51):
+        sol = hbm.solve(sx, w, harmonics=H, max_iter=80)
+        assert sol.converged
+        errs.append(abs(sol.amplitude(tip) - a_ref) / a_ref)
+    assert errs[1] < 0.5 * errs[0]
+    assert errs[1] < 5e-3
