@@ -33,7 +33,11 @@ non-finite values (:data:`sbcore.fitting.problem.NONFINITE_RESIDUAL`) penalises 
 
 from __future__ import annotations
 
+import multiprocessing
+import os
 from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -59,6 +63,7 @@ __all__ = [
     "default_nonlinear_free",
     "nonlinear_elements",
     "population_nonlinear_response",
+    "default_workers",
 ]
 
 FORCE = "force"
@@ -185,7 +190,8 @@ def harmonic_balance_channels(
             rr = np.zeros(0, dtype=int)  # no channel uses a step of this recording
         ch, nonconverged, _ = population_nonlinear_response(
             pop, els, rec, rr, harmonics=settings.harmonics, tol=settings.tol,
-            max_iter=settings.max_iter, samples=settings.samples, cancel=cancel)
+            max_iter=settings.max_iter, samples=settings.samples, cancel=cancel,
+            workers=settings.workers)
         bad += nonconverged
         out.append(ch)
     return out, bad
@@ -215,6 +221,7 @@ def population_nonlinear_response(
     max_iter: int = 30,
     samples: int | None = None,
     cancel: Callable[[], bool] | None = None,
+    workers: int | None = 1,
 ) -> tuple[dict[str, np.ndarray], np.ndarray, int]:
     """Responses of P dampers, each with its own nonlinear elements, to one recording.
 
@@ -234,7 +241,13 @@ def population_nonlinear_response(
     harmonics, tol, max_iter, samples
         Harmonic-balance settings.
     cancel : callable, optional
-        Polled before each member's sweep; true raises :class:`EvaluationCancelled`.
+        Polled before each member's sweep (serial) or every :data:`CANCEL_POLL_S` (parallel);
+        true raises :class:`EvaluationCancelled`.
+    workers : int or None
+        Processes for the members' sweeps: 1 (default) = in this process, ``None`` =
+        :func:`default_workers` (a calling script needs an ``if __name__ == "__main__":``
+        guard: workers start by ``forkserver``).  Members' sweeps are independent, so the population is solved in parallel
+        (results identical to the serial evaluation).
 
     Returns
     -------
@@ -266,23 +279,119 @@ def population_nonlinear_response(
             for k, v in resp.acceleration.items():
                 ch[k][p, idx] = v[j]
             ch[FORCE][p, idx] = resp.force[j]
-    cache: dict[tuple[int, tuple[Nonlinearity, ...]], tuple[dict[str, np.ndarray], int]] = {}
+    keys: dict[tuple[int, tuple[Nonlinearity, ...]], int] = {}
+    tasks: list[tuple[Damper, tuple[Nonlinearity, ...]]] = []
+    member_task = np.full(P, -1)
     for p in range(P):
         if p in solved_linearly:
             continue
         key = (id(dampers[p]), tuple(elements[p]))
-        if key not in cache:
-            if cancel is not None and cancel():
-                raise EvaluationCancelled
-            res = nonlinear_frequency_response(
-                dampers[p], f, a0, tuple(elements[p]), harmonics=harmonics, tol=tol,
-                max_iter=max_iter, samples=samples)
-            ok = np.asarray(res.converged, dtype=bool)
-            got = {k: np.where(ok, v, np.nan) for k, v in res.acceleration.items()}
-            got[FORCE] = np.where(ok, res.force, np.nan)
-            cache[key] = (got, int(np.count_nonzero(~ok)))
-        got, nbad = cache[key]
+        if key not in keys:
+            keys[key] = len(tasks)
+            tasks.append((dampers[p], tuple(elements[p])))
+        member_task[p] = keys[key]
+    settings = (harmonics, tol, max_iter, samples)
+    results = _solve_sweeps(tasks, f, a0, settings, cancel, workers)
+    for p in range(P):
+        if member_task[p] < 0:
+            continue
+        got, nbad = results[member_task[p]]
         for k in names:
             ch[k][p, idx] = got[k]
         bad[p] += nbad
-    return ch, bad, len(cache)
+    return ch, bad, len(tasks)
+
+
+def _sweep(damper: Damper, elements: tuple[Nonlinearity, ...], f: np.ndarray, a0: np.ndarray,
+           settings: tuple[int, float, int, int | None]) -> tuple[dict[str, np.ndarray], int]:
+    """One member's sweep (runs in this process or in a worker process)."""
+    harmonics, tol, max_iter, samples = settings
+    res = nonlinear_frequency_response(damper, f, a0, elements, harmonics=harmonics, tol=tol,
+                                       max_iter=max_iter, samples=samples)
+    ok = np.asarray(res.converged, dtype=bool)
+    got = {k: np.where(ok, v, np.nan) for k, v in res.acceleration.items()}
+    got[FORCE] = np.where(ok, res.force, np.nan)
+    return got, int(np.count_nonzero(~ok))
+
+
+def _sweeps(tasks: Sequence[tuple[Damper, tuple[Nonlinearity, ...]]], f: np.ndarray,
+            a0: np.ndarray, settings: tuple[int, float, int, int | None]
+            ) -> list[tuple[dict[str, np.ndarray], int]]:
+    """Several sweeps in one worker call."""
+    return [_sweep(d, els, f, a0, settings) for d, els in tasks]
+
+
+_POOL: tuple[int, ProcessPoolExecutor] | None = None
+
+#: Seconds between polls of the cancel callback while worker processes solve.
+CANCEL_POLL_S = 0.05
+
+
+def default_workers() -> int:
+    """Worker processes for a population: the CPUs this process may use (1 inside a worker)."""
+    if multiprocessing.parent_process() is not None:
+        return 1  # already a worker (batch jobs, a pool): never nest pools
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def _pool(workers: int) -> ProcessPoolExecutor:
+    """The persistent worker pool (created on first use, resized when ``workers`` changes).
+
+    Worker processes start by ``forkserver`` where available (never by forking a process that
+    may run GUI threads) and stay alive between generations, so their imports and the FE arm
+    block caches are paid once.
+    """
+    global _POOL
+    if _POOL is not None and _POOL[0] == workers:
+        return _POOL[1]
+    if _POOL is not None:
+        _POOL[1].shutdown(wait=False, cancel_futures=True)
+    methods = multiprocessing.get_all_start_methods()
+    ctx = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
+    _POOL = (workers, ProcessPoolExecutor(max_workers=workers, mp_context=ctx))
+    return _POOL[1]
+
+
+def _solve_sweeps(tasks: Sequence[tuple[Damper, tuple[Nonlinearity, ...]]], f: np.ndarray,
+                  a0: np.ndarray, settings: tuple[int, float, int, int | None],
+                  cancel: Callable[[], bool] | None, workers: int | None
+                  ) -> list[tuple[dict[str, np.ndarray], int]]:
+    """Every task's sweep, in parallel processes when there are several and workers > 1.
+
+    Cancel is cooperative: polled before each sweep when serial and every
+    :data:`CANCEL_POLL_S` while workers run; when true, the sweeps not yet started are
+    dropped and :class:`EvaluationCancelled` is raised (running ones finish unseen).
+    """
+    global _POOL
+    n_workers = default_workers() if workers is None else max(1, int(workers))
+    n_workers = min(n_workers, len(tasks))
+    if n_workers <= 1:
+        out = []
+        for d, els in tasks:
+            if cancel is not None and cancel():
+                raise EvaluationCancelled
+            out.append(_sweep(d, els, f, a0, settings))
+        return out
+    if cancel is not None and cancel():
+        raise EvaluationCancelled
+    pool = _pool(n_workers)
+    # a few sweeps per message (each ~0.05-0.5 s): less inter-process traffic, cancel still
+    # within about a second
+    n_chunks = min(len(tasks), 2 * n_workers)
+    chunks = [list(c) for c in np.array_split(np.arange(len(tasks)), n_chunks)]
+    try:
+        futures = [pool.submit(_sweeps, [tasks[i] for i in c], f, a0, settings) for c in chunks]
+        pending = set(futures)
+        while pending:
+            _, pending = wait(pending, timeout=CANCEL_POLL_S, return_when=FIRST_COMPLETED)
+            if pending and cancel is not None and cancel():
+                for fu in futures:
+                    fu.cancel()
+                raise EvaluationCancelled
+        return [r for fu in futures for r in fu.result()]
+    except BrokenProcessPool:
+        _POOL = None  # a worker died: next time a fresh pool; this time serially
+        return _solve_sweeps(tasks, f, a0, settings, cancel, 1)

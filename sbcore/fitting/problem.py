@@ -153,6 +153,12 @@ class HarmonicBalance:
         Strand friction: the Jenkins sliders' curvature thresholds relative to
         ``<arm>.strand_slip_curvature_per_m`` (one slider at the threshold by default;
         several spread the softening over a range of amplitudes).
+    workers : int or None
+        Processes that solve a population's members in parallel; 1 (default) solves them
+        in this process, None uses :func:`sbcore.fitting.nonlinear.default_workers` (the
+        usable CPUs, 1 inside a worker process).  Worker processes start by ``forkserver``,
+        which re-imports the calling script: a script must guard its top level with
+        ``if __name__ == "__main__":`` (the CLI and the GUI do).
     """
 
     harmonics: int = 1
@@ -160,6 +166,7 @@ class HarmonicBalance:
     max_iter: int = 30
     samples: int | None = None
     strand_spread: tuple[float, ...] = (1.0,)
+    workers: int | None = 1
 
     def __post_init__(self) -> None:
         if int(self.harmonics) < 1:
