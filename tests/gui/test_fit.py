@@ -88,7 +88,9 @@ def test_cancel_keeps_best_and_ui_stays_responsive(make_window, fit_project, qtb
     record = fit_project.latest_fit
     assert record is not None and record.stopped
     assert record.parameters["large.bending_stiffness_Nm2"] == pytest.approx(1.9, rel=0.1)
-    assert fit_project.preview is None
+    # the cancelled fit's best stays drawn, labelled as not applied, until Apply or a new fit
+    assert fit_project.preview is record.model
+    assert fit_project.preview_label == "cancelled fit, best so far (not applied)"
     assert "cancelled" in panel.status.text()
     assert len(gaps) > 20
     # responsive: ticks keep coming at the 10 ms rate almost always, and no stall is long
