@@ -247,6 +247,7 @@ class DamperEditor(QScrollArea):
         note.setStyleSheet("color: #606060;")
         outer.addWidget(note)
         self._nl_labels: list[QLabel] = []
+        self._nl_messages: dict[tuple[int, str], QLabel] = {}
         self._nl_widgets: list[dict[str, QWidget]] = []
         if not d.nonlinear:
             none = QLabel("none: the model is linear")
@@ -279,6 +280,7 @@ class DamperEditor(QScrollArea):
                 thresholds.editingFinished.connect(
                     lambda k=i, w=thresholds: self.edit_nonlinear(k, "thresholds", w.text()))
                 form.addRow("Slip curvature thresholds [1/m]", thresholds)
+                form.addRow(self._nl_message(i, "thresholds"))
                 widgets["thresholds"] = thresholds
             elif isinstance(e, (CubicStiffness, FrictionDamping)):
                 key = "k3" if isinstance(e, CubicStiffness) else "slip_force"
@@ -289,6 +291,7 @@ class DamperEditor(QScrollArea):
                     lambda k=i, w=value, f=key: self.edit_nonlinear(k, f, w.text()))
                 form.addRow("Cubic coefficient k3 [N/m³ or N m/rad³]" if key == "k3"
                             else "Slip force [N or N m]", value)
+                form.addRow(self._nl_message(i, key))
                 widgets[key] = value
                 node = QSpinBox()
                 node.setRange(0, d.arm(e.arm).cable.elements)
@@ -344,7 +347,23 @@ class DamperEditor(QScrollArea):
     def nonlinear_widget(self, index: int, name: str) -> QWidget:
         return self._nl_widgets[index][name]
 
+    def _nl_message(self, index: int, name: str) -> QLabel:
+        """The (hidden) message line under a nonlinear element's text field."""
+        label = QLabel()
+        label.setObjectName(f"nonlinear[{index}].{name}.message")
+        label.setStyleSheet("color: #b00020;")
+        label.setWordWrap(True)
+        label.hide()
+        self._nl_messages[(index, name)] = label
+        return label
+
     def _refresh_nonlinear(self, d: Damper) -> None:
+        for (index, name), label in self._nl_messages.items():  # the model's values again
+            label.hide()
+            widget = self._nl_widgets[index].get(name) if index < len(self._nl_widgets) \
+                else None
+            if widget is not None:
+                widget.setStyleSheet("")
         for label, widgets, e in zip(self._nl_labels, self._nl_widgets, d.nonlinear,
                                      strict=False):
             label.setText(describe(e))
@@ -527,12 +546,32 @@ class DamperEditor(QScrollArea):
         except (InputError, ValueError) as err:
             self.message.setText(str(err))
             self.refresh()
+            self._show_nl_error(index, name, text, str(getattr(err, "message", err)))
             return False
+        self._show_nl_error(index, name, None, "")
         if new == e:
             return True
         nonlinear = d.nonlinear[:index] + (new,) + d.nonlinear[index + 1:]
         return self._propose(replace(d, nonlinear=nonlinear), f"edit {field}",
                              merge_key=field)
+
+    def _show_nl_error(self, index: int, name: str, text: str | None, message: str) -> None:
+        """Red frame and the reason under a nonlinear text field (the typed text stays);
+        ``text`` None clears it."""
+        label = self._nl_messages.get((index, name))
+        widget = self._nl_widgets[index].get(name) if index < len(self._nl_widgets) else None
+        if label is None or not isinstance(widget, QLineEdit):
+            return
+        if text is None:
+            widget.setStyleSheet("")
+            label.hide()
+            return
+        widget.blockSignals(True)
+        widget.setText(text)
+        widget.blockSignals(False)
+        widget.setStyleSheet("border: 2px solid #b00020; background: #fff3f3;")
+        label.setText(message)
+        label.show()
 
     def _remove_sensor(self, name: str) -> None:
         d = self._project.damper

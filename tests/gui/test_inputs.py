@@ -104,3 +104,27 @@ def test_parse_decimal_never_reinterprets() -> None:
             parse_decimal(text)
     with pytest.raises(sbcore.InputError, match="at most 20"):
         parse_decimal("25", maximum=20.0)
+
+
+def test_refused_nonlinear_text_is_marked_beside_its_field(make_window, half_model,
+                                                           qtbot) -> None:
+    from dataclasses import replace
+
+    from sbcore.nonlinear import StrandFriction
+
+    model = replace(half_model, nonlinear=(StrandFriction("large", 0.25, (0.1,)),))
+    window = make_window(Project(model))
+    editor = window.model_tab.editor
+    qtbot.waitUntil(lambda: editor.nonlinear_labels() != [], timeout=2000)
+    edit = editor.nonlinear_widget(0, "thresholds")
+    editor.ensureWidgetVisible(edit)
+    edit.setFocus()
+    QTest.keyClick(edit, Qt.Key.Key_A, Qt.KeyboardModifier.ControlModifier)
+    QTest.keyClicks(edit, "0.1/abc")
+    QTest.keyClick(edit, Qt.Key.Key_Return)
+    assert window.project.damper == model
+    assert edit.text() == "0.1/abc"  # kept as typed
+    message = editor.findChild(type(editor.message), "nonlinear[0].thresholds.message")
+    assert message.isVisible() and "not a number" in message.text()
+    top = edit.mapTo(window, QPoint(0, edit.height())).y()
+    assert 0 <= message.mapTo(window, QPoint(0, 0)).y() - top < 60

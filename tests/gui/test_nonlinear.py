@@ -191,7 +191,7 @@ def test_editor_add_edit_remove_undo(make_window, small_model, qtbot) -> None:
         editor.message.text()
     assert not editor.edit_nonlinear(0, "thresholds", "abc")
     assert project.damper == before
-    assert thresholds.text() == "0.08/0.16/0.32"  # the field shows the model again
+    assert thresholds.text() == "abc"  # kept as typed, framed red, the reason below it
     # a cubic spring, with a negative (softening) k3
     editor.add_nonlinear("cubic_stiffness", "large")
     qtbot.waitUntil(lambda: len(editor.nonlinear_labels()) == 2, timeout=2000)
