@@ -7,7 +7,8 @@ Usage::
 
 Prints, per campaign: kind, the hidden effects, the effects the report names, whether
 that is correct, false alarms, the fit error before -> after, the unexplained regions
-and seconds; then accuracy per kind, false alarms and the slowest campaign.  The
+and seconds (wall; the JSON rows also carry the process CPU seconds, the wall time of
+an otherwise idle machine); then accuracy per kind, false alarms and the slowest campaign.  The
 recordings of the time-integrated (nonlinear) truths take a minute or two each to
 simulate: ``--cache`` keeps them between runs.  ``--json`` writes every row.
 """
@@ -58,9 +59,9 @@ def main(argv: list[str]) -> int:
         t0 = time.perf_counter()
         recs = case.recordings(cache)
         t_sim = time.perf_counter() - t0
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         d = diagnose(case.model, recs, seed=1)
-        dt = time.perf_counter() - t0
+        dt, cpu = time.perf_counter() - t0, time.process_time() - c0
         report = d.to_dict()
         s = suite.score(case, report)
         regions = [f"{r['channel']}@{r['f_low_hz']:.1f}-{r['f_high_hz']:.1f}Hz"
@@ -71,7 +72,7 @@ def main(argv: list[str]) -> int:
               + (f"  unexplained: {' '.join(regions)}" if regions else ""), flush=True)
         row = asdict(s)
         row.update(name=case.name, kind=case.kind, expected=list(case.expect.effects),
-                   seconds=dt, format=report["format"], regions=regions,
+                   seconds=dt, cpu_seconds=cpu, format=report["format"], regions=regions,
                    explanation=report.get("explanation", ""))
         rows.append(row)
     by_kind: dict[str, list[dict]] = defaultdict(list)
@@ -87,9 +88,11 @@ def main(argv: list[str]) -> int:
               f"{np.median([r['error_after'] for r in rs]):.3f}")
     if rows:
         slow = max(rows, key=lambda r: r["seconds"])
+        busy = max(rows, key=lambda r: r["cpu_seconds"])
         print(f"  all              {sum(r['correct'] for r in rows):2d}/{len(rows):2d}  "
               f"fa {sum(r['false_alarms'] for r in rows):2d}; slowest {slow['name']} "
-              f"{slow['seconds']:.1f} s")
+              f"{slow['seconds']:.1f} s wall; most CPU {busy['name']} "
+              f"{busy['cpu_seconds']:.1f} s")
     if out is not None:
         from sbcore.atomic import write_text_atomic
 

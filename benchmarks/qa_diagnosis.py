@@ -83,7 +83,7 @@ def main(argv: list[str]) -> int:
         # reference accelerometer, the phase noise of the sensor
         noise = np.sqrt(2 * case.noise.magnitude_rel**2 + np.deg2rad(case.noise.phase_deg)**2)
         rb, rf, raw, exc = curve_ratios(path, float(noise))
-        after = d.best.fit.reduced_chi2 if d.best else d.baseline.reduced_chi2
+        after = d.final.reduced_chi2 if d.final is not None else d.baseline.reduced_chi2
         rec = "-"
         rec_ok = True
         if d.best is not None and case.recover and d.verdict == case.expected:
@@ -91,12 +91,17 @@ def main(argv: list[str]) -> int:
             value = d.best.fit.values[d.best.hypothesis.report_keys[key]]
             rec = f"{value / truth:.3f}"
             rec_ok = abs(value - truth) <= 0.35 * truth
-        ok = d.verdict == case.expected
+        # the ladder (issue 10): the hidden effect alone, nothing extra
+        extra = [e for e in d.effects if e != case.expected] + \
+            ([case.expected] * (d.effects.count(case.expected) - 1) if case.expected in
+             d.effects else [])
+        ok = d.verdict == case.expected and not extra
         rows.append((case, d.verdict, ok, raw, exc, rec_ok, dt))
         print(f"{case.name:36s} {case.rig:6s} {case.expected:19s} {d.verdict:19s} "
               f"{'yes' if ok else 'NO ':3s} {100 * d.baseline_error:6.1f}->{100 * rf:5.1f} %  "
               f"{raw:6.2f} {exc:8.2f} {d.baseline.reduced_chi2:6.2f}->{after:5.2f} "
-              f"{rec:>10s} {dt:5.1f}", flush=True)
+              f"{rec:>10s} {dt:5.1f}" + (f"  extra: {','.join(extra)}" if extra else ""),
+              flush=True)
     by = defaultdict(list)
     for case, _, ok, *_ in rows:
         by[(case.expected, case.rig)].append(ok)

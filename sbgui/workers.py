@@ -106,14 +106,18 @@ class DiagnosisJob:
 
 
 def diagnosis_view(result: Any) -> DiagnosisView:
-    """A :class:`DiagnosisView` from the engine's result (its sbcore-diagnosis/1 dict)."""
+    """A :class:`DiagnosisView` from the engine's result (its sbcore-diagnosis dict), with
+    the models to apply (the final one and the one after each step)."""
+    from dataclasses import replace
+
     report = result.to_dict() if hasattr(result, "to_dict") else result
     view = DiagnosisView.from_report(report)
     best_model = getattr(result, "best_model", None)
     if isinstance(best_model, Damper):
-        from dataclasses import replace
-
         view = replace(view, best_model=best_model)
+    steps = tuple(m for m in getattr(result, "step_models", ()) if isinstance(m, Damper))
+    if steps:
+        view = replace(view, step_models=steps)
     return view
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -102,3 +103,69 @@ def explain(baseline: FittedModel, baseline_error: float, candidates: Sequence[C
                f"(reduced chi-square {baseline.reduced_chi2:.2f} -> "
                f"{best.fit.reduced_chi2:.2f}).")
     return " ".join(out)
+
+
+def headline(verdict: str, steps: Sequence[Any], baseline_error: float, final_error: float,
+             unexplained: Sequence[Any], baseline_chi2: float, final_chi2: float) -> str:
+    """The finding in a test engineer's words: what was found, where, how big, how sure."""
+    if verdict == "none":
+        return (f"The model explains the recordings within their noise (fit error "
+                f"{100 * baseline_error:.1f} %): nothing is missing.")
+    parts = []
+    if steps:
+        found = []
+        for s in steps:
+            c = s.candidate
+            words = _EFFECT_WORDS.get(c.effect, c.effect)
+            detail = ", ".join(f"{k} {v}" for k, v in c.hypothesis.words.items())
+            found.append(words + (f" ({detail})" if detail else ""))
+        sure = "clearly" if all(s.candidate.delta_bic < -100 for s in steps) else "with moderate confidence"
+        parts.append(f"The model leaves out {len(steps)} thing{'s' if len(steps) > 1 else ''}, "
+                     f"found {sure} and confirmed on held-out data: " + "; then ".join(found)
+                     + f". With {'them' if len(steps) > 1 else 'it'} the fit error falls from "
+                     f"{100 * baseline_error:.1f} % to {100 * final_error:.1f} %.")
+    else:
+        parts.append(f"The model misses the recordings (fit error {100 * baseline_error:.1f} %, "
+                     f"{baseline_chi2:.1f} times the noise) and none of the catalogue effects, "
+                     f"alone or together, removes the difference.")
+    if unexplained:
+        u = unexplained[0]
+        what = "the clamp force" if u.channel == "force" else u.channel
+        where = f"{what} in {u.dataset}, {u.f_low_hz:.1f}-{u.f_high_hz:.1f} Hz"
+        if u.pattern == "one_channel":
+            why = "one channel alone: suspect its transducer, cable or mounting"
+        elif u.pattern == "every_channel" and u.resonance_hz is not None:
+            why = (f"a resonance near {u.resonance_hz:.1f} Hz in every channel: a part the "
+                   f"model does not have")
+        else:
+            why = "no catalogue effect describes it"
+        more = f" (and {len(unexplained) - 1} more region{'s' if len(unexplained) > 2 else ''})" \
+            if len(unexplained) > 1 else ""
+        parts.append(f"Still unexplained: {where} — {why}{more}.")
+    elif steps:
+        parts.append("Nothing is left beyond the noise.")
+    return " ".join(parts)
+
+
+def ladder_words(steps: Sequence[Any], last: Decision, final: FittedModel) -> str:
+    """The model building in words, with its statistics."""
+    if not steps:
+        return f"Nothing adopted: {last.reason}."
+    lines = [f"Model building ({len(steps)} step{'s' if len(steps) > 1 else ''}):"]
+    for s in steps:
+        c = s.candidate
+        g = c.generalisation
+        folds = (f"; held out ({g.scheme}): chi-square {g.candidate_chi2:.0f} vs "
+                 f"{g.baseline_chi2:.0f}, better in {g.improved_folds} of {g.folds}"
+                 if g is not None else "")
+        lines.append(f"  {s.number}. {c.hypothesis.label}: error {100 * s.error_before:.1f} % "
+                     f"-> {100 * s.error_after:.1f} %, delta BIC {c.delta_bic:.1f}, reduced "
+                     f"chi-square {s.reduced_chi2_before:.2f} -> {c.fit.reduced_chi2:.2f}{folds}")
+    if last is not steps[-1].decision:
+        stop = last.reason
+    elif final.reduced_chi2 <= 1.25:
+        stop = "the model explains the recordings within their noise"
+    else:
+        stop = "the step limit"
+    lines.append(f"Stopped: {stop} (final reduced chi-square {final.reduced_chi2:.2f}).")
+    return "\n".join(lines)

@@ -12,15 +12,17 @@ from __future__ import annotations
 
 import threading
 import time
-from collections.abc import Generator, Iterator, Sequence
-from dataclasses import dataclass
+from collections.abc import Generator, Iterator, Mapping, Sequence
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ..errors import InputError
 from ..fitting.problem import HarmonicBalance
 from ..fitting.solve import FitOptions, check_seed
+from ..fitting.spec import FitParameter, nonlinear_parameter_names
 from ..model import Damper
+from ..parameters import parameter_names
 from ..recordings import SteppedSine
 from . import effects
 from .campaign import Campaign, make_campaign
@@ -29,6 +31,7 @@ from .decide import (
     DELTA_BIC,
     NONLINEAR_ENOUGH,
     CandidateResult,
+    Decision,
     Generalisation,
     decide,
     enough_data,
@@ -41,12 +44,50 @@ from .decide import (
 )
 from .effects.base import Evidence, Hypothesis, baseline_parameters
 from .evidence import Localisation, fit_error, localise, log_ratios, refined_noise
-from .explain import explain
+from .explain import explain, headline, ladder_words
 from .fits import Cancelled, FittedModel, chi2, fit, refit
-from .result import Diagnosis
+from .result import Diagnosis, Step
+from .unexplained import (
+    baseline_explains,
+    diffuse_regions,
+    residual_channels,
+    unexplained_regions,
+)
 
-__all__ = ["Diagnoser", "Diagnosis", "DiagnosisOptions", "DiagnosisProgress", "diagnose",
-           "diagnose_iter"]
+__all__ = ["MAX_STEPS", "Diagnoser", "Diagnosis", "DiagnosisOptions", "DiagnosisProgress",
+           "Step", "diagnose", "diagnose_iter", "keep_free"]
+
+#: steps of the model building at most (each adopts one effect)
+MAX_STEPS = 4
+
+
+def keep_free(h: Hypothesis, kept: Sequence[FitParameter]) -> Hypothesis:
+    """``h`` with the parameters ``kept`` (of the effects adopted so far) free as well."""
+    names = {p.name for p in h.free}
+    known = set(parameter_names(h.damper)) | set(nonlinear_parameter_names(h.damper))
+    # a parameter the model no longer has (a coefficient renamed by a new damping law) or
+    # tied to one goes
+    extra = tuple(p for p in kept if p.name not in names and p.name in known
+                  and (p.tied_to is None or p.tied_to in known))
+    return replace(h, free=tuple(h.free) + extra) if extra else h
+
+
+def fixed_reference_generalisation(campaign: Campaign, current: FittedModel,
+                                   ccurves: Sequence[Mapping[str, np.ndarray]],
+                                   blocks: Sequence[np.ndarray], held: Sequence[int],
+                                   train_masks: Sequence[np.ndarray]) -> Generalisation:
+    """A candidate on top of a nonlinear model: its held-out chi-square against the
+    current model's as fitted to all the data (not refitted without them — a check that
+    favours the current model — because a harmonic-balance refit per fold is too slow)."""
+    if held:
+        scheme = "held-out amplitude levels (against the model so far)"
+        held_mask = [np.full(c.size, c.recording in held) for c in campaign.channels]
+    else:
+        scheme = "held-out steps (against the model so far)"
+        held_mask = [~np.asarray(m, bool) for m in train_masks]
+    cb = chi2(current.blocks(campaign), held_mask)
+    cc = chi2(blocks, held_mask)
+    return Generalisation(scheme, 1, cb, cc, int(cc < cb))
 
 
 @dataclass(frozen=True)
@@ -154,7 +195,8 @@ class Diagnoser:
                    starts=h.starts, extra_p=h.extra_p, seed=self.seed,
                    options=self._linear_search(len(h.starts)), cancel=self._cancel)
 
-    def _fit_nonlinear(self, h: Hypothesis, campaign: Campaign, baseline: FittedModel
+    def _fit_nonlinear(self, h: Hypothesis, campaign: Campaign, baseline: FittedModel,
+                       bcurves: Sequence[Mapping[str, np.ndarray]] | None = None
                        ) -> tuple[FittedModel, list[dict[str, np.ndarray]], list[np.ndarray],
                                   Generalisation]:
         """Fit on the extreme (and middle) levels, every third step; judge on all."""
@@ -169,8 +211,12 @@ class Diagnoser:
                 seed=self.seed, options=NONLINEAR_SEARCH, cancel=self._cancel)
         curves, blocks = f.curves_and_blocks(campaign)
         full = f.with_chi2(chi2(blocks), campaign.n_residuals)
-        g = nonlinear_generalisation(campaign, baseline, blocks, fit_recs, held, masks,
-                                     self._cancel)
+        if baseline.damper.nonlinear and bcurves is not None:
+            g = fixed_reference_generalisation(campaign, baseline, bcurves, blocks, held,
+                                               masks)
+        else:
+            g = nonlinear_generalisation(campaign, baseline, blocks, fit_recs, held, masks,
+                                         self._cancel)
         return full, curves, blocks, g
 
     def _hypotheses(self, fitted: Damper, evidence: Evidence, amplitude_dependent: bool
@@ -207,53 +253,123 @@ class Diagnoser:
         timings["baseline"] = time.perf_counter() - t
         yield DiagnosisProgress("baseline", 0.15,
                                 f"baseline fitted: reduced chi-square {baseline.reduced_chi2:.2f}")
-        t = time.perf_counter()
-        bcurves, bblocks = baseline.curves_and_blocks(campaign)
-        loc = localise(campaign, bblocks, log_ratios(bcurves, campaign), bcurves)
-        timings["localise"] = time.perf_counter() - t
-        yield DiagnosisProgress("localise", 0.2, f"{len(loc.mismatches)} region(s) of mismatch")
+        bcurves = baseline.curves(campaign)
+        berror = fit_error(bcurves, campaign)
         judged = enough_data(baseline)
-        amp_dep = loc.amplitude_dependent
-        if judged and not amp_dep and baseline.reduced_chi2 > CHI2_EXPLAINED and \
-                self.options.nonlinear:
-            amp_dep, _ = level_test(campaign, baseline, self._cancel)
-            timings["level test"] = time.perf_counter() - t
-        hyps, fallback = self._hypotheses(baseline.damper, Evidence(campaign, loc), amp_dep) \
-            if judged else ([], [])
-        cands, cand_curves = yield from self._candidates(campaign, baseline, bblocks, loc, hyps, fallback,
-                                            timings)
+        current, ccurves, cerror = baseline, bcurves, berror
+        kept: tuple[FitParameter, ...] = ()
+        nonlinear: HarmonicBalance | None = None
+        steps: list[Step] = []
+        all_cands: list[CandidateResult] = []
+        first: tuple[Localisation, Decision] | None = None
+        last: Decision | None = None
+        for number in range(1, MAX_STEPS + 1):
+            if number > 1 and current.reduced_chi2 <= CHI2_EXPLAINED:
+                break  # the model explains every recording within its noise
+            cands, loc, decision = yield from self._search(
+                campaign, current, ccurves, kept, nonlinear, [st.effect for st in steps],
+                number, judged, timings)
+            all_cands += cands
+            last = decision
+            if first is None:
+                first = (loc, decision)
+            if decision.best is None:
+                break
+            best = cands[decision.best]
+            curves = best.fit.curves(campaign)
+            error = fit_error(curves, campaign)
+            steps.append(Step(best, number, cerror, error, current.reduced_chi2, tuple(cands),
+                              decision, loc, best.fit.damper, tuple(curves)))
+            yield DiagnosisProgress("step", 0.15 + 0.8 * number / MAX_STEPS,
+                                    f"step {number}: adopted {best.hypothesis.label} (error "
+                                    f"{100 * cerror:.1f} % -> {100 * error:.1f} %)")
+            if best.hypothesis.harmonic_balance is not None:
+                nonlinear = best.hypothesis.harmonic_balance
+            kept = best.hypothesis.free
+            current, ccurves, cerror = best.fit, curves, error
+        assert first is not None and last is not None
+        loc0, decision0 = first
+        unexplained = unexplained_regions(residual_channels(campaign, ccurves))
+        if steps:
+            verdict = steps[0].effect
+        elif baseline_explains(baseline.reduced_chi2, unexplained) or not decision0.judged:
+            verdict = "none"
+        else:
+            verdict = "unexplained"
+            if not unexplained:  # no band stands out: the misfit is spread out
+                unexplained = diffuse_regions(residual_channels(campaign, ccurves),
+                                              CHI2_EXPLAINED)
+        timings["total"] = time.perf_counter() - t_start
+        text = explain(baseline, berror, list(steps[0].candidates) if steps else all_cands,
+                       decision0, loc0)
+        if steps:
+            text += "\n\n" + ladder_words(steps, last, current)
+        head = headline(verdict, steps, berror, cerror, unexplained, baseline.reduced_chi2,
+                        current.reduced_chi2)
+        best0 = steps[0].candidate if steps else None
+        self._result = Diagnosis(verdict, baseline, berror, tuple(all_cands), best0,
+                                 decision0, loc0, campaign, text, tuple(bcurves),
+                                 tuple(ccurves), timings, self.seed, False, tuple(steps),
+                                 unexplained, head, current, cerror)
+        yield DiagnosisProgress("done", 1.0, f"verdict: {verdict}")
+
+    def _search(self, campaign: Campaign, current: FittedModel,
+                ccurves: Sequence[Mapping[str, np.ndarray]], kept: tuple[FitParameter, ...],
+                nonlinear: HarmonicBalance | None, adopted: Sequence[str], number: int,
+                judged: bool, timings: dict[str, float]
+                ) -> Generator[DiagnosisProgress, None,
+                               tuple[list[CandidateResult], Localisation, Decision]]:
+        """One step: localise what ``current`` misses, fit every candidate on top of it
+        (the parameters ``kept`` of the effects adopted so far stay free), check the leader
+        on held-out data, decide."""
         t = time.perf_counter()
+        cblocks = current.blocks(campaign)
+        loc = localise(campaign, cblocks, log_ratios(ccurves, campaign), ccurves)
+        yield DiagnosisProgress("localise", 0.15 + 0.8 * (number - 1) / MAX_STEPS,
+                                f"step {number}: {len(loc.mismatches)} region(s) of mismatch")
+        amp_dep = False
+        if nonlinear is None and self.options.nonlinear:
+            amp_dep = loc.amplitude_dependent
+            if judged and not amp_dep and current.reduced_chi2 > CHI2_EXPLAINED and \
+                    number == 1:
+                # the level test only first: later, what is left of a misfit of other
+                # origin makes per-level refits look better without any nonlinearity
+                amp_dep, _ = level_test(campaign, current, self._cancel)
+        timings[f"step {number} localise"] = time.perf_counter() - t
+        hyps, fallback = self._hypotheses(current.damper, Evidence(campaign, loc), amp_dep) \
+            if judged else ([], [])
+        # an effect is adopted once; a second instance only where that is physical (a
+        # mass on another sensor: the sensor-mass hypotheses skip sensors with a mass)
+        once = set(adopted) - {"sensor_mass"}
+        hyps = [keep_free(h, kept) for h in hyps if h.effect not in once]
+        fallback = [keep_free(h, kept) for h in fallback if h.effect not in once] \
+            if number == 1 or amp_dep else []
+        if nonlinear is not None:  # linear effects fitted together with the nonlinear one
+            hyps = [replace(h, harmonic_balance=nonlinear) for h in hyps if not h.nonlinear]
+            fallback = []
+        cands = yield from self._candidates(campaign, current, loc, hyps, fallback, timings,
+                                            number, ccurves)
         order = ranking(cands)
         if order and cands[order[0]].delta_bic < DELTA_BIC and \
                 cands[order[0]].generalisation is None:
             c = cands[order[0]]
-            yield DiagnosisProgress("holdout", 0.85, f"checking that {c.hypothesis.label} "
-                                                     f"predicts held-out data")
-            g = generalisation(campaign, baseline, c.fit, self._cancel)
+            yield DiagnosisProgress("holdout", 0.15 + 0.8 * (number - 0.1) / MAX_STEPS,
+                                    f"step {number}: checking that {c.hypothesis.label} "
+                                    f"predicts held-out data")
+            g = generalisation(campaign, current, c.fit, self._cancel)
             cands[order[0]] = CandidateResult(c.hypothesis, c.fit, c.delta_bic, c.error,
                                               c.region_gain, g)
-        timings["holdout"] = time.perf_counter() - t
-        decision = decide(baseline, cands)
-        best = cands[decision.best] if decision.best is not None else None
-        best_curves = cand_curves[decision.best] if decision.best is not None else bcurves
-        timings["total"] = time.perf_counter() - t_start
-        berror = fit_error(bcurves, campaign)
-        text = explain(baseline, berror, cands, decision, loc)
-        self._result = Diagnosis(decision.verdict, baseline, berror, tuple(cands), best,
-                                 decision, loc, campaign, text, tuple(bcurves),
-                                 tuple(best_curves), timings, self.seed)
-        yield DiagnosisProgress("done", 1.0, f"verdict: {decision.verdict}")
+        return cands, loc, decide(current, cands)
 
-    def _candidates(self, campaign: Campaign, baseline: FittedModel,
-                    bblocks: list[np.ndarray], loc: Localisation, hyps: list[Hypothesis],
-                    fallback: list[Hypothesis], timings: dict[str, float]
-                    ) -> Generator[DiagnosisProgress, None,
-                                   tuple[list[CandidateResult], list[list[dict[str, np.ndarray]]]]]:
-        """Fit the hypotheses in turn; the candidates and each one's curves."""
+    def _candidates(self, campaign: Campaign, baseline: FittedModel, loc: Localisation,
+                    hyps: list[Hypothesis], fallback: list[Hypothesis],
+                    timings: dict[str, float], number: int = 1,
+                    bcurves: Sequence[Mapping[str, np.ndarray]] | None = None
+                    ) -> Generator[DiagnosisProgress, None, list[CandidateResult]]:
+        bblocks = baseline.blocks(campaign)
         flag_n = 2 * sum(int(m.sum()) for m in loc.flagged_rows)
         chi2_flag_b = chi2(bblocks, loc.flagged_rows)
         cands: list[CandidateResult] = []
-        curves_of: list[list[dict[str, np.ndarray]]] = []
         t = time.perf_counter()
         k = 0
         while k < len(hyps):
@@ -262,12 +378,13 @@ class Diagnoser:
             if h.nonlinear and any(c.hypothesis.nonlinear and c.fit.reduced_chi2 <
                                    NONLINEAR_ENOUGH for c in cands):
                 continue  # a nonlinear effect already explains the data: spare the other
-            yield DiagnosisProgress("candidate", 0.2 + 0.6 * (k - 1) / max(len(hyps), 1),
-                                    f"fitting {h.label}")
+            yield DiagnosisProgress(
+                "candidate", 0.15 + 0.8 * (number - 1 + 0.8 * (k - 1) / max(len(hyps), 1))
+                / MAX_STEPS, f"step {number}: fitting {h.label}")
             th = time.perf_counter()
             g: Generalisation | None = None
             if h.nonlinear:
-                f, curves, blocks, g = self._fit_nonlinear(h, campaign, baseline)
+                f, curves, blocks, g = self._fit_nonlinear(h, campaign, baseline, bcurves)
             else:
                 f = self._fit(h, campaign)
                 curves, blocks = f.curves_and_blocks(campaign)
@@ -276,13 +393,12 @@ class Diagnoser:
                 gain = (chi2_flag_b - chi2(blocks, loc.flagged_rows)) / (chi2_flag_b - flag_n)
             cands.append(CandidateResult(h, f, f.bic - baseline.bic, fit_error(curves, campaign),
                                          gain, g))
-            curves_of.append(curves)
-            timings[f"candidate {h.label}"] = time.perf_counter() - th
+            timings[f"step {number} candidate {h.label}"] = time.perf_counter() - th
             if k == len(hyps) and fallback and fallback_needed(baseline, cands):
                 hyps += fallback  # no linear effect explains it: try the nonlinear ones
                 fallback = []
-        timings["candidates"] = time.perf_counter() - t
-        return cands, curves_of
+        timings[f"step {number} candidates"] = time.perf_counter() - t
+        return cands
 
 
 def diagnose_iter(damper: Damper, recordings: Sequence[SteppedSine], *,

@@ -1,4 +1,8 @@
-"""REPORT.json (``sbcore-diagnosis/1``) and CURVES.csv (docs/formats.md, "Diagnosis report").
+"""REPORT.json (``sbcore-diagnosis/2``) and CURVES.csv of spec/formats.md section 3.
+
+Format /2 adds the model-building ladder (``effects``), what the final model still misses
+(``unexplained``), the verdicts ``"none"`` / ``"unexplained"`` and CURVES.csv columns of
+the model after each step; every /1 field keeps its meaning.
 
 Free functions of a :class:`~.result.Diagnosis`; both files are written by
 :mod:`sbcore.atomic` (temporary file in the same folder, then rename; the mode the
@@ -23,9 +27,11 @@ if TYPE_CHECKING:
     from .decide import CandidateResult
     from .result import Diagnosis
 
-__all__ = ["FORMAT", "CURVE_COLUMNS", "report_dict", "write_curves", "write_report"]
+__all__ = ["FORMAT", "FORMATS", "CURVE_COLUMNS", "report_dict", "write_curves", "write_report"]
 
-FORMAT = "sbcore-diagnosis/1"
+FORMAT = "sbcore-diagnosis/2"
+#: the formats a reader of diagnosis reports accepts
+FORMATS = ("sbcore-diagnosis/1", FORMAT)
 CURVE_COLUMNS = ("dataset", "channel", "frequency_hz", "data_amp", "data_phase_deg",
                  "baseline_amp", "baseline_phase_deg", "best_amp", "best_phase_deg")
 
@@ -45,12 +51,12 @@ def _candidate(c: CandidateResult) -> dict[str, Any]:
         "label": c.hypothesis.label,
         "parameters": params,
         "standard_errors": {k: _num(v) for k, v in c.fit.standard_errors.items()},
+        "at_bound": list(c.fit.result.at_bound),
         "error": _num(c.error),
         "bic": _num(c.bic),
         "delta_bic": _num(c.delta_bic),
         "reduced_chi2": _num(c.fit.reduced_chi2),
         "time_s": _num(c.fit.time_s),
-        "at_bound": list(c.fit.result.at_bound),
     }
     g = c.generalisation
     if g is not None:
@@ -61,16 +67,63 @@ def _candidate(c: CandidateResult) -> dict[str, Any]:
     return out
 
 
+def _own_parameters(c: CandidateResult) -> dict[str, Any]:
+    """The effect's own parameters under their catalogue keys (plus the words)."""
+    params: dict[str, Any] = {}
+    for key, name in c.hypothesis.report_keys.items():
+        params[key] = _num(c.fit.values[name])
+    for name in c.hypothesis.own:
+        if name not in c.hypothesis.report_keys.values():
+            params[name] = _num(c.fit.values.get(name, float("nan")))
+    params.update(c.hypothesis.words)
+    return params
+
+
+def _own_errors(c: CandidateResult) -> dict[str, Any]:
+    names = {name: key for key, name in c.hypothesis.report_keys.items()}
+    out = {}
+    for name in c.hypothesis.own:
+        if name in c.fit.standard_errors:
+            out[names.get(name, name)] = _num(c.fit.standard_errors[name])
+    return out
+
+
 def report_dict(d: Diagnosis) -> dict[str, Any]:
     """The REPORT.json object of a diagnosis."""
-    best = None
-    if d.best is not None:
-        b = _candidate(d.best)
-        best = {k: b[k] for k in ("effect", "parameters", "error", "bic")}
-        best.update({k: v for k, v in b.items() if k not in best})
+    best: dict[str, Any] | None = None
+    if d.steps:
+        final = d.steps[-1].candidate
+        params: dict[str, Any] = {k: _num(v) for k, v in final.fit.values.items()}
+        # the /1 fields: the first effect and its catalogue keys, for readers of /1
+        params.update(_own_parameters(d.steps[0].candidate))
+        best = {"effects": list(d.effects), "effect": d.steps[0].effect,
+                "parameters": params, "error": _num(d.final_error), "bic": _num(final.bic),
+                "reduced_chi2": _num(final.fit.reduced_chi2)}
+    step_of = {id(c): s.number for s in d.steps for c in s.candidates}
+    cands = []
+    for c in d.candidates:
+        row = _candidate(c)
+        row["step"] = step_of.get(id(c), 1 if not d.steps else len(d.steps) + 1)
+        cands.append(row)
     return {
         "format": FORMAT,
         "verdict": d.verdict,
+        "headline": d.headline,
+        "effects": [
+            {"effect": s.effect, "label": s.candidate.hypothesis.label,
+             "parameters": _own_parameters(s.candidate),
+             "standard_errors": _own_errors(s.candidate),
+             "delta_bic": _num(s.delta_bic), "error_before": _num(s.error_before),
+             "error_after": _num(s.error_after),
+             "reduced_chi2_after": _num(s.candidate.fit.reduced_chi2)}
+            for s in d.steps
+        ],
+        "unexplained": [
+            {"dataset": u.dataset, "channel": u.channel, "f_low_hz": _num(u.f_low_hz),
+             "f_high_hz": _num(u.f_high_hz), "description": u.description,
+             "excess": _num(u.excess), "pattern": u.pattern}
+            for u in d.unexplained
+        ],
         "baseline": {
             "parameters": {k: _num(v) for k, v in d.baseline.values.items()},
             "standard_errors": {k: _num(v) for k, v in d.baseline.standard_errors.items()},
@@ -81,7 +134,7 @@ def report_dict(d: Diagnosis) -> dict[str, Any]:
         },
         "judged": d.decision.judged,
         "best": best,
-        "candidates": [_candidate(c) for c in d.candidates],
+        "candidates": cands,
         "mismatch": [
             {"dataset": m.dataset, "channel": m.channel, "f_low_hz": _num(m.f_low_hz),
              "f_high_hz": _num(m.f_high_hz), "description": m.description, "kind": m.kind,
@@ -106,9 +159,20 @@ def write_report(d: Diagnosis, path: str | os.PathLike[str]) -> None:
     write_text_atomic(path, json.dumps(report_dict(d), indent=2, allow_nan=False) + "\n")
 
 
+def curve_columns(d: Diagnosis) -> tuple[str, ...]:
+    """CURVES.csv columns: the /1 columns, then one amplitude/phase pair per step when
+    the ladder has more than one step."""
+    extra: tuple[str, ...] = ()
+    if len(d.steps) > 1:
+        extra = tuple(c for s in d.steps for c in (f"step{s.number}_amp",
+                                                    f"step{s.number}_phase_deg"))
+    return CURVE_COLUMNS + extra
+
+
 def curve_rows(d: Diagnosis) -> list[tuple[Any, ...]]:
     """CURVES.csv rows: every recorded point of every channel, in sweep order."""
     rows = []
+    per_step = [s.curves for s in d.steps] if len(d.steps) > 1 else []
     for c in d.campaign.channels:
         rec = d.campaign.recordings[c.recording]
         base = np.asarray(rec.base_acc_amp_m_s2, dtype=float)[c.rows]
@@ -116,19 +180,24 @@ def curve_rows(d: Diagnosis) -> list[tuple[Any, ...]]:
         data = np.asarray(raw, dtype=complex)[c.rows]
         b = d.baseline_curves[c.recording][c.channel][c.rows] * base
         s = d.best_curves[c.recording][c.channel][c.rows] * base
+        st = [k[c.recording][c.channel][c.rows] * base for k in per_step]
         for j in range(c.size):
-            rows.append((d.campaign.labels[c.recording], c.channel, float(c.frequency_hz[j]),
-                         abs(data[j]), float(np.degrees(np.angle(data[j]))),
-                         abs(b[j]), float(np.degrees(np.angle(b[j]))),
-                         abs(s[j]), float(np.degrees(np.angle(s[j])))))
+            row: tuple[Any, ...] = (
+                d.campaign.labels[c.recording], c.channel, float(c.frequency_hz[j]),
+                abs(data[j]), float(np.degrees(np.angle(data[j]))),
+                abs(b[j]), float(np.degrees(np.angle(b[j]))),
+                abs(s[j]), float(np.degrees(np.angle(s[j]))))
+            for k in st:
+                row += (abs(k[j]), float(np.degrees(np.angle(k[j]))))
+            rows.append(row)
     return rows
 
 
 def write_curves(d: Diagnosis, path: str | os.PathLike[str]) -> None:
-    """Write CURVES.csv atomically (long format, docs/formats.md)."""
+    """Write CURVES.csv atomically (long format, spec/formats.md section 3)."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(CURVE_COLUMNS)
+    w.writerow(curve_columns(d))
     for r in curve_rows(d):
         w.writerow([r[0], r[1]] + [f"{v:.6g}" for v in r[2:]])
     write_text_atomic(path, buf.getvalue())

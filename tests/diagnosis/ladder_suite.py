@@ -9,7 +9,8 @@ It is kept independent of the diagnosis' assumptions on purpose:
   :mod:`sbcore.response`.  Nonlinear truths (strand friction, cubic stiffness) are
   integrated in time to their periodic steady state (:mod:`sbcore.hbm.timeint`,
   Newmark) instead of solved by harmonic balance, which is what the diagnosis' nonlinear
-  candidates use.
+  candidates use; smooth (cubic) truths, seconds a step in time, by harmonic balance
+  with 5 harmonics (the candidates use one).
 * **Other measurement errors** than the diagnosis assumes (it assumes Gaussian relative
   noise and a small constant calibration factor per channel): an additive noise floor
   (relative noise grows where the response is small), small channel delays (phase that
@@ -41,7 +42,12 @@ from typing import Any, Literal
 import numpy as np
 
 from sbcore.fe import Assembly, assemble
-from sbcore.hbm.damper import CubicStiffness, StrandFriction, damper_system
+from sbcore.hbm.damper import (
+    CubicStiffness,
+    StrandFriction,
+    damper_system,
+    nonlinear_frequency_response,
+)
 from sbcore.hbm.system import System
 from sbcore.hbm.timeint import periodic_steady_state
 from sbcore.model import ConstantDamping, Damper
@@ -323,9 +329,15 @@ def truth_response(truth: LadderTruth, f: np.ndarray, a0: np.ndarray
                    ) -> tuple[dict[str, np.ndarray], np.ndarray]:
     """Sensor accelerations and clamp force per unit base acceleration at ``f`` [Hz] for
     true base accelerations ``a0`` [m/s^2] (used only by a nonlinear truth)."""
-    if truth.nonlinearities:
+    if not truth.nonlinearities:
+        return _linear_response(truth, f)
+    if all(isinstance(n, StrandFriction) for n in truth.nonlinearities):
         return _timeint_response(truth, f, a0)
-    return _linear_response(truth, f)
+    # smooth (cubic) elements: time integration costs seconds a step; harmonic balance
+    # with 5 harmonics by AFT instead (the diagnosis' candidates use the describing
+    # function, one harmonic)
+    r = nonlinear_frequency_response(truth.damper, f, a0, truth.nonlinearities, harmonics=5)
+    return dict(r.acceleration), r.force
 
 
 def simulate_rig(truth: LadderTruth, rig: Rig, errors: ErrorModel,

@@ -46,4 +46,6 @@ def test_verdict(case: Case) -> None:
                 "clamp_compliance": {"rotational_stiffness_Nm_per_rad"},
                 "missing_arm": {"mass_kg", "length_m"}}.get(case.expected, set())
     assert required <= set(report["best"]["parameters"])
+    assert report["effects"][0]["effect"] == case.expected
+    assert required <= set(report["effects"][0]["parameters"])
     assert np.isfinite(report["best"]["bic"]) and report["best"]["bic"] < report["baseline"]["bic"]

@@ -136,8 +136,14 @@ def test_cli_report_and_curves(tmp_path, paper_campaign) -> None:
                "--seed", "3", "--quiet"])
     assert rc == 0
     rep = json.loads(report.read_text())
-    assert rep["format"] == "sbcore-diagnosis/1"
+    assert rep["format"] == "sbcore-diagnosis/2"
     assert rep["verdict"] == "missing_arm"
+    assert [e["effect"] for e in rep["effects"]][:1] == ["missing_arm"]
+    assert {"mass_kg", "length_m"} <= set(rep["effects"][0]["parameters"])
+    assert rep["effects"][0]["error_after"] < rep["baseline"]["error"]
+    assert isinstance(rep["unexplained"], list)
+    assert all(set(u) >= {"dataset", "channel", "f_low_hz", "f_high_hz", "description",
+                          "excess"} for u in rep["unexplained"])
     assert {"mass_kg", "length_m"} <= set(rep["best"]["parameters"])
     assert set(rep["baseline"]) >= {"parameters", "error", "bic"}
     assert rep["best"]["error"] < rep["baseline"]["error"]
@@ -148,7 +154,7 @@ def test_cli_report_and_curves(tmp_path, paper_campaign) -> None:
     assert rep["mismatch"] and rep["explanation"]
     with open(curves, newline="") as fh:
         rows = list(csv.DictReader(fh))
-    assert tuple(rows[0]) == CURVE_COLUMNS
+    assert tuple(rows[0])[:len(CURVE_COLUMNS)] == CURVE_COLUMNS
     n_points = sum(r.frequency_hz.size * (len(r.channels) + 1) for r in recs)
     assert len(rows) == n_points
     assert {r["dataset"] for r in rows} == {"cam_0p5mm.csv", "cam_1p5mm.csv"}
