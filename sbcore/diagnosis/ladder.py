@@ -292,8 +292,8 @@ class Diagnoser:
         unexplained = unexplained_regions(residual_channels(campaign, ccurves))
         if steps:
             verdict = steps[0].effect
-        elif baseline_explains(baseline.reduced_chi2, unexplained) or not decision0.judged:
-            verdict = "none"
+        elif baseline_explains(baseline.reduced_chi2) or not decision0.judged:
+            verdict, unexplained = "none", ()
         else:
             verdict = "unexplained"
             if not unexplained:  # no band stands out: the misfit is spread out

@@ -377,19 +377,17 @@ def unexplained_regions(channels: Sequence[ChannelResidual]) -> tuple[Unexplaine
     return tuple(out)
 
 
-#: a region this far beyond the noise (chi-square per point) means the data differ even
-#: when the whole campaign's reduced chi-square is within the decision's CHI2_EXPLAINED
-STRONG_REGION_CHI2 = 6.0
+def baseline_explains(reduced_chi2: float) -> bool:
+    """The verdict ``none``: the model explains every recording within its noise (its
+    reduced chi-square is at most :data:`~.decide.CHI2_EXPLAINED`, the decision's rule).
 
-
-def baseline_explains(reduced_chi2: float, regions: Sequence[UnexplainedRegion]) -> bool:
-    """The verdict ``none``: the model explains every recording within its noise — its
-    reduced chi-square is at most :data:`~.decide.CHI2_EXPLAINED` and no region misses the
-    data by more than :data:`STRONG_REGION_CHI2` per point."""
+    Local regions beyond the noise inside such a campaign are not a finding: with the
+    noise one number per channel, noise that grows where the response is small (an
+    additive floor at an antiresonance) shows exactly so.
+    """
     from .decide import CHI2_EXPLAINED
 
-    return reduced_chi2 <= CHI2_EXPLAINED and not any(
-        r.excess / max(r.points, 1) + 1.0 > STRONG_REGION_CHI2 for r in regions)
+    return reduced_chi2 <= CHI2_EXPLAINED
 
 
 def residual_channels(campaign: Any, curves: Sequence[Mapping[str, np.ndarray]]

@@ -725,5 +725,5 @@ def _cases() -> tuple[LadderCase, ...]:
 CASES: tuple[LadderCase, ...] = _cases()
 
 #: a short selection the test runs (the others only in ``benchmarks/ladder_diagnosis.py``)
-TEST_SELECTION = ("null_floor", "null_reference", "artefact_mounting_resonance_acc2",
+TEST_SELECTION = ("null_reference", "artefact_mounting_resonance_acc2",
                   "pair_sensor_mass+clamp_compliance", "second_sensor_mass")
