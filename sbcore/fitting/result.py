@@ -70,7 +70,7 @@ class FitResult:
     objective : str
         ``"log"`` or ``"paper"``.
     model : str
-        Model evaluator, ``"linear"`` or ``"harmonic_balance"``.
+        The model, ``"linear"`` or ``"harmonic_balance"``.
     paper_error : float
         The paper's error (mean absolute transmissibility-magnitude difference within
         +/- 1 Hz of each measured resonance) at the result; NaN without accelerations.

@@ -375,7 +375,7 @@ class ParameterLayout:
         """Per recording, the P dampers of population ``X`` (P, k) of physical values.
 
         Without per-recording parameters every recording gets the *same* list object,
-        which lets model evaluators compute it once.
+        which lets a caller compute it once.
         """
         X = np.atleast_2d(X)
         if not self.has_per_recording:
