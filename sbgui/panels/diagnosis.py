@@ -30,6 +30,7 @@ from PySide6.QtWidgets import (
     QLabel,
     QProgressBar,
     QPushButton,
+    QSizePolicy,
     QSplitter,
     QTableWidget,
     QTableWidgetItem,
@@ -46,6 +47,7 @@ from ..components.eta import progress_text
 from ..components.results import DIAGNOSIS_FORMATS, DiagnosisView
 from ..project import Project, ProjectError
 from ..workers import DiagnosisJob, DiagnosisUpdate, PredictionRunner, start
+from .plot_interaction import RecordingVisibility, SnapCursor
 from .plots import (
     LEGEND_BRUSH,
     TEXT_COLOR,
@@ -148,6 +150,19 @@ class DiagnosisPanel(QWidget):
         #: (sensor, recording index) -> the empty curve the worker's prediction fills
         self.after_curves: dict[tuple[str, int], pg.PlotDataItem] = {}
         self._after_key: tuple[object, tuple[int, ...]] = (None, ())
+        # the Plots page's cursor and show/hide: snap, readout, difference to a reference
+        self.readout = QLabel("move the mouse over a plot: the cursor snaps to the nearest "
+                              "point; click to fix a reference")
+        self.readout.setObjectName("diagnosis_readout")
+        self.readout.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
+        self.readout.setSizePolicy(QSizePolicy.Policy.Ignored, QSizePolicy.Policy.Preferred)
+        self.readout.setMinimumWidth(120)
+        self.readout.setWordWrap(True)
+        #: sensor -> its before / after plot
+        self.plots: dict[str, pg.PlotItem] = {}
+        self.visibility = RecordingVisibility(project)
+        self._after_items: set[int] = set()
+        self.cursor = SnapCursor(self.readout, self._curve_name, lambda key: "")
 
         buttons = QHBoxLayout()
         for b in (self.run_button, self.cancel_button, self.load_button, self.apply_button):
@@ -174,6 +189,7 @@ class DiagnosisPanel(QWidget):
         rv = QVBoxLayout(right)
         rv.setContentsMargins(0, 0, 0, 0)
         rv.addWidget(self.after_status)
+        rv.addWidget(self.readout)
         rv.addWidget(self.before_after, 1)
         split.addWidget(right)
         split.setSizes([520, 800])
@@ -181,6 +197,7 @@ class DiagnosisPanel(QWidget):
         layout.addWidget(split)
         project.diagnosis_changed.connect(self.refresh)
         project.recordings_changed.connect(self.refresh)
+        project.visibility_changed.connect(self.visibility.apply)
         self.refresh()
 
     # --- view ---------------------------------------------------------------------
@@ -298,6 +315,10 @@ class DiagnosisPanel(QWidget):
         self.before_after.clear()
         self.after_curves = {}
         self.unexplained_items = []
+        self.plots = {}
+        self.visibility.clear()
+        self._after_items = set()
+        labels = self._project.recording_labels
         project = self._project
         before = project.damper
         after = None if view is None else view.best_model
@@ -312,7 +333,11 @@ class DiagnosisPanel(QWidget):
             plot.showGrid(x=True, y=True, alpha=0.25)
             plot.setLabel("bottom", "frequency", units="Hz", color=TEXT_COLOR)
             plot.setLabel("left", "|T|", color=TEXT_COLOR)
-            plot.addLegend(offset=(-5, 5), brush=LEGEND_BRUSH, labelTextColor=TEXT_COLOR)
+            legend = plot.addLegend(offset=(-5, 5), brush=LEGEND_BRUSH,
+                                    labelTextColor=TEXT_COLOR)
+            # a click on a recording's entry hides (shows) it in every plot of every page
+            self.visibility.follow_legend(legend, lambda i: id(i) not in self._after_items)
+            self.plots[name] = plot
             for u in () if view is None else view.unexplained:
                 if u.channel != name or not (u.f_low_hz > 0 and u.f_high_hz > 0):
                     continue
@@ -326,17 +351,19 @@ class DiagnosisPanel(QWidget):
                 self.unexplained_items.append((name, region))
             for k, e in enumerate(project.recordings):
                 if name in e.recording.channel_names:
-                    plot.plot(e.recording.frequency_hz, np.abs(e.recording.transmissibility(name)),
-                              pen=None, symbol="o", symbolSize=4, symbolPen=None,
-                              symbolBrush=recording_color(k))
+                    self.visibility.own(k, plot.plot(
+                        e.recording.frequency_hz, np.abs(e.recording.transmissibility(name)),
+                        pen=None, symbol="o", symbolSize=4, symbolPen=None,
+                        symbolBrush=recording_color(k), name=labels[k]))
             plot.plot(grid, np.abs(b.transmissibility[name]), pen=pg.mkPen("k", width=2),
                       name="before (current model)")
             if per_recording:
                 label: str | None = "after (with found physics), at each recording's level"
                 for k, e in enumerate(project.recordings):
                     if name in e.recording.channel_names:
-                        self.after_curves[(name, k)] = plot.plot(
-                            [], [], pen=nonlinear_pen(k), name=label)
+                        item = plot.plot([], [], pen=nonlinear_pen(k), name=label)
+                        self.after_curves[(name, k)] = self.visibility.own(k, item)
+                        self._after_items.add(id(item))
                         label = None  # one legend entry
             elif a is not None and name in a.transmissibility:
                 # a nonlinear best model without recordings to solve it at: its linear part
@@ -344,6 +371,7 @@ class DiagnosisPanel(QWidget):
                     if after.nonlinear else "after (with found physics)"
                 plot.plot(grid, np.abs(a.transmissibility[name]),
                           pen=pg.mkPen("#2e7d32", width=2), name=label)
+        self.cursor.attach(self.plots, (self.before_after,))
         recordings = [e.recording for e in project.recordings]
         key = (after if per_recording else None, tuple(id(r) for r in recordings))
         if key != self._after_key:  # another model or recordings: drop the old results
@@ -352,6 +380,15 @@ class DiagnosisPanel(QWidget):
             self.after_runner.results = {}
         self._apply_after()  # results already there (same model and recordings)
         self._show_after_state()
+
+    def _curve_name(self, item: pg.PlotDataItem) -> str:
+        """The name the cursor reads ``item`` out by: a recording, "before", "after"."""
+        k = self.visibility.recording_of(item)
+        labels = self._project.recording_labels
+        label = labels[k] if k is not None and k < len(labels) else "?"
+        if id(item) in self._after_items:
+            return f"after, at {label}"
+        return item.name() or label
 
     def _apply_after(self) -> None:
         """Fill the per-recording "after" curves with the predictions that have arrived."""

@@ -38,6 +38,7 @@ from ..components.curves import (
 )
 from ..project import Project
 from ..workers import PredictionRunner
+from .plot_interaction import CursorPoint, RecordingVisibility, SnapCursor
 
 __all__ = ["ResponsePlots", "recording_color", "style_plot", "frequency_axes",
            "LEGEND_BRUSH", "TEXT_COLOR"]
@@ -53,6 +54,10 @@ PREVIEW_PEN = pg.mkPen("#c62828", width=2, style=Qt.PenStyle.DashLine)
 BAND_BRUSH = pg.mkBrush(255, 80, 80, 30)
 TEXT_COLOR = "#202020"
 LEGEND_BRUSH = pg.mkBrush(255, 255, 255, 210)
+
+
+#: units of the cursor readout by plotted quantity (magnitudes: "dB" when shown in dB)
+READOUT_UNITS = {"residual": "dB", "phase_residual": "°", "phase": "°"}
 
 
 def _is_magnitude(key: str) -> bool:
@@ -227,8 +232,6 @@ class ResponsePlots(QWidget):
         self._predicted: set[str] = set()  # item keys drawn from the worker's predictions
         self._built: tuple[object, ...] | None = None
         self._stale = True
-        self._crosshairs: list[pg.InfiniteLine] = []
-        self._proxies: list[pg.SignalProxy] = []
         self._syncing = False
         # a nonlinear model's curves depend on each recording's level: harmonic balance per
         # recording, on worker threads (restarted by every edit); the fit's best so far
@@ -242,10 +245,8 @@ class ResponsePlots(QWidget):
                       project.preview_changed, project.diagnosis_changed):
             event.connect(self.redraw)
         project.visibility_changed.connect(self.apply_visibility)
-        self._rec_items = {}
-        self._item_recording = {}
-        self.reference: tuple[str, str, float, float] | None = None
-        self._snapped: tuple[str, str, float, float] | None = None
+        self.visibility = RecordingVisibility(project)
+        self.cursor = SnapCursor(self.readout, self._curve_name, self._unit)
 
     def shutdown(self) -> None:
         """Stop the nonlinear-curve workers after the recording being solved."""
@@ -369,29 +370,15 @@ class ResponsePlots(QWidget):
 
     def _own(self, k: int, item: pg.PlotDataItem) -> pg.PlotDataItem:
         """Register ``item`` as drawn for recording ``k`` (shown/hidden together)."""
-        self._rec_items.setdefault(k, []).append(item)
-        self._item_recording[id(item)] = k
-        item.setVisible(self._shown(k))
-        return item
+        return self.visibility.own(k, item)
 
-    def _shown(self, k: int) -> bool:
-        entries = self._project.recordings
-        return k >= len(entries) or entries[k].path not in self._project.hidden_recordings
+    @property
+    def _rec_items(self) -> dict[int, list[pg.PlotDataItem]]:
+        return self.visibility.items
 
     def apply_visibility(self) -> None:
         """Show or hide every recording's items in every plot (the project's choice)."""
-        for k, items in self._rec_items.items():
-            shown = self._shown(k)
-            for item in items:
-                item.setVisible(shown)
-
-    def _legend_clicked(self, legend: object, item: object) -> None:
-        """A click on a legend entry hides (shows) that recording in every plot."""
-        k = self._item_recording.get(id(item))
-        if k is None or k >= len(self._project.recordings):
-            return
-        path = self._project.recordings[k].path
-        self._project.set_recording_shown(path, path in self._project.hidden_recordings)
+        self.visibility.apply()
 
     # --- nonlinear model: per-recording predictions from the worker ---------------
     def _request_predictions(self) -> None:
@@ -494,13 +481,10 @@ class ResponsePlots(QWidget):
         self.plots = {}
         self._items = {}
         self._predicted = set()
-        self._rec_items: dict[int, list[pg.PlotDataItem]] = {}
-        self._item_recording: dict[int, int] = {}
+        self.visibility.clear()
         nonlinear = self._nonlinear
         model_pen, model_name = (LINEAR_PART_PEN, "linear part (small amplitude)") \
             if nonlinear else (MODEL_PEN, "model")
-        self._crosshairs = []
-        self._proxies = []
         log_x = self.log_frequency.isChecked()
         log_y = self.log_magnitude.isChecked()
         for col, name in enumerate(damper.sensor_names):
@@ -563,9 +547,7 @@ class ResponsePlots(QWidget):
             self._build_nyquist(measured, labels)
             self._fill_resonances()
         for plot in self.plots.values():
-            if plot.legend is not None and hasattr(plot.legend, "sigSampleClicked"):
-                plot.legend.sigSampleClicked.connect(
-                    lambda item, lg=plot.legend: self._legend_clicked(lg, item))
+            self.visibility.follow_legend(plot.legend)
         self._built = self._structure()
 
     def _nonlinear_curves(self, plot: pg.PlotItem, prefix: str, channel: str | None,
@@ -662,17 +644,8 @@ class ResponsePlots(QWidget):
         # plots on other (hidden) pages: share the range by value instead
         for p in plots:
             p.vb.sigXRangeChanged.connect(self._x_range_changed)
-        for p in plots:
-            line = pg.InfiniteLine(angle=90, movable=False, pen=pg.mkPen("#607d8b", width=1))
-            line.setVisible(False)
-            p.addItem(line, ignoreBounds=True)
-            self._crosshairs.append(line)
-        for view in (self.transmissibility_view, self.exciter_view, self.residual_view):
-            proxy = pg.SignalProxy(view.scene().sigMouseMoved, rateLimit=30,
-                                   slot=self._mouse_moved)
-            self._proxies.append(proxy)
-            view.scene().sigMouseClicked.connect(self._clicked)
-        self._markers: dict[str, pg.ScatterPlotItem] = {}
+        self.cursor.attach(self.plots, (self.transmissibility_view, self.exciter_view,
+                                        self.residual_view))
 
     def _x_range_changed(self, view: pg.ViewBox, x_range: tuple[float, float]) -> None:
         if self._syncing:
@@ -685,97 +658,38 @@ class ResponsePlots(QWidget):
         finally:
             self._syncing = False
 
-    def _mouse_moved(self, event: tuple) -> None:
-        pos = event[0]
-        for key, plot in self.plots.items():
-            if plot.sceneBoundingRect().contains(pos):
-                point = plot.vb.mapSceneToView(pos)
-                self.show_crosshair(key, point.x(), point.y())
-                self.snap(key, pos)
-                return
+    def _curve_name(self, item: pg.PlotDataItem) -> str:
+        """The name the cursor reads ``item`` out by."""
+        k = self.visibility.recording_of(item)
+        labels = self._project.recording_labels
+        return item.name() or (labels[k] if k is not None and k < len(labels) else
+                               next((n for n, i in self._items.items() if i is item), "curve"))
 
-    def snap(self, key: str, scene_pos: object) -> tuple[str, str, float, float] | None:
+    def _unit(self, key: str) -> str:
+        quantity = key.rpartition(".")[2] if "." in key else key
+        return READOUT_UNITS.get(quantity, "dB" if self.decibel.isChecked()
+                                 and _is_magnitude(key) else "")
+
+    def snap(self, key: str, scene_pos: object) -> CursorPoint | None:
         """Snap the cursor to the nearest shown point of plot ``key`` (within 30 px) and
         read it out; returns (plot, curve name, frequency Hz, value) or None."""
-        plot = self.plots[key]
-        t = plot.vb.childGroup.sceneTransform()
-        best = None
-        for item in plot.listDataItems():
-            if not item.isVisible():
-                continue
-            x, y = item.getData()
-            if x is None or len(x) == 0:
-                continue
-            x, y = np.asarray(x, float), np.asarray(y, float)
-            sx = t.m11() * x + t.m21() * y + t.dx()
-            sy = t.m12() * x + t.m22() * y + t.dy()
-            d = np.hypot(sx - scene_pos.x(), sy - scene_pos.y())
-            d[~np.isfinite(d)] = np.inf
-            if item.opts.get("symbol") is None:
-                d = d + 6.0  # a measured point near the cursor wins over a curve through it
-            i = int(np.argmin(d))
-            if d[i] < 30 and (best is None or d[i] < best[0]):
-                best = (float(d[i]), item, float(x[i]), float(y[i]))
-        marker = self._markers.get(key)
-        if best is None:
-            if marker is not None:
-                marker.setData([], [])
-            return None
-        _, item, xv, yv = best
-        if marker is None:
-            marker = pg.ScatterPlotItem(size=11, pen=pg.mkPen("#000000", width=1.5),
-                                        brush=pg.mkBrush(255, 235, 59, 200))
-            plot.addItem(marker, ignoreBounds=True)
-            self._markers[key] = marker
-        marker.setData([xv], [yv])
-        log_x, log_y = plot.ctrl.logXCheck.isChecked(), plot.ctrl.logYCheck.isChecked()
-        f = 10**xv if log_x else xv
-        value = 10**yv if log_y else yv
-        k = self._item_recording.get(id(item))
-        labels = self._project.recording_labels
-        name = item.name() or (labels[k] if k is not None and k < len(labels) else
-                               next((n for n, i in self._items.items() if i is item), "curve"))
-        self._snapped = (key, str(name), f, value)
-        self._show_readout()
-        return self._snapped
+        return self.cursor.snap(key, scene_pos)
 
-    def _clicked(self, event: object) -> None:
-        """A click fixes the snapped point as the reference of the difference cursor."""
-        if self._snapped is not None and event.button() == Qt.MouseButton.LeftButton:
-            self.set_reference(self._snapped)
+    @property
+    def reference(self) -> CursorPoint | None:
+        """The difference cursor's reference point (a click fixes it)."""
+        return self.cursor.reference
 
-    def set_reference(self, point: tuple[str, str, float, float] | None) -> None:
-        self.reference = point
-        self._show_readout()
+    @property
+    def _snapped(self) -> CursorPoint | None:
+        return self.cursor.snapped
 
-    def _show_readout(self) -> None:
-        unit = {"residual": "dB", "phase_residual": "°", "phase": "°"}
-        s = self._snapped
-        if s is None:
-            return
-        key, name, f, value = s
-        quantity = key.rpartition(".")[2] if "." in key else key
-        u = unit.get(quantity, "dB" if self.decibel.isChecked() and _is_magnitude(key) else "")
-        text = f"{key} · {name}:  f = {f:.3f} Hz,  value = {value:.4g} {u}".rstrip()
-        r = self.reference
-        if r is not None and r != s:
-            text += f"    Δ to reference ({r[1]}, {r[2]:.3f} Hz): Δf = {f - r[2]:+.3f} Hz, " \
-                    f"Δ = {value - r[3]:+.4g}"
-            if r[3] > 0 and value > 0 and not u:
-                text += f" ({20 * math.log10(value / r[3]):+.2f} dB)"
-        self.readout.setText(text)
-        self.readout.setToolTip(text)
+    def set_reference(self, point: CursorPoint | None) -> None:
+        self.cursor.set_reference(point)
 
     def show_crosshair(self, key: str, x_view: float, y_view: float) -> None:
         """Put the crosshair at view coordinates of plot ``key`` and update the readout."""
-        plot = self.plots[key]
-        log_x, log_y = plot.ctrl.logXCheck.isChecked(), plot.ctrl.logYCheck.isChecked()
-        f = 10**x_view if log_x else x_view
-        y = 10**y_view if log_y else y_view
-        for line in self._crosshairs:
-            line.setVisible(True)
-            line.setPos(x_view)
-        self.readout.setText(f"{key}:  f = {f:.3f} Hz,  value = {y:.4g}")
+        self.cursor.show_crosshair(key, x_view, y_view)
 
     # --- Nyquist and resonances ------------------------------------------------------
     def _build_nyquist(self, measured: Sequence[Curves], labels: Sequence[str]) -> None:
