@@ -23,7 +23,7 @@ __all__ = ["render_all", "SAMPLE_NONLINEAR", "PAGES"]
 SAMPLE_NONLINEAR = {"large.bending_stiffness_Nm2": 2.05, "large.eta_i_rad_s": 3.5}
 PAGES = ("fit", "diagnosis", "model", "plots_transmissibility", "plots_force_impedance_power",
          "plots_residuals", "plots_nyquist", "plots_resonances", "cursor_readout",
-         "model_refused_value", "report")
+         "diagnosis_cursor", "model_refused_value", "report")
 
 
 def _nonlinear_sample(damper):  # noqa: ANN001, ANN202
@@ -60,7 +60,7 @@ def render_all(folder: Path, size: tuple[int, int] = (1280, 800),
                 next(gen)
         except StopIteration as stop:
             project.add_fit(stop.value)
-    if "diagnosis" in pages:
+    if "diagnosis" in pages or "diagnosis_cursor" in pages:
         diag = DiagnosisJob(project.damper, cams, seed=1).run()
         try:
             while True:
@@ -74,6 +74,7 @@ def render_all(folder: Path, size: tuple[int, int] = (1280, 800),
     window.fit_panel.show_latest_result()
     shots = []
     order = [("fit", window.fit_panel, None), ("diagnosis", window.diagnosis_panel, None),
+             ("diagnosis_cursor", window.diagnosis_panel, None),
              ("model", window.model_tab, None), ("plots_transmissibility", window.plots, 0),
              ("plots_force_impedance_power", window.plots, 1),
              ("plots_residuals", window.plots, 2), ("plots_nyquist", window.plots, 3),
@@ -85,7 +86,7 @@ def render_all(folder: Path, size: tuple[int, int] = (1280, 800),
     for name, page, sub in order:
         if name not in pages:
             continue
-        if name not in ("fit", "diagnosis") and not nonlinear_applied:
+        if name not in ("fit", "diagnosis", "diagnosis_cursor") and not nonlinear_applied:
             project.set_damper(_nonlinear_sample(project.damper), "apply strand friction")
             nonlinear_applied = True
         window.tabs.setCurrentWidget(page)
@@ -101,6 +102,13 @@ def render_all(folder: Path, size: tuple[int, int] = (1280, 800),
             for _ in range(30):
                 app.processEvents()
                 time.sleep(0.01)
+        if page is window.diagnosis_panel:
+            runner = window.diagnosis_panel.after_runner
+            while runner.busy:  # the "after" curves of a nonlinear best model
+                app.processEvents()
+                time.sleep(0.01)
+            for _ in range(10):
+                app.processEvents()
         if page is window.model_tab:
             editor = window.model_tab.editor
             for _ in range(6):
@@ -112,7 +120,12 @@ def render_all(folder: Path, size: tuple[int, int] = (1280, 800),
             for _ in range(6):
                 app.processEvents()
         if name == "cursor_readout":
-            _point_the_cursor(app, window.plots)
+            plots = window.plots
+            key = [k for k in plots.plots if k.endswith(".magnitude")][-1]
+            _point_the_cursor(app, plots.transmissibility_view, plots.plots[key])
+        if name == "diagnosis_cursor":
+            panel = window.diagnosis_panel
+            _point_the_cursor(app, panel.before_after, list(panel.plots.values())[-1])
         if name == "model_refused_value":
             _type_a_refused_value(app, window.model_tab.editor)
         path = folder / f"{name}.png"
@@ -126,17 +139,14 @@ def render_all(folder: Path, size: tuple[int, int] = (1280, 800),
     return shots
 
 
-def _point_the_cursor(app, plots) -> None:  # noqa: ANN001
-    """Hover a measured point, click it (the reference), hover another: the readout shows
-    the snapped values and the difference."""
+def _point_the_cursor(app, view, plot) -> None:  # noqa: ANN001
+    """Hover a measured point of ``plot`` (in the layout ``view``), click it (the
+    reference), hover another: the readout shows the snapped values and the difference."""
     from PySide6.QtCore import QPoint, QPointF, Qt
     from PySide6.QtTest import QTest
 
-    key = [k for k in plots.plots if k.endswith(".magnitude")][-1]
-    plot = plots.plots[key]
     item = next(i for i in plot.listDataItems() if i.name() and i.opts.get("symbol"))
     x, y = item.getData()
-    view = plots.transmissibility_view
     vp = view.viewport()
 
     def at(i: int) -> QPoint:

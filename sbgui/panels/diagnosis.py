@@ -49,11 +49,11 @@ from ..project import Project, ProjectError
 from ..workers import DiagnosisJob, DiagnosisUpdate, PredictionRunner, start
 from .plot_interaction import RecordingVisibility, SnapCursor
 from .plots import (
-    LEGEND_BRUSH,
     TEXT_COLOR,
     frequency_axes,
     nonlinear_pen,
     recording_color,
+    side_legend,
     style_plot,
 )
 
@@ -333,10 +333,6 @@ class DiagnosisPanel(QWidget):
             plot.showGrid(x=True, y=True, alpha=0.25)
             plot.setLabel("bottom", "frequency", units="Hz", color=TEXT_COLOR)
             plot.setLabel("left", "|T|", color=TEXT_COLOR)
-            legend = plot.addLegend(offset=(-5, 5), brush=LEGEND_BRUSH,
-                                    labelTextColor=TEXT_COLOR)
-            # a click on a recording's entry hides (shows) it in every plot of every page
-            self.visibility.follow_legend(legend, lambda i: id(i) not in self._after_items)
             self.plots[name] = plot
             for u in () if view is None else view.unexplained:
                 if u.channel != name or not (u.f_low_hz > 0 and u.f_high_hz > 0):
@@ -358,7 +354,7 @@ class DiagnosisPanel(QWidget):
             plot.plot(grid, np.abs(b.transmissibility[name]), pen=pg.mkPen("k", width=2),
                       name="before (current model)")
             if per_recording:
-                label: str | None = "after (with found physics), at each recording's level"
+                label: str | None = "after, at each recording's level"
                 for k, e in enumerate(project.recordings):
                     if name in e.recording.channel_names:
                         item = plot.plot([], [], pen=nonlinear_pen(k), name=label)
@@ -367,10 +363,14 @@ class DiagnosisPanel(QWidget):
                         label = None  # one legend entry
             elif a is not None and name in a.transmissibility:
                 # a nonlinear best model without recordings to solve it at: its linear part
-                label = "after: linear part (open a recording for the nonlinear response)" \
+                label = "after: linear part (no recording)" \
                     if after.nonlinear else "after (with found physics)"
                 plot.plot(grid, np.abs(a.transmissibility[name]),
                           pen=pg.mkPen("#2e7d32", width=2), name=label)
+        if self.plots:  # one legend, right of the plots (it hides no data), as on Plots
+            legend = side_legend(self.before_after, next(iter(self.plots.values())), 1)
+            # a click on a recording's entry hides (shows) it in every plot of every page
+            self.visibility.follow_legend(legend, lambda i: id(i) not in self._after_items)
         self.cursor.attach(self.plots, (self.before_after,))
         recordings = [e.recording for e in project.recordings]
         key = (after if per_recording else None, tuple(id(r) for r in recordings))

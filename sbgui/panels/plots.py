@@ -124,8 +124,8 @@ def _new_plot(layout: pg.GraphicsLayoutWidget, row: int, col: int, title: str,
     return plot
 
 
-def _side_legend(view: pg.GraphicsLayoutWidget, plot: pg.PlotItem, column: int
-                 ) -> pg.LegendItem:
+def side_legend(view: pg.GraphicsLayoutWidget, plot: pg.PlotItem, column: int
+                ) -> pg.LegendItem:
     """One legend per page, in its own column right of the plots, so it hides no data.
 
     The recordings' colours are the same in every plot (and in the Recordings list); the
@@ -534,13 +534,13 @@ class ResponsePlots(QWidget):
                 legend.addItem(self._items[f"{sensors[0]}.magnitude/nl_legend"],
                                "model at each recording's level")
         elif sensors:
-            _side_legend(self.transmissibility_view, self.plots[f"{sensors[0]}.magnitude"],
+            side_legend(self.transmissibility_view, self.plots[f"{sensors[0]}.magnitude"],
                          len(sensors))
         if not self._compact:
             self._build_exciter(measured, labels, log_x, log_y)
             self._build_residuals(measured, labels, sensors, log_x)
-            _side_legend(self.exciter_view, self.plots["force"], 1)
-            _side_legend(self.residual_view, self.plots[f"{[*sensors, 'force'][0]}.residual"],
+            side_legend(self.exciter_view, self.plots["force"], 1)
+            side_legend(self.residual_view, self.plots[f"{[*sensors, 'force'][0]}.residual"],
                          len(sensors) + 1)
         self._link_and_crosshair()
         if not self._compact:
@@ -718,7 +718,7 @@ class ResponsePlots(QWidget):
                       else None)
             self.nyquist_plots[name] = plot
         if damper.sensor_names:
-            _side_legend(view, self.nyquist_plots[damper.sensor_names[0]],
+            side_legend(view, self.nyquist_plots[damper.sensor_names[0]],
                          len(damper.sensor_names))
 
     def _fill_resonances(self) -> None:

@@ -96,8 +96,8 @@ def test_hide_a_recording_in_the_diagnosis_plots_too(window, qtbot) -> None:
     QTest.mouseMove(vp, _screen(panel, "acc2", x[10], y[10]))
     qtbot.waitUntil(lambda: panel.readout.text().startswith("acc2"), timeout=2000)
     assert label not in panel.readout.text()
-    # a click on its legend entry shows it again, here and on the Plots page
-    legend = panel.plots["acc2"].legend
+    # a click on its (real) legend entry shows it again, here and on the Plots page
+    legend = panel.plots["acc1"].legend  # one legend, right of the plots
     sample = next(s for s, text in legend.items if text.text == label)
     centre = panel.before_after.mapFromScene(sample.sceneBoundingRect().center())
     QTest.mouseClick(vp, Qt.MouseButton.LeftButton, Qt.KeyboardModifier.NoModifier, centre)

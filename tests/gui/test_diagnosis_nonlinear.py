@@ -72,7 +72,7 @@ def test_nonlinear_after_curves_per_recording_equal_predict(make_window, small_m
     assert pen.color().name().lower() == recording_color(1).lower()
     plot = panel.before_after.getItem(0, 0)
     names = [label.text for _, label in plot.legend.items]
-    assert names.count("after (with found physics), at each recording's level") == 1
+    assert names.count("after, at each recording's level") == 1
 
     # a linear best model: one linear "after" curve, no worker
     project.set_diagnosis(_view(small_model, "none"))
