@@ -93,8 +93,10 @@ def test_fuzz_project_dict_only_typed_error(valid_project_dict: dict, data) -> N
         assert err.file == "fuzz.sbproj" and err.message
         return
     # a project that loads keeps the recording it could not read, and reports it
-    assert [m.path for m in project.missing_recordings] == [str(Path.cwd() / "nowhere.csv")] \
-        or not mutated.get("recordings")
+    recordings = mutated.get("recordings") or []
+    assert len(project.missing_recordings) == len(recordings)  # none dropped silently
+    if where[:1] != ("recordings",):
+        assert [m.path for m in project.missing_recordings] == [str(Path.cwd() / "nowhere.csv")]
     assert len(problems) == len(project.missing_recordings)
 
 
