@@ -10,7 +10,6 @@ is written through :mod:`sbcore.atomic`.
 from __future__ import annotations
 
 import datetime as _dt
-import hashlib
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,6 +18,7 @@ import numpy as np
 
 from .atomic import atomic_path, write_text_atomic
 from .characteristic import COVERAGE_FACTOR, CharacteristicResult, PeakEstimate
+from .checksum import file_sha256
 
 __all__ = ["InputFile", "format_table", "input_file", "write_checks_csv", "write_report_pdf",
            "write_table_csv"]
@@ -38,7 +38,7 @@ class InputFile:
 
 def input_file(role: str, path: str | Path) -> InputFile:
     """Describe an input file with the SHA-256 of its bytes."""
-    digest = hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    digest = file_sha256(path)
     return InputFile(role, str(path), digest)
 
 

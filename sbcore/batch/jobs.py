@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from ..atomic import atomic_folder, write_json_atomic, write_text_atomic
+from ..checksum import file_sha256
 from ..errors import InputError
 from .figures import job_figures
 from .kinds import parse_job_args
@@ -37,14 +38,6 @@ __all__ = ["JOB_FILE", "JobInputs", "JobOutcome", "execute_job", "failed_outcome
 JOB_FILE = "JOB.json"
 JOB_FORMAT = "sbcore-batch-job/1"
 ATTEMPTS = ".attempts"
-
-
-def _sha256(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
 
 
 @dataclass(frozen=True)
@@ -74,7 +67,7 @@ def job_inputs(spec: JobSpec) -> JobInputs:
     recordings = tuple(expand_recordings(spec.recordings))
     files = ((spec.model,) if spec.model is not None else ()) + recordings
     try:
-        checksums = tuple((str(p), _sha256(p)) for p in files)
+        checksums = tuple((str(p), file_sha256(p)) for p in files)
     except OSError as exc:
         raise InputError(f"cannot read: {exc.strerror or exc}", file=exc.filename) from None
     key = json.dumps({"kind": spec.kind, "options": spec.options_json,

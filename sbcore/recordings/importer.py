@@ -29,7 +29,6 @@ is in the recording's ``notes`` and, in the written file, in ``# import_note_NN:
 from __future__ import annotations
 
 import datetime as _dt
-import hashlib
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -37,6 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..checksum import file_sha256
 from ..errors import RecordingError
 from ._table import Table, _detect_delimiter, _split, parse_number, read_text
 from .csvfile import _test_and_eccentricity, save_steppedsine
@@ -135,12 +135,8 @@ class ForeignTable:
 
 
 def sha256_of(path: str | Path) -> str:
-    """SHA-256 hex digest of a file's bytes."""
-    digest = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 16), b""):
-            digest.update(block)
-    return digest.hexdigest()
+    """SHA-256 hex digest of a file's bytes (:func:`sbcore.checksum.file_sha256`)."""
+    return file_sha256(path)
 
 
 # --- reading the table -------------------------------------------------------------------

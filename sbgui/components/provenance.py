@@ -3,13 +3,12 @@ elements, the software version, the date and the input files with their checksum
 
 from __future__ import annotations
 
-import hashlib
 import math
 import os
 from dataclasses import dataclass
 from datetime import datetime, timezone
-from pathlib import Path
 
+from sbcore.checksum import file_sha256
 from sbcore.model import Damper
 from sbcore.nonlinear import CubicStiffness, FrictionDamping, StrandFriction
 from sbcore.parameters import get_parameter, parameter_names
@@ -35,17 +34,8 @@ def unit_of(name: str) -> str:
 
 
 def file_checksum(path: str | os.PathLike[str]) -> str:
-    """SHA-256 of a file, or of a folder's files (names and contents, sorted)."""
-    p = Path(path)
-    h = hashlib.sha256()
-    files = sorted(q for q in p.rglob("*") if q.is_file()) if p.is_dir() else [p]
-    for q in files:
-        if p.is_dir():
-            h.update(q.relative_to(p).as_posix().encode("utf-8") + b"\0")
-        with open(q, "rb") as fh:
-            for block in iter(lambda: fh.read(1 << 20), b""):
-                h.update(block)
-    return h.hexdigest()
+    """SHA-256 of a file, or of a folder's files (:func:`sbcore.checksum.file_sha256`)."""
+    return file_sha256(path)
 
 
 @dataclass(frozen=True)
