@@ -49,6 +49,7 @@ from sbcore.characteristic import (
 )
 from sbcore.errors import InputError
 
+from ..components.decimal_input import parse_decimal
 from ..project import Project
 from ..workers import start
 from .dialogs import input_error_dialog
@@ -266,14 +267,11 @@ class CharacteristicPage(QWidget):
 
     def _options(self) -> dict[str, Any]:
         declared = self.declared_edit.text().strip()
-        velocity_text = self.velocity_edit.text().strip().replace(",", ".")
+        velocity_text = self.velocity_edit.text().strip()
         velocity = None
         if velocity_text:
-            try:
-                velocity = float(velocity_text)
-            except ValueError:
-                raise InputError(f"nominal velocity must be a number, not '{velocity_text}'",
-                                 field="nominal velocity") from None
+            velocity = parse_decimal(velocity_text, decimal_point=",", unit="m/s",
+                                     field="nominal velocity")
         minimum = None
         min_path = self.min_power_edit.text().strip()
         if min_path:

@@ -69,6 +69,7 @@ from sbcore.recordings.importmap import (
 )
 from sbcore.recordings.steppedsine import SteppedSine
 
+from ..components.decimal_input import parse_decimal
 from .dialogs import describe
 
 __all__ = ["ImportDialog", "is_foreign_export", "open_import_dialog", "profiles_folder"]
@@ -484,22 +485,15 @@ class ImportDialog(QDialog):
         """
         decimal = self.decimal_combo.currentText()
         test = self.test_combo.currentText()
-        ecc_text = self.eccentricity.text().strip().replace(",", ".")
+        ecc_text = self.eccentricity.text().strip()
         eccentricity = None
         if ecc_text:
-            try:
-                eccentricity = float(ecc_text)
-            except ValueError:
-                raise InputError(f"eccentricity must be a number, not '{ecc_text}'",
-                                 field="eccentricity_mm") from None
+            eccentricity = parse_decimal(ecc_text, decimal_point=",", unit="mm",
+                                         field="eccentricity_mm")
         level = None
         if self.level_quantity.currentText() in REFERENCE_QUANTITIES:
-            text = self.level_value.text().strip().replace(",", ".")
-            try:
-                value = float(text)
-            except ValueError:
-                raise InputError(f"reference level must be a number, not '{text}'",
-                                 field="reference_level.value") from None
+            value = parse_decimal(self.level_value.text(), decimal_point=",",
+                                  field="reference_level.value")
             level = ReferenceLevel(self.level_quantity.currentText(),
                                    self.level_unit.currentText(), value)
         base = replace(self._reading_map(), decimal=None if decimal == AUTO else decimal,

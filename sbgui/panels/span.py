@@ -50,6 +50,7 @@ from sbcore.span import (
     sweep_positions,
 )
 
+from ..components.decimal_input import parse_decimal
 from ..components.span_state import SpanState
 from ..project import Project
 from ..workers import start
@@ -169,10 +170,8 @@ def _get_path(d: dict[str, Any], key: str) -> Any:
 
 
 def _number(text: str, field: str) -> float:
-    try:
-        return float(text.strip().replace(",", "."))
-    except ValueError:
-        raise InputError(f"must be a number, got {text!r}", field=field) from None
+    # the point or a decimal comma; never inf/nan (parse_decimal refuses non-finite text)
+    return parse_decimal(text, decimal_point=",", field=field)
 
 
 def _numbers(text: str, field: str) -> list[float]:

@@ -79,7 +79,7 @@ def test_bad_value_shows_a_dialog_and_keeps_the_case(make_window, half_model, qt
     assert panel.fields["span_m"].text() == "350"
     box.close()
     _type(qtbot, panel.fields["diameter_m"], "thick")
-    assert "must be a number" in window.last_error_dialog.text()
+    assert "'thick' is not a number" in window.last_error_dialog.text()
     assert project.span.case == before
 
 
