@@ -6,7 +6,6 @@ the field (``arms[0].cable.length_m``); nothing is half loaded.
 
 from __future__ import annotations
 
-import math
 import os
 from collections.abc import Mapping
 from pathlib import Path
@@ -15,7 +14,7 @@ from typing import Any
 from . import limits
 from .atomic import write_json_atomic
 from .errors import InputError, ModelError
-from .jsonfile import read_json_file
+from .jsonfile import FieldReader, finite_float, read_json_file
 from .model import (
     DEFAULT_CLAMP_INERTIA_KG_M2,
     Arm,
@@ -40,111 +39,13 @@ __all__ = [
 ]
 
 FORMAT = "sbcore-damper/1"
-_MISSING = object()
 
 
-class _Reader:
-    """Pulls typed fields out of nested JSON, raising ModelError with the field path."""
+class _Reader(FieldReader):
+    """The shared field reader, raising :class:`ModelError`."""
 
     def __init__(self, source: str | None) -> None:
-        self.source = source
-
-    def fail(self, field: str, message: str) -> ModelError:
-        return ModelError(message, file=self.source, field=field or None)
-
-    def obj(self, value: Any, path: str) -> Mapping[str, Any]:
-        if not isinstance(value, Mapping):
-            raise self.fail(path, f"must be a JSON object, got {_kind(value)}")
-        return value
-
-    def get(self, d: Mapping[str, Any], key: str, path: str, default: Any = _MISSING) -> Any:
-        full = f"{path}.{key}" if path else key
-        if key not in d:
-            if default is _MISSING:
-                raise self.fail(full, "is missing")
-            return default
-        return d[key]
-
-    def number(
-        self,
-        d: Mapping[str, Any],
-        key: str,
-        path: str,
-        *,
-        default: Any = _MISSING,
-        positive: bool = False,
-        nonnegative: bool = False,
-        nullable: bool = False,
-    ) -> Any:
-        full = f"{path}.{key}" if path else key
-        value = self.get(d, key, path, default)
-        if value is None and nullable:
-            return None
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.fail(full, f"must be a number, got {_kind(value)}")
-        number = _finite_float(value)
-        if number is None and isinstance(value, int):
-            raise self.fail(full, f"a {len(str(abs(value)))}-digit integer is out of range "
-                                  f"(magnitude at most {limits.MAX_MAGNITUDE:g})")
-        if number is None:
-            raise self.fail(full, "must be finite")
-        value = number
-        if positive and value <= 0:
-            raise self.fail(full, f"must be positive, got {value:g}")
-        if nonnegative and value < 0:
-            raise self.fail(full, f"must not be negative, got {value:g}")
-        if abs(value) > limits.MAX_MAGNITUDE:
-            raise self.fail(full, f"{value:g} is out of range (magnitude at most "
-                                  f"{limits.MAX_MAGNITUDE:g})")
-        if positive and value < limits.MIN_POSITIVE:
-            raise self.fail(full, f"{value:g} is out of range (at least {limits.MIN_POSITIVE:g})")
-        return value
-
-    def integer(self, d: Mapping[str, Any], key: str, path: str, default: Any) -> int:
-        full = f"{path}.{key}"
-        value = self.get(d, key, path, default)
-        if isinstance(value, float) and value.is_integer():
-            value = int(value)
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise self.fail(full, f"must be a whole number, got {_kind(value)}")
-        if value < 1:
-            raise self.fail(full, f"must be at least 1, got {value}")
-        return value
-
-    def string(self, d: Mapping[str, Any], key: str, path: str, default: Any = _MISSING) -> str:
-        full = f"{path}.{key}" if path else key
-        value = self.get(d, key, path, default)
-        if not isinstance(value, str):
-            raise self.fail(full, f"must be a string, got {_kind(value)}")
-        try:
-            value.encode("utf-8")
-        except UnicodeEncodeError:
-            raise self.fail(full, "is not valid Unicode text (a lone surrogate escape)") from None
-        return value
-
-
-def _finite_float(value: int | float) -> float | None:
-    """``float(value)``, or None when it is not finite (NaN, inf, an int beyond float)."""
-    try:
-        out = float(value)
-    except OverflowError:
-        return None
-    return out if math.isfinite(out) else None
-
-
-def _kind(value: Any) -> str:
-    if value is None:
-        return "null"
-    if isinstance(value, bool):
-        return "true/false"
-    if isinstance(value, str):
-        return f"text {value!r}"
-    if isinstance(value, (int, float)):
-        text = repr(value)
-        return f"number {text if len(text) <= 24 else text[:12] + '...'}"
-    if isinstance(value, list):
-        return "a list"
-    return "an object" if isinstance(value, Mapping) else type(value).__name__
+        super().__init__(source, ModelError)
 
 
 def _damping(rd: _Reader, value: Any, path: str) -> DampingLaw:
@@ -281,8 +182,8 @@ def _nonlinear(rd: _Reader, raw: Any, path: str) -> Nonlinearity:
         thresholds = []
         for j, v in enumerate(values):
             if isinstance(v, bool) or not isinstance(v, (int, float)) or v < 0 \
-                    or (_finite_float(v) or 0.0) > limits.MAX_MAGNITUDE \
-                    or _finite_float(v) is None:
+                    or (finite_float(v) or 0.0) > limits.MAX_MAGNITUDE \
+                    or finite_float(v) is None:
                 raise rd.fail(f"{path}.slip_curvature_per_m[{j}]" if isinstance(kappa, list)
                               else f"{path}.slip_curvature_per_m", "must be a number >= 0")
             thresholds.append(float(v))

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..atomic import write_json_atomic
 from ..errors import InputError
-from ..limits import MAX_MAGNITUDE, MIN_POSITIVE
+from ..jsonfile import MISSING, FieldReader, describe_json_value
 
 __all__ = [
     "CONDUCTOR_FORMAT",
@@ -41,7 +41,6 @@ __all__ = [
 
 CONDUCTOR_FORMAT = "sbcore-conductor/1"
 WIND_MODELS = ("cigre", "diana_falco")
-_MISSING = object()
 
 
 class ConductorError(InputError):
@@ -217,67 +216,23 @@ class SpanCase:
 # reading
 
 
-def _kind(value: Any) -> str:
-    if value is None:
-        return "null"
-    if isinstance(value, bool):
-        return "true/false"
-    if isinstance(value, str):
-        return f"text {value!r}"
-    if isinstance(value, (int, float)):
-        return f"number {value!r}"
-    if isinstance(value, list):
-        return "a list"
-    return "an object" if isinstance(value, Mapping) else type(value).__name__
+class _Reader(FieldReader):
+    """The shared field reader, raising :class:`ConductorError`; a null number is absent."""
 
-
-class _Reader:
     def __init__(self, source: str | None) -> None:
-        self.source = source
+        super().__init__(source, ConductorError)
 
-    def fail(self, field: str, message: str) -> ConductorError:
-        return ConductorError(message, file=self.source, field=field or None)
-
-    def obj(self, value: Any, path: str) -> Mapping[str, Any]:
-        if not isinstance(value, Mapping):
-            raise self.fail(path, f"must be a JSON object, got {_kind(value)}")
-        return value
-
-    def number(self, d: Mapping[str, Any], key: str, path: str = "", *, default: Any = _MISSING,
-               positive: bool = False, nonnegative: bool = False) -> Any:
-        full = f"{path}.{key}" if path else key
-        if key not in d or d[key] is None:
-            if default is _MISSING:
-                raise self.fail(full, "is missing")
+    def number(self, d: Mapping[str, Any], key: str, path: str = "", *, default: Any = MISSING,
+               positive: bool = False, nonnegative: bool = False, nullable: bool = False) -> Any:
+        if d.get(key) is None:  # absent, or null (conductor files write null for "not given")
+            if default is MISSING:
+                raise self.fail(f"{path}.{key}" if path else key, "is missing")
             return default
-        value = d[key]
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.fail(full, f"must be a number, got {_kind(value)}")
-        try:
-            value = float(value)
-        except OverflowError:  # an integer beyond float
-            value = math.inf
-        if not math.isfinite(value):
-            raise self.fail(full, "must be finite")
-        if positive and value <= 0:
-            raise self.fail(full, f"must be positive, got {value:g}")
-        if nonnegative and value < 0:
-            raise self.fail(full, f"must not be negative, got {value:g}")
-        if abs(value) > MAX_MAGNITUDE or (positive and value < MIN_POSITIVE):
-            raise self.fail(full, f"{value:g} is out of range (magnitude {MIN_POSITIVE:g} to "
-                                  f"{MAX_MAGNITUDE:g})")
-        return value
+        return super().number(d, key, path, default=default, positive=positive,
+                              nonnegative=nonnegative, nullable=nullable)
 
-    def string(self, d: Mapping[str, Any], key: str, path: str = "", default: Any = _MISSING) -> str:
-        full = f"{path}.{key}" if path else key
-        if key not in d:
-            if default is _MISSING:
-                raise self.fail(full, "is missing")
-            return default
-        value = d[key]
-        if not isinstance(value, str):
-            raise self.fail(full, f"must be a string, got {_kind(value)}")
-        return value
+    def string(self, d: Mapping[str, Any], key: str, path: str = "", default: Any = MISSING) -> str:
+        return super().string(d, key, path, default)
 
 
 def _self_damping(rd: _Reader, raw: Any) -> SelfDamping:
@@ -301,8 +256,8 @@ def span_from_dict(data: Any, source: str | os.PathLike[str] | None = None) -> S
     """
     rd = _Reader(None if source is None else str(source))
     d = rd.obj(data, "")
-    fmt = d.get("format", _MISSING)
-    if fmt is _MISSING:
+    fmt = d.get("format", MISSING)
+    if fmt is MISSING:
         raise rd.fail("format", f"is missing (expected {CONDUCTOR_FORMAT!r})")
     if fmt != CONDUCTOR_FORMAT:
         raise rd.fail("format", f"unknown format {fmt!r} (expected {CONDUCTOR_FORMAT!r})")
@@ -344,11 +299,11 @@ def span_from_dict(data: Any, source: str | os.PathLike[str] | None = None) -> S
     span = rd.number(d, "span_m", positive=True)
     raw_pos = d.get("damper_positions_m", [])
     if not isinstance(raw_pos, list):
-        raise rd.fail("damper_positions_m", f"must be a list of numbers, got {_kind(raw_pos)}")
+        raise rd.fail("damper_positions_m", f"must be a list of numbers, got {describe_json_value(raw_pos)}")
     positions = []
     for i, x in enumerate(raw_pos):
         if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
-            raise rd.fail(f"damper_positions_m[{i}]", f"must be a number, got {_kind(x)}")
+            raise rd.fail(f"damper_positions_m[{i}]", f"must be a number, got {describe_json_value(x)}")
         if not 0 < x < span / 2:
             raise rd.fail(f"damper_positions_m[{i}]", f"must lie between 0 and half the span "
                           f"({span / 2:g} m), got {x:g}")
