@@ -366,8 +366,8 @@ def _solve_sweeps(tasks: Sequence[tuple[Damper, tuple[Nonlinearity, ...]]], f: n
     dropped and :class:`EvaluationCancelled` is raised (running ones finish unseen).
     """
     global _POOL
-    n_workers = default_workers() if workers is None else max(1, int(workers))
-    n_workers = min(n_workers, len(tasks))
+    requested = default_workers() if workers is None else max(1, int(workers))
+    n_workers = min(requested, len(tasks))
     if n_workers <= 1:
         out = []
         for d, els in tasks:
@@ -377,7 +377,7 @@ def _solve_sweeps(tasks: Sequence[tuple[Damper, tuple[Nonlinearity, ...]]], f: n
         return out
     if cancel is not None and cancel():
         raise EvaluationCancelled
-    pool = _pool(n_workers)
+    pool = _pool(requested)  # keyed on the request: a smaller population reuses the pool
     # a few sweeps per message (each ~0.05-0.5 s): less inter-process traffic, cancel still
     # within about a second
     n_chunks = min(len(tasks), 2 * n_workers)

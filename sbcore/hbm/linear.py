@@ -120,12 +120,22 @@ class FullLinear:
         self.dofs = np.arange(system.n)
         self.nv = system.n
         self._load = _load_vector(system.force, self.nc)
+        self._cache: tuple[float, tuple] | None = None
 
     def operator(self, omega: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(L, dL/dOmega, b, db/dOmega) of the residual L x - b in the unknowns."""
+        """(L, dL/dOmega, b, db/dOmega) of the residual L x - b in the unknowns.
+
+        Cached for the last frequency: Newton evaluates many times at one Omega (callers
+        copy L before changing it).
+        """
+        key = float(omega)
+        if self._cache is not None and self._cache[0] == key:
+            return self._cache[1]
         S = _real_blocks(dynamic_stiffnesses(self.system, self.H, omega))
         dS = _real_blocks(dynamic_stiffnesses(self.system, self.H, omega, derivative=True))
-        return S, dS, self._load, np.zeros_like(self._load)
+        out = (S, dS, self._load, np.zeros_like(self._load))
+        self._cache = (key, out)
+        return out
 
     def expand(self, x: np.ndarray, omega: float, load_factor: float = 1.0) -> np.ndarray:
         """Coefficients (nc, n) of all DOFs from the unknowns."""
