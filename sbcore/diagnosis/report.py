@@ -13,14 +13,13 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import math
 import os
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..atomic import write_text_atomic
+from ..atomic import write_json_atomic, write_text_atomic
 from ..fitting.problem import FORCE
 
 if TYPE_CHECKING:
@@ -156,7 +155,7 @@ def report_dict(d: Diagnosis) -> dict[str, Any]:
 
 def write_report(d: Diagnosis, path: str | os.PathLike[str]) -> None:
     """Write REPORT.json atomically."""
-    write_text_atomic(path, json.dumps(report_dict(d), indent=2, allow_nan=False) + "\n")
+    write_json_atomic(path, report_dict(d))
 
 
 def curve_columns(d: Diagnosis) -> tuple[str, ...]:

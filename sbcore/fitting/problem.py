@@ -418,13 +418,6 @@ class Problem:
                              "(model='harmonic_balance', sbcore fit --nonlinear)")
 
     # -- derived problems --------------------------------------------------------------
-    def with_layout(self, layout: ParameterLayout) -> Problem:
-        return replace(self, layout=layout)
-
-    def with_channels(self, channels: Sequence[ChannelData],
-                      noise: Sequence[ChannelNoise] | None = None) -> Problem:
-        return replace(self, channels=tuple(channels),
-                       noise=None if noise is None else tuple(noise))
 
     def restricted(self, masks: Sequence[np.ndarray]) -> Problem:
         """The problem with channel ``i`` restricted to the steps where ``masks[i]`` holds."""

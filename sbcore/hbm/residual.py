@@ -311,8 +311,3 @@ class HarmonicProblem:
         Q[1] = q.real
         Q[2] = -q.imag
         return self.restrict(Q)
-
-    def force_scale(self) -> float:
-        """A force magnitude for relative residual tolerances."""
-        f = float(np.max(np.abs(self.system.force))) * abs(self.load_factor)
-        return f if f > 0 else 1.0

@@ -57,7 +57,6 @@ __all__ = [
     "import_recording",
     "import_to_file",
     "read_foreign_table",
-    "sha256_of",
 ]
 
 XLSX_SUFFIXES = (".xlsx", ".xlsm")
@@ -132,11 +131,6 @@ class ForeignTable:
         """A :class:`ForeignTableError` located in this table."""
         return ForeignTableError(message, file=self.source, line=row, column=column,
                                  field=field, sheet=self.sheet)
-
-
-def sha256_of(path: str | Path) -> str:
-    """SHA-256 hex digest of a file's bytes (:func:`sbcore.checksum.file_sha256`)."""
-    return file_sha256(path)
 
 
 # --- reading the table -------------------------------------------------------------------
@@ -586,10 +580,10 @@ def import_recording(source: str | Path, imap: ImportMap | str | Path) -> Steppe
         map_path = Path(imap)
         imap = load_import_map(map_path)
     rec = convert_table(read_foreign_table(source, imap), imap)
-    meta = {"import_source": Path(source).name, "import_source_sha256": sha256_of(source)}
+    meta = {"import_source": Path(source).name, "import_source_sha256": file_sha256(source)}
     if imap.source is not None and Path(imap.source).is_file():
         meta["import_map"] = Path(imap.source).name
-        meta["import_map_sha256"] = sha256_of(imap.source)
+        meta["import_map_sha256"] = file_sha256(imap.source)
     elif imap.name or imap.source:  # a map built in the import dialog
         meta["import_map"] = " ".join(f"{imap.name or ''} ({imap.source or 'no file'})".split())
     for k, note in enumerate(rec.notes, start=1):

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 from ._table import read_text
@@ -405,9 +405,3 @@ def _unit_like(text: str) -> bool:
     inner = text.strip("()[] ")
     return inner.lower() in _UNIT_ALIASES or inner in ("°", "%", "")
 
-
-def with_role(roles: Sequence[ColumnRole], index: int, **changes: str) -> tuple[ColumnRole, ...]:
-    """A copy of ``roles`` with row ``index`` changed."""
-    out = list(roles)
-    out[index] = replace(out[index], **changes)
-    return tuple(out)

@@ -276,10 +276,3 @@ class SteppedSine:
         """Power ``1/2 Re(F conj(v0))`` [W] fed into the damper (needs the force channel)."""
         return derived.dissipated_power_W(self.frequency_hz, self.base_acc_amp_m_s2,
                                           self._force())
-
-    def with_notes(self, *notes: str) -> SteppedSine:
-        """A copy with more notes appended."""
-        from dataclasses import replace
-
-        return replace(self, notes=self.notes + tuple(notes))
-

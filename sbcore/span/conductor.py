@@ -8,6 +8,7 @@ frequency range, endurance limit); format in ``shared/spec/formats.md`` §6, phy
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 from collections.abc import Mapping
@@ -391,6 +392,7 @@ def save_span(case: SpanCase, path: str | os.PathLike[str]) -> None:
     write_json_atomic(path, span_to_dict(case))
 
 
+@functools.cache  # read once per process: every new or opened project asks for it
 def conductor_library() -> tuple[SpanCase, ...]:
     """The bundled conductor library (``resources/conductors/*.json``), sorted by name."""
     from ..resources import resource_path

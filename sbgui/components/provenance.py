@@ -4,7 +4,6 @@ elements, the software version, the date and the input files with their checksum
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass
 from datetime import datetime, timezone
 
@@ -15,7 +14,7 @@ from sbcore.parameters import get_parameter, parameter_names
 
 from .results import FitRecord
 
-__all__ = ["unit_of", "file_checksum", "InputFile", "Provenance", "TableRow", "table_rows",
+__all__ = ["unit_of", "InputFile", "Provenance", "TableRow", "table_rows",
            "format_value"]
 
 #: parameter-name endings and their units, longest first
@@ -31,11 +30,6 @@ def unit_of(name: str) -> str:
         if field.endswith(end):
             return unit
     return "1"
-
-
-def file_checksum(path: str | os.PathLike[str]) -> str:
-    """SHA-256 of a file, or of a folder's files (:func:`sbcore.checksum.file_sha256`)."""
-    return file_sha256(path)
 
 
 @dataclass(frozen=True)
@@ -61,7 +55,7 @@ class Provenance:
         inputs = []
         for e in project.recordings:  # type: ignore[attr-defined]
             try:
-                digest = file_checksum(e.path)
+                digest = file_sha256(e.path)
             except OSError:
                 digest = ""
             inputs.append(InputFile(e.path, digest))
