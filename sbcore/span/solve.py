@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
 from ..model import Damper
 from .balance import Balance, solve_balance
 from .bending import bending_amplitude_pkpk, clamp_strain
@@ -319,8 +320,24 @@ class SweepProgress:
     message: str
 
 
+MAX_SWEEP_POSITIONS = 10_000  # distances in one damper-position sweep
+
+
 def sweep_positions(start: float, stop: float, step: float) -> np.ndarray:
-    """start..stop inclusive in steps [m]."""
+    """start..stop inclusive in steps [m].
+
+    Raises
+    ------
+    InputError
+        Unless finite 0 < start <= stop and step > 0, or when the sweep would hold more than
+        :data:`MAX_SWEEP_POSITIONS` distances (checked before anything is allocated; every
+        caller — command line, GUI, scripts — gets the same limit).
+    """
+    if not (np.isfinite([start, stop, step]).all() and 0 < start <= stop and step > 0):
+        raise InputError("the sweep needs finite 0 < from <= to and step > 0", field="positions")
+    if (stop - start) / step > MAX_SWEEP_POSITIONS:
+        raise InputError(f"the sweep gives more than {MAX_SWEEP_POSITIONS} distances",
+                         field="positions")
     n = int(np.floor((stop - start) / step + 1e-9)) + 1
     return start + step * np.arange(n)
 

@@ -131,3 +131,16 @@ def test_model_impedance_is_force_over_velocity_and_passive(sample_damper):
     np.testing.assert_allclose(0.5 * Z.real * v**2, dissipated_power(r, w * v), rtol=1e-10)
     z_disp = Z * 1j * w  # F/u
     assert np.mean(z_disp.real < 0) > 0.3  # the wrong part is negative over much of the band
+
+
+def test_sweep_positions_refuses_a_sweep_too_long_or_not_finite_before_allocating() -> None:
+    import pytest
+
+    from sbcore.errors import InputError
+    from sbcore.span.solve import MAX_SWEEP_POSITIONS, sweep_positions
+
+    assert len(sweep_positions(0.5, 3.0, 0.05)) == 51
+    with pytest.raises(InputError, match=f"more than {MAX_SWEEP_POSITIONS}"):
+        sweep_positions(0.5, 3.0, 1e-9)  # what a GUI user could type: 2.5e9 distances
+    with pytest.raises(InputError, match="finite"):
+        sweep_positions(0.5, float("inf"), 0.1)
