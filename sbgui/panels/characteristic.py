@@ -42,7 +42,6 @@ from superqt.utils import GeneratorWorker
 
 from sbcore.characteristic import (
     CharacteristicResult,
-    MinimumPower,
     evaluate_characteristic,
     load_minimum_power,
     parse_declared,
@@ -91,7 +90,8 @@ class ReportJob:
     """Write the PDF report and the table on a worker."""
 
     def __init__(self, result: CharacteristicResult, pdf: str, table: str | None,
-                 inputs: list[Any], title: str) -> None:
+                 inputs: list[tuple[str, str]], title: str) -> None:
+        # (role, path) of each input: their checksums are taken here, on the worker
         self.result, self.pdf, self.table, self.inputs, self.title = (result, pdf, table,
                                                                       inputs, title)
 
@@ -99,12 +99,13 @@ class ReportJob:
         pass
 
     def run(self) -> Generator[None, None, str]:
-        from sbcore.characteristic_report import write_report_pdf, write_table_csv
+        from sbcore.characteristic_report import input_file, write_report_pdf, write_table_csv
 
         yield
+        inputs = [input_file(role, path) for role, path in self.inputs]
         if self.table:
-            write_table_csv(self.result, self.table, self.inputs)
-        write_report_pdf(self.result, self.pdf, self.inputs, title=self.title)
+            write_table_csv(self.result, self.table, inputs)
+        write_report_pdf(self.result, self.pdf, inputs, title=self.title)
         return self.pdf
 
 
@@ -117,7 +118,6 @@ class CharacteristicPage(QWidget):
         self.project = project
         self.result: CharacteristicResult | None = None
         self.recording_path: str | None = None
-        self.minimum: MinimumPower | None = None
         self._file_recording: Any = None
         self._worker: GeneratorWorker | None = None
         self._report_worker: GeneratorWorker | None = None
@@ -276,7 +276,6 @@ class CharacteristicPage(QWidget):
         min_path = self.min_power_edit.text().strip()
         if min_path:
             minimum = load_minimum_power(min_path)
-        self.minimum = minimum
         return {"declared_hz": parse_declared(declared) if declared else (),
                 "tolerance_percent": self.tolerance_spin.value(),
                 "minimum_power": minimum,
@@ -404,21 +403,15 @@ class CharacteristicPage(QWidget):
 
     def save_report(self, pdf: str, table: str | None = None) -> None:
         """Write the PDF (and the per-step table, default beside it) on a worker."""
-        from sbcore.characteristic_report import input_file
-
         if self.result is None or self._report_worker is not None:
             return
         table = table or str(Path(pdf).with_suffix(".csv"))
         inputs = []
-        try:
-            if self.recording_path and Path(self.recording_path).is_file():
-                inputs.append(input_file("recording", self.recording_path))
-            if self.minimum is not None and self.minimum.source:
-                inputs.append(input_file("minimum power", self.minimum.source))
-        except OSError as err:
-            input_error_dialog(self, "Cannot write the report",
-                               [InputError(f"cannot read an input ({err})")])
-            return
+        if self.recording_path and Path(self.recording_path).is_file():
+            inputs.append(("recording", self.recording_path))
+        minimum = self.result.minimum_power  # the evaluated one, not the field's newer text
+        if minimum is not None and minimum.source:
+            inputs.append(("minimum power", str(minimum.source)))
         title = f"{self.project.damper.name}; {Path(self.recording_path or '').name}"
         job = ReportJob(self.result, pdf, table, inputs, title)
         self.report_button.setEnabled(False)
