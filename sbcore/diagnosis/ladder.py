@@ -72,20 +72,20 @@ def keep_free(h: Hypothesis, kept: Sequence[FitParameter]) -> Hypothesis:
     return replace(h, free=tuple(h.free) + extra) if extra else h
 
 
-def fixed_reference_generalisation(campaign: Campaign, current: FittedModel,
-                                   ccurves: Sequence[Mapping[str, np.ndarray]],
+def fixed_reference_generalisation(campaign: Campaign, cblocks: Sequence[np.ndarray],
                                    blocks: Sequence[np.ndarray], held: Sequence[int],
                                    train_masks: Sequence[np.ndarray]) -> Generalisation:
     """A candidate on top of a nonlinear model: its held-out chi-square against the
     current model's as fitted to all the data (not refitted without them — a check that
-    favours the current model — because a harmonic-balance refit per fold is too slow)."""
+    favours the current model — because a harmonic-balance refit per fold is too slow).
+    ``cblocks``: the current model's residual blocks on ``campaign``."""
     if held:
         scheme = "held-out amplitude levels (against the model so far)"
         held_mask = [np.full(c.size, c.recording in held) for c in campaign.channels]
     else:
         scheme = "held-out steps (against the model so far)"
         held_mask = [~np.asarray(m, bool) for m in train_masks]
-    cb = chi2(current.blocks(campaign), held_mask)
+    cb = chi2(cblocks, held_mask)
     cc = chi2(blocks, held_mask)
     return Generalisation(scheme, 1, cb, cc, int(cc < cb))
 
@@ -196,7 +196,7 @@ class Diagnoser:
                    options=self._linear_search(len(h.starts)), cancel=self._cancel)
 
     def _fit_nonlinear(self, h: Hypothesis, campaign: Campaign, baseline: FittedModel,
-                       bcurves: Sequence[Mapping[str, np.ndarray]] | None = None
+                       bblocks: Sequence[np.ndarray]
                        ) -> tuple[FittedModel, list[dict[str, np.ndarray]], list[np.ndarray],
                                   Generalisation]:
         """Fit on the extreme (and middle) levels, every third step; judge on all."""
@@ -211,9 +211,8 @@ class Diagnoser:
                 seed=self.seed, options=NONLINEAR_SEARCH, cancel=self._cancel)
         curves, blocks = f.curves_and_blocks(campaign)
         full = f.with_chi2(chi2(blocks), campaign.n_residuals)
-        if baseline.damper.nonlinear and bcurves is not None:
-            g = fixed_reference_generalisation(campaign, baseline, bcurves, blocks, held,
-                                               masks)
+        if baseline.damper.nonlinear:
+            g = fixed_reference_generalisation(campaign, bblocks, blocks, held, masks)
         else:
             g = nonlinear_generalisation(campaign, baseline, blocks, fit_recs, held, masks,
                                          self._cancel)
@@ -253,10 +252,12 @@ class Diagnoser:
         timings["baseline"] = time.perf_counter() - t
         yield DiagnosisProgress("baseline", 0.15,
                                 f"baseline fitted: reduced chi-square {baseline.reduced_chi2:.2f}")
-        bcurves = baseline.curves(campaign)
+        # curves and residual blocks of the model so far from one evaluation each step (a
+        # harmonic-balance model costs a set of sweeps per evaluation)
+        bcurves, bblocks = baseline.curves_and_blocks(campaign)
         berror = fit_error(bcurves, campaign)
         judged = enough_data(baseline)
-        current, ccurves, cerror = baseline, bcurves, berror
+        current, ccurves, cblocks, cerror = baseline, bcurves, bblocks, berror
         kept: tuple[FitParameter, ...] = ()
         nonlinear: HarmonicBalance | None = None
         steps: list[Step] = []
@@ -267,7 +268,7 @@ class Diagnoser:
             if number > 1 and current.reduced_chi2 <= CHI2_EXPLAINED:
                 break  # the model explains every recording within its noise
             cands, loc, decision = yield from self._search(
-                campaign, current, ccurves, kept, nonlinear, [st.effect for st in steps],
+                campaign, current, ccurves, cblocks, kept, nonlinear, [st.effect for st in steps],
                 number, judged, timings)
             all_cands += cands
             last = decision
@@ -276,7 +277,7 @@ class Diagnoser:
             if decision.best is None:
                 break
             best = cands[decision.best]
-            curves = best.fit.curves(campaign)
+            curves, blocks = best.fit.curves_and_blocks(campaign)
             error = fit_error(curves, campaign)
             steps.append(Step(best, number, cerror, error, current.reduced_chi2, tuple(cands),
                               decision, loc, best.fit.damper, tuple(curves)))
@@ -286,7 +287,7 @@ class Diagnoser:
             if best.hypothesis.harmonic_balance is not None:
                 nonlinear = best.hypothesis.harmonic_balance
             kept = best.hypothesis.free
-            current, ccurves, cerror = best.fit, curves, error
+            current, ccurves, cblocks, cerror = best.fit, curves, blocks, error
         assert first is not None and last is not None
         loc0, decision0 = first
         unexplained = unexplained_regions(residual_channels(campaign, ccurves))
@@ -314,7 +315,8 @@ class Diagnoser:
         yield DiagnosisProgress("done", 1.0, f"verdict: {verdict}")
 
     def _search(self, campaign: Campaign, current: FittedModel,
-                ccurves: Sequence[Mapping[str, np.ndarray]], kept: tuple[FitParameter, ...],
+                ccurves: Sequence[Mapping[str, np.ndarray]], cblocks: Sequence[np.ndarray],
+                kept: tuple[FitParameter, ...],
                 nonlinear: HarmonicBalance | None, adopted: Sequence[str], number: int,
                 judged: bool, timings: dict[str, float]
                 ) -> Generator[DiagnosisProgress, None,
@@ -323,7 +325,6 @@ class Diagnoser:
         (the parameters ``kept`` of the effects adopted so far stay free), check the leader
         on held-out data, decide."""
         t = time.perf_counter()
-        cblocks = current.blocks(campaign)
         loc = localise(campaign, cblocks, log_ratios(ccurves, campaign), ccurves)
         yield DiagnosisProgress("localise", 0.15 + 0.8 * (number - 1) / MAX_STEPS,
                                 f"step {number}: {len(loc.mismatches)} region(s) of mismatch")
@@ -348,7 +349,7 @@ class Diagnoser:
             hyps = [replace(h, harmonic_balance=nonlinear) for h in hyps if not h.nonlinear]
             fallback = []
         cands = yield from self._candidates(campaign, current, loc, hyps, fallback, timings,
-                                            number, ccurves)
+                                            number, cblocks)
         order = ranking(cands)
         if order and cands[order[0]].delta_bic < DELTA_BIC and \
                 cands[order[0]].generalisation is None:
@@ -363,10 +364,11 @@ class Diagnoser:
 
     def _candidates(self, campaign: Campaign, baseline: FittedModel, loc: Localisation,
                     hyps: list[Hypothesis], fallback: list[Hypothesis],
-                    timings: dict[str, float], number: int = 1,
-                    bcurves: Sequence[Mapping[str, np.ndarray]] | None = None
+                    timings: dict[str, float], number: int,
+                    bblocks: Sequence[np.ndarray]
                     ) -> Generator[DiagnosisProgress, None, list[CandidateResult]]:
-        bblocks = baseline.blocks(campaign)
+        """Fit every hypothesis on top of ``baseline`` (the model so far, whose residual
+        blocks on ``campaign`` are ``bblocks``)."""
         flag_n = 2 * sum(int(m.sum()) for m in loc.flagged_rows)
         chi2_flag_b = chi2(bblocks, loc.flagged_rows)
         cands: list[CandidateResult] = []
@@ -384,7 +386,7 @@ class Diagnoser:
             th = time.perf_counter()
             g: Generalisation | None = None
             if h.nonlinear:
-                f, curves, blocks, g = self._fit_nonlinear(h, campaign, baseline, bcurves)
+                f, curves, blocks, g = self._fit_nonlinear(h, campaign, baseline, bblocks)
             else:
                 f = self._fit(h, campaign)
                 curves, blocks = f.curves_and_blocks(campaign)
