@@ -15,6 +15,8 @@ from sbgui.components.merge import plan_fit_merge, plan_model_merge
 from sbgui.components.results import FitRecord
 from sbgui.project import Project
 
+from .interact import type_number
+
 EI, ETA, MASS = "large.bending_stiffness_Nm2", "large.eta_i_rad_s", "large.mass_kg"
 
 
@@ -22,13 +24,6 @@ def _record(start: sbcore.Damper, parameters: dict[str, float]) -> FitRecord:
     shared = {k: v for k, v in parameters.items() if "[" not in k}
     return FitRecord(parameters, {k: 0.01 for k in parameters}, 1.0, 100, 1,
                      sbcore.with_parameters(start, shared), start_model=start)
-
-
-def _type(field, text: str) -> None:
-    field.edit.setFocus()
-    QTest.keyClick(field.edit, Qt.Key.Key_A, Qt.KeyboardModifier.ControlModifier)
-    QTest.keyClicks(field.edit, text)
-    QTest.keyClick(field.edit, Qt.Key.Key_Return)
 
 
 def test_plan_three_way(half_model: sbcore.Damper) -> None:
@@ -61,7 +56,7 @@ def test_apply_keeps_edits_made_while_the_fit_ran(make_window, half_model, qtbot
     project = Project(half_model)
     window = make_window(project)
     editor = window.model_tab.editor
-    _type(editor.field(MASS), "0.77")  # typed while the fit "ran"
+    type_number(editor.field(MASS), "0.77")  # typed while the fit "ran"
     project.add_fit(_record(half_model, {EI: 2.3, ETA: 3.3}))
     window.tabs.setCurrentWidget(window.fit_panel)
     qtbot.mouseClick(window.fit_panel.apply_button, Qt.MouseButton.LeftButton)
@@ -77,7 +72,7 @@ def test_apply_keeps_edits_made_while_the_fit_ran(make_window, half_model, qtbot
 def test_a_parameter_fitted_and_edited_asks(make_window, half_model, qtbot, pick) -> None:
     project = Project(half_model)
     window = make_window(project)
-    _type(window.model_tab.editor.field(EI), "2.5")
+    type_number(window.model_tab.editor.field(EI), "2.5")
     project.add_fit(_record(half_model, {EI: 2.3, ETA: 3.3}))
     window.tabs.setCurrentWidget(window.fit_panel)
     qtbot.mouseClick(window.fit_panel.apply_button, Qt.MouseButton.LeftButton)

@@ -7,23 +7,14 @@ import json
 from pathlib import Path
 
 import pandas as pd
-from PySide6.QtCore import QPoint, Qt
+from PySide6.QtCore import Qt
 from PySide6.QtTest import QTest
 from PySide6.QtWidgets import QFileDialog, QPushButton
 
 from sbgui.project import Project
 from tests.batch.campaign import make_lot
 
-
-def _click(widget) -> None:
-    QTest.mouseClick(widget, Qt.MouseButton.LeftButton, pos=widget.rect().center())
-
-
-def _type(edit, text: str) -> None:
-    QTest.mouseDClick(edit, Qt.MouseButton.LeftButton, pos=QPoint(5, edit.height() // 2))
-    edit.selectAll()
-    QTest.keyClicks(edit, text)
-    QTest.keyClick(edit, Qt.Key.Key_Return)
+from .interact import click, type_text
 
 
 def _button(panel, name: str) -> QPushButton:
@@ -47,34 +38,34 @@ def test_build_run_watch_open_and_export(make_window, half_model, qtbot, tmp_pat
     window.tabs.setCurrentWidget(panel)
     model = root / "models" / "sample_half_model.json"
     monkeypatch.setattr(QFileDialog, "getOpenFileName", lambda *a, **k: (str(model), ""))
-    _click(_button(panel, "batch_choose_model"))
+    click(_button(panel, "batch_choose_model"))
     assert panel.model_edit.text() == str(model)
     panel.kind_combo.setFocus()
     QTest.keyClicks(panel.kind_combo, "fit")
     assert panel.kind_combo.currentText() == "fit"
-    _type(panel.pattern_edit, "cam_*.csv")
+    type_text(panel.pattern_edit, "cam_*.csv")
     # a folder of folders: one job per sub-folder with cam files (lot1, lot2)
     monkeypatch.setattr(QFileDialog, "getExistingDirectory", lambda *a, **k: str(root))
-    _click(_button(panel, "batch_add_folders"))
+    click(_button(panel, "batch_add_folders"))
     assert [j.name for j in panel.manifest.jobs] == ["lot1", "lot2"]
     # and a folder of broken recordings
-    _type(panel.pattern_edit, "*.csv")
+    type_text(panel.pattern_edit, "*.csv")
     monkeypatch.setattr(QFileDialog, "getExistingDirectory", lambda *a, **k: str(root / "broken"))
-    _click(_button(panel, "batch_add_folders"))
+    click(_button(panel, "batch_add_folders"))
     assert [j.name for j in panel.manifest.jobs] == ["lot1", "lot2", "broken"]
     assert panel.table.rowCount() == 3
     assert panel.table.item(2, 3).text() == "queued"
     # starting without an output folder says so and starts nothing
-    _click(panel.start_button)
+    click(panel.start_button)
     assert not panel.running
     assert "output folder" in panel.last_error_dialog.text()
     panel.last_error_dialog.close()
     out = tmp_path / "out"
     monkeypatch.setattr(QFileDialog, "getExistingDirectory", lambda *a, **k: str(out))
-    _click(_button(panel, "batch_choose_out"))
-    _type(panel.workers_spin.lineEdit(), "1")
+    click(_button(panel, "batch_choose_out"))
+    type_text(panel.workers_spin.lineEdit(), "1")
     assert panel.workers_spin.value() == 1
-    _click(panel.start_button)
+    click(panel.start_button)
     assert panel.running and panel.cancel_button.isEnabled()
     assert not panel.start_button.isEnabled()
     seen_running = []
@@ -91,13 +82,13 @@ def test_build_run_watch_open_and_export(make_window, half_model, qtbot, tmp_pat
     # export the summary
     target = tmp_path / "exported.csv"
     monkeypatch.setattr(QFileDialog, "getSaveFileName", lambda *a, **k: (str(target), ""))
-    _click(panel.export_button)
+    click(panel.export_button)
     assert target.read_text() == (out / "summary.csv").read_text()
     assert list(pd.read_csv(target)["status"]) == ["ok", "ok", "failed"]
     # open lot2's fit in the normal pages
     _click_row(panel.table, 1)
     assert panel.selected_job() == "lot2"
-    _click(panel.open_button)
+    click(panel.open_button)
     result = json.loads((out / "lot2" / "RESULT.json").read_text())
     assert window.tabs.tabText(window.tabs.currentIndex()) == "Fit"
     assert len(window.project.recordings) == 2
@@ -106,11 +97,11 @@ def test_build_run_watch_open_and_export(make_window, half_model, qtbot, tmp_pat
     # a failed job cannot be opened: a dialog says why
     window.tabs.setCurrentWidget(panel)
     _click_row(panel.table, 2)
-    _click(panel.open_button)
+    click(panel.open_button)
     assert "failed" in panel.last_error_dialog.text()
     panel.last_error_dialog.close()
     # starting again resumes: the finished jobs are skipped
-    _click(panel.start_button)
+    click(panel.start_button)
     qtbot.waitUntil(lambda: not panel.running, timeout=180_000)
     assert [panel.table.item(r, 3).text() for r in range(3)] == ["skipped", "skipped", "failed"]
 
@@ -123,11 +114,11 @@ def test_opening_a_malformed_manifest_names_line_and_column(make_window, half_mo
     panel = window.batch_panel
     window.tabs.setCurrentWidget(panel)
     monkeypatch.setattr(QFileDialog, "getOpenFileName", lambda *a, **k: (str(bad), ""))
-    _click(_button(panel, "batch_open_manifest"))
+    click(_button(panel, "batch_open_manifest"))
     text = panel.last_error_dialog.text()
     assert "Line: 2" in text and "Column: kind" in text and "fitt" in text
     (tmp_path / "lab").mkdir()
     good = make_lot(tmp_path / "lab")
     monkeypatch.setattr(QFileDialog, "getOpenFileName", lambda *a, **k: (str(good), ""))
-    _click(_button(panel, "batch_open_manifest"))
+    click(_button(panel, "batch_open_manifest"))
     assert panel.table.rowCount() == 16

@@ -16,6 +16,8 @@ import sbcore
 from sbcore.recordings import load_steppedsine
 from sbgui.project import Project
 
+from .interact import click
+
 SAMPLE = Path(__file__).resolve().parents[2] / "sample_data"
 
 
@@ -40,10 +42,6 @@ def choose(combo: QComboBox, text: str) -> None:
     for _ in range(combo.findText(text)):
         QTest.keyClick(combo, Qt.Key.Key_Down)
     assert combo.currentText() == text, (combo.objectName(), combo.currentText())
-
-
-def click(widget) -> None:
-    QTest.mouseClick(widget, Qt.MouseButton.LeftButton, pos=widget.rect().center())
 
 
 def drop(window, path: Path) -> None:

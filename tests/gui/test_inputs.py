@@ -10,16 +10,7 @@ import sbcore
 from sbgui.components.decimal_input import parse_decimal
 from sbgui.project import Project
 
-
-def _type(qtbot, field, text: str) -> None:
-    """Click into the field, select all, type ``text``, press Enter — as a person does."""
-    edit = field.edit
-    edit.setFocus()
-    QTest.mouseClick(edit, Qt.MouseButton.LeftButton)
-    QTest.keyClick(edit, Qt.Key.Key_A, Qt.KeyboardModifier.ControlModifier)
-    QTest.keyClicks(edit, text)
-    QTest.keyClick(edit, Qt.Key.Key_Return)
-    qtbot.wait(5)
+from .interact import type_number
 
 
 def _beside(field) -> bool:
@@ -43,7 +34,7 @@ def test_refused_text_stays_with_a_red_frame_and_a_message(make_window, half_mod
     window.tabs.setCurrentIndex(0)
     field = window.model_tab.editor.field(name)
     window.model_tab.editor.ensureWidgetVisible(field)
-    _type(qtbot, field, text)
+    type_number(field, text)
     assert window.project.damper == half_model  # the model keeps its value
     assert field.edit.text() == text  # what was typed stays, never rescaled
     assert field.invalid
@@ -57,7 +48,7 @@ def test_refused_text_stays_with_a_red_frame_and_a_message(make_window, half_mod
 def test_a_valid_value_is_taken_exactly(make_window, half_model, qtbot) -> None:
     window = make_window(Project(half_model))
     field = window.model_tab.editor.field("large.mass_per_length_kg_m")
-    _type(qtbot, field, "12.5")
+    type_number(field, "12.5")
     assert window.project.damper.arm("large").cable.mass_per_length_kg_m == 12.5
     assert not field.invalid
 
@@ -68,11 +59,11 @@ def test_locale_decimal_comma(make_window, half_model, qtbot) -> None:
         window = make_window(Project(half_model))
         field = window.model_tab.editor.field("large.length_m")
         assert "," in field.edit.text()  # shown with the locale's separator
-        _type(qtbot, field, "0,11")
+        type_number(field, "0,11")
         assert window.project.damper.arm("large").cable.length_m == 0.11
-        _type(qtbot, field, "0.12")  # the point is accepted too
+        type_number(field, "0.12")  # the point is accepted too
         assert window.project.damper.arm("large").cable.length_m == 0.12
-        _type(qtbot, field, "1.000,5")  # thousands separators: refused, not 1000.5 or 1.0005
+        type_number(field, "1.000,5")  # thousands separators: refused, not 1000.5 or 1.0005
         assert field.invalid and window.project.damper.arm("large").cable.length_m == 0.12
     finally:
         QLocale.setDefault(QLocale.c())
@@ -85,7 +76,7 @@ def test_refused_sensor_position_is_explained_beside_its_field(make_window, half
     name = f"{half_model.sensors[0].name}.position_m"
     field = editor.field(name)
     editor.ensureWidgetVisible(field)
-    _type(qtbot, field, "0.5")  # beyond the arm's reach: the model refuses it
+    type_number(field, "0.5")  # beyond the arm's reach: the model refuses it
     assert window.project.damper == half_model
     assert field.invalid and "refused" in field.message.text()
     assert _beside(field)

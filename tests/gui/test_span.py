@@ -6,24 +6,12 @@ import dataclasses
 from pathlib import Path
 
 import numpy as np
-from PySide6.QtCore import QPoint, Qt
-from PySide6.QtTest import QTest
 
 from sbcore.nonlinear import StrandFriction
 from sbcore.span import FrequencyGrid, solve_span
 from sbgui.project import Project
 
-
-def _type(qtbot, edit, text: str) -> None:
-    """Select the field's text, type ``text``, press Enter (as a person does)."""
-    QTest.mouseDClick(edit, Qt.MouseButton.LeftButton, pos=QPoint(5, edit.height() // 2))
-    edit.selectAll()
-    QTest.keyClicks(edit, text)
-    QTest.keyClick(edit, Qt.Key.Key_Return)
-
-
-def _click(widget) -> None:
-    QTest.mouseClick(widget, Qt.MouseButton.LeftButton, pos=widget.rect().center())
+from .interact import click, type_text
 
 
 def _short(project: Project) -> None:
@@ -40,12 +28,12 @@ def test_edit_compute_plot_and_report(make_window, half_model, qtbot, tmp_path: 
     window.tabs.setCurrentWidget(panel)
     assert any("Aster 570" in panel.conductor_combo.itemText(i) for i in range(panel.conductor_combo.count()))
     _short(project)
-    _type(qtbot, panel.fields["tension_percent_rts"], "20")
+    type_text(panel.fields["tension_percent_rts"], "20")
     assert project.span.case.tension_N == np.float64(0.2 * 185300.0)
     assert project.dirty
-    _type(qtbot, panel.fields["damper_positions_m"], "1.1, 1.1")
+    type_text(panel.fields["damper_positions_m"], "1.1, 1.1")
     assert project.span.case.damper_positions_m == (1.1, 1.1)
-    _click(panel.compute_button)
+    click(panel.compute_button)
     assert panel.running
     qtbot.waitUntil(lambda: not panel.running, timeout=60_000)
     assert panel.status.text() == "done"
@@ -61,7 +49,7 @@ def test_edit_compute_plot_and_report(make_window, half_model, qtbot, tmp_path: 
     from PySide6.QtWidgets import QFileDialog
 
     monkeypatch.setattr(QFileDialog, "getSaveFileName", lambda *a, **k: (str(target), "PDF (*.pdf)"))
-    _click(panel.report_button)
+    click(panel.report_button)
     qtbot.waitUntil(lambda: panel.last_report is not None, timeout=30_000)
     assert target.read_bytes().startswith(b"%PDF")
 
@@ -72,13 +60,13 @@ def test_bad_value_shows_a_dialog_and_keeps_the_case(make_window, half_model, qt
     panel = window.span_panel
     window.tabs.setCurrentWidget(panel)
     before = project.span.case
-    _type(qtbot, panel.fields["span_m"], "-5")
+    type_text(panel.fields["span_m"], "-5")
     assert project.span.case == before
     box = window.last_error_dialog
     assert box is not None and "span_m" in box.text() and "positive" in box.text()
     assert panel.fields["span_m"].text() == "350"
     box.close()
-    _type(qtbot, panel.fields["diameter_m"], "thick")
+    type_text(panel.fields["diameter_m"], "thick")
     assert "'thick' is not a number" in window.last_error_dialog.text()
     assert project.span.case == before
 
@@ -89,10 +77,10 @@ def test_library_edits_are_saved_in_the_project(make_window, half_model, qtbot, 
     panel = window.span_panel
     window.tabs.setCurrentWidget(panel)
     n = len(project.span.cases)
-    _click(panel.copy_button)
+    click(panel.copy_button)
     assert len(project.span.cases) == n + 1 and project.span.selected == n
-    _type(qtbot, panel.fields["name"], "My line")
-    _type(qtbot, panel.fields["span_m"], "420")
+    type_text(panel.fields["name"], "My line")
+    type_text(panel.fields["span_m"], "420")
     path = tmp_path / "p.sbproj"
     project.save(path)
     again, problems = Project.open(path)
@@ -112,13 +100,16 @@ def test_cancel_keeps_the_balance(make_window, half_model, qtbot) -> None:
     panel = window.span_panel
     window.tabs.setCurrentWidget(panel)
     _short(project)
-    _click(panel.compute_button)
+    # 1400 distances with friction: the sweep is still running when Cancel is clicked
+    project.set_span(dataclasses.replace(project.span, positions_m=(0.6, 2.0, 0.001)))
+    click(panel.compute_button)
     qtbot.waitUntil(lambda: panel.result is not None or not panel.running, timeout=60_000)
-    _click(panel.cancel_button)
-    qtbot.waitUntil(lambda: not panel.running, timeout=60_000)
+    assert panel.running, "the sweep ended before Cancel could be clicked"
+    click(panel.cancel_button)
+    qtbot.waitUntil(lambda: not panel.running, timeout=20_000)
     assert panel.result is not None and panel.result.converged.all()
-    if panel.sweep is None:
-        assert panel.status.text().startswith("cancelled")
+    assert panel.sweep is None
+    assert panel.status.text().startswith("cancelled")
 
 
 def test_opening_the_page_does_not_change_the_project_file(make_window, half_model, tmp_path: Path) -> None:

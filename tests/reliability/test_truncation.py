@@ -23,11 +23,26 @@ def _tdms_boundaries(data: bytes) -> set[int]:
     return ends
 
 
+def _csv_cut_keeps_every_field(cut: bytes, full: bytes) -> bool:
+    """True when a CSV cut leaves every field of its last row: it ends on a row boundary, or
+    inside the row's last number (a shorter number is still a number, so that cut cannot be
+    detected).  A cut that drops whole fields of a row must be refused."""
+    lines, full_lines = cut.rstrip(b"\r\n").splitlines(), full.splitlines()
+    if not lines:
+        return True
+
+    def fields(line: bytes) -> int:
+        return sum(line.count(d) for d in (b",", b";", b"\t"))
+
+    return fields(lines[-1]) == fields(full_lines[len(lines) - 1])
+
+
 def test_every_truncation_is_refused_or_whole(tmp_path):
     outcomes: Counter[tuple[str, str]] = Counter()
     escaped = []
     accepted_cut = []
     boundaries: dict[str, set[int]] = {}
+    sources = {"steppedsine csv": "src.csv", "time-history csv": "src_th.csv"}
     for kind, path, n, size in truncations(tmp_path):
         if kind == "tdms" and kind not in boundaries:
             boundaries[kind] = _tdms_boundaries((tmp_path / "src.tdms").read_bytes())
@@ -42,7 +57,8 @@ def test_every_truncation_is_refused_or_whole(tmp_path):
         outcomes[kind, "read"] += 1
         data = path.read_bytes()
         whole = (n in boundaries[kind] if kind == "tdms" else
-                 data.rstrip().endswith(b"-1") if kind.startswith("uff") else True)
+                 data.rstrip().endswith(b"-1") if kind.startswith("uff") else
+                 _csv_cut_keeps_every_field(data, (tmp_path / sources[kind]).read_bytes()))
         if not whole:
             accepted_cut.append((kind, n, size))
     assert not escaped, escaped[:10]
