@@ -44,16 +44,23 @@ class InputError(ValueError):
         self.field = field
         super().__init__(self.__str__())
 
+    #: how the message names ``line`` and ``field`` (subclasses name their own kind of place)
+    line_word = "line"
+    field_word = "field"
+
+    def _within_file(self) -> list[str]:
+        """Places inside the file between the file and the line (none here)."""
+        return []
+
     def __str__(self) -> str:
-        where = []
-        if self.file is not None:
-            where.append(self.file)
+        where = [] if self.file is None else [self.file]
+        where += self._within_file()
         if self.line is not None:
-            where.append(f"line {self.line}")
+            where.append(f"{self.line_word} {self.line}")
         if self.column is not None:
             where.append(f"column '{self.column}'")
         if self.field is not None:
-            where.append(f"field '{self.field}'")
+            where.append(f"{self.field_word} '{self.field}'")
         prefix = ", ".join(where)
         return f"{prefix}: {self.message}" if prefix else self.message
 

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
+from ..limits import check_count
 
 __all__ = ["GAProgress", "GAResult", "GeneticSolver", "PopulationCost"]
 
@@ -229,6 +230,9 @@ class GeneticSolver:
             raise InputError(f"population must be at least 4, got {population}")
         if int(generations) < 0:
             raise InputError(f"generations must be >= 0, got {generations}")
+        # checked before the population is allocated, for every caller (not only the CLI)
+        check_count(int(population), "population", "population", field="population")
+        check_count(int(generations), "generations", "generations", field="generations")
         if not 0 <= int(elitism) < int(population):
             raise InputError(f"elitism must be in [0, population), got {elitism}")
         self._cost = cost

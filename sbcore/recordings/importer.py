@@ -76,20 +76,14 @@ class ForeignTableError(RecordingError):
         self.sheet = sheet
         super().__init__(message, file=file, line=line, column=column, field=field)
 
-    def __str__(self) -> str:
-        where = []
-        if self.file is not None:
-            where.append(self.file)
-        if self.sheet is not None:
-            where.append(f"sheet '{self.sheet}'")
-        if self.line is not None:
-            where.append(f"{'row' if self.sheet is not None else 'line'} {self.line}")
-        if self.column is not None:
-            where.append(f"column '{self.column}'")
-        if self.field is not None:
-            where.append(f"map field '{self.field}'")
-        prefix = ", ".join(where)
-        return f"{prefix}: {self.message}" if prefix else self.message
+    field_word = "map field"
+
+    @property
+    def line_word(self) -> str:  # type: ignore[override]
+        return "row" if self.sheet is not None else "line"
+
+    def _within_file(self) -> list[str]:
+        return [] if self.sheet is None else [f"sheet '{self.sheet}'"]
 
 
 @dataclass(frozen=True)

@@ -81,6 +81,21 @@ def test_population_generations_and_points_limits_on_the_command_line(capsys, tm
         assert capsys.readouterr().err.count("\n") == 1
 
 
+def test_population_and_generation_limits_hold_for_library_callers():
+    """``GeneticSolver`` refuses before allocating anything, whoever calls it."""
+    from sbcore.fitting.ga import GeneticSolver
+
+    def cost(pop):
+        raise AssertionError("must not be evaluated")
+
+    with pytest.raises(InputError, match="population 10000000 exceeds the limit of 20000"):
+        GeneticSolver(cost, [(0.0, 1.0)], population=10_000_000)
+    with pytest.raises(InputError, match="SBCORE_MAX_GENERATIONS"):
+        GeneticSolver(cost, [(0.0, 1.0)], generations=10**9)
+    with limits.override(population=50_000):
+        assert GeneticSolver(cost, [(0.0, 1.0)], population=30_000).population_size == 30_000
+
+
 def test_file_size_limit_is_checked_from_the_size(tmp_path, monkeypatch):
     huge = tmp_path / "huge.csv"
     with huge.open("wb") as fh:
