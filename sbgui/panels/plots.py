@@ -15,7 +15,7 @@ from collections.abc import Sequence
 
 import numpy as np
 import pyqtgraph as pg
-from PySide6.QtCore import Qt
+from PySide6.QtCore import Qt, QTimer
 from PySide6.QtWidgets import (
     QCheckBox,
     QHBoxLayout,
@@ -245,6 +245,12 @@ class ResponsePlots(QWidget):
                       project.preview_changed, project.diagnosis_changed):
             event.connect(self.redraw)
         project.visibility_changed.connect(self.apply_visibility)
+        # the model's rows of the resonance table follow parameter edits, at most every
+        # 300 ms (a drag of a parameter must not solve the fine-grid response each frame)
+        self._resonance_timer = QTimer(self)
+        self._resonance_timer.setSingleShot(True)
+        self._resonance_timer.setInterval(300)
+        self._resonance_timer.timeout.connect(self._fill_resonances)
         self.visibility = RecordingVisibility(project)
         self.cursor = SnapCursor(self.readout, self._curve_name, self._unit)
 
@@ -295,6 +301,8 @@ class ResponsePlots(QWidget):
             self._apply_predictions()
         else:
             self._update_curves()
+            if not self._compact:
+                self._resonance_timer.start()
         self._show_runner_state()
 
     def showEvent(self, event) -> None:  # noqa: N802

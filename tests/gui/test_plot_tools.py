@@ -79,6 +79,31 @@ def test_nyquist_view_and_resonance_table(window, half_model) -> None:
     assert plots.resonance_table.rowCount() == len(rows)
 
 
+def test_model_resonances_follow_a_typed_parameter(window, half_model, qtbot) -> None:
+    """The table's model rows are the edited model's, not the model the table was built for."""
+    import sbcore
+
+    from .interact import type_number
+
+    plots = window.plots
+    name = "large.bending_stiffness_Nm2"
+    before = [r.frequency_hz for r in plots.resonance_rows if r.source == "model"]
+    window.tabs.setCurrentIndex(0)
+    field = window.model_tab.editor.field(name)
+    window.model_tab.editor.ensureWidgetVisible(field)
+    stiffer = 4 * sbcore.get_parameter(half_model, name)
+    type_number(field, f"{stiffer:g}")
+    assert sbcore.get_parameter(window.project.damper, name) == pytest.approx(stiffer)
+    window.tabs.setCurrentWidget(plots)
+    expected = modes(window.project.damper).frequency_hz[0]
+    qtbot.waitUntil(lambda: any(abs(r.frequency_hz - expected) < 0.03 * expected
+                                for r in plots.resonance_rows if r.source == "model"),
+                    timeout=5000)
+    after = [r.frequency_hz for r in plots.resonance_rows if r.source == "model"]
+    assert after != before
+    assert plots.resonance_table.rowCount() == len(plots.resonance_rows)
+
+
 def test_hide_a_recording_in_every_plot(window, qtbot) -> None:
     plots = window.plots
     table = window.recordings_panel.table
