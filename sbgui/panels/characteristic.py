@@ -130,25 +130,41 @@ class CharacteristicPage(QWidget):
     def _build(self) -> None:
         self.recording_combo = QComboBox(objectName="recording_combo")
         self.recording_combo.activated.connect(self._recording_chosen)
+        self.recording_combo.setToolTip("A shaker recording with the clamp force: the test "
+                                        "reads the impedance Z = F/v and the power from it")
         self.declared_edit = QLineEdit(objectName="declared_edit")
         self.declared_edit.setPlaceholderText("e.g. 7.1, 13.3, 36.2, 66.3")
+        self.declared_edit.setToolTip("The manufacturer's declared resonance frequencies [Hz], "
+                                      "separated by commas; each measured peak of |Z| must "
+                                      "lie within the tolerance of one")
         self.tolerance_spin = QDoubleSpinBox(objectName="tolerance_spin", decimals=1,
                                              minimum=0.1, maximum=100.0, value=10.0,
                                              suffix=" %")
+        self.tolerance_spin.setToolTip("Allowed deviation of a measured resonance from its "
+                                       "declared frequency [%]")
         self.velocity_edit = QLineEdit(objectName="velocity_edit")
         self.velocity_edit.setPlaceholderText("median held")
+        self.velocity_edit.setToolTip("The clamp velocity amplitude the test held [m/s]; the "
+                                      "power is scaled to it (empty: the median held)")
         self.velocity_tolerance_spin = QDoubleSpinBox(
             objectName="velocity_tolerance_spin", decimals=1, minimum=0.1, maximum=100.0,
             value=10.0, suffix=" %")
+        self.velocity_tolerance_spin.setToolTip("The velocity check: every step's clamp "
+                                                "velocity within this of the nominal [%]")
         self.min_power_edit = QLineEdit(objectName="min_power_edit")
         self.min_power_edit.setPlaceholderText("CSV: frequency_hz, min_power_W (optional)")
+        self.min_power_edit.setToolTip("Optional specified minimum dissipated power: a CSV "
+                                       "with columns frequency_hz, min_power_W")
         browse = QPushButton("…", objectName="browse_min_power")
+        browse.setToolTip("Choose the minimum-power CSV")
         browse.clicked.connect(self._choose_min_power)
         min_power = QHBoxLayout()
         min_power.addWidget(self.min_power_edit, 1)
         min_power.addWidget(browse)
         self.model_check = QCheckBox("show the project's model beside the measurement",
                                      objectName="model_check")
+        self.model_check.setToolTip("Draw the project's damper model's impedance and power "
+                                    "next to the measured ones")
         form = QFormLayout()
         form.addRow("Shaker recording (with force)", self.recording_combo)
         form.addRow("Declared resonances [Hz]", self.declared_edit)
@@ -159,7 +175,11 @@ class CharacteristicPage(QWidget):
         form.addRow("", self.model_check)
         self.evaluate_button = QPushButton("Evaluate", objectName="evaluate_button")
         self.evaluate_button.clicked.connect(self.evaluate)
+        self.evaluate_button.setToolTip("Impedance, power and resonances of the chosen "
+                                        "recording, checked against the declared values")
         self.report_button = QPushButton("Save report…", objectName="report_button")
+        self.report_button.setToolTip("The evaluated test as a PDF report with its inputs' "
+                                      "checksums")
         self.report_button.setEnabled(False)
         self.report_button.clicked.connect(self._choose_report)
         self.status_label = QLabel(objectName="status_label")

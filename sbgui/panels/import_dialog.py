@@ -151,11 +151,17 @@ class ImportDialog(QDialog):
     def _build(self) -> None:
         self.profile_combo = QComboBox(objectName="profile_combo")
         self.profile_combo.currentIndexChanged.connect(self._profile_chosen)
+        self.profile_combo.setToolTip("A saved import profile: how another tool's exports "
+                                      "are read (columns, units, separators)")
         self.profile_name = QLineEdit(objectName="profile_name")
         self.profile_name.setPlaceholderText("profile name, e.g. Testlab FRF (g, dB)")
+        self.profile_name.setToolTip("Name under which Save profile keeps these settings")
         save_profile = QPushButton("Save profile", objectName="save_profile")
+        save_profile.setToolTip("Keep these settings as a profile for the next export of the "
+                                "same tool")
         save_profile.clicked.connect(self.save_profile)
         load_map = QPushButton("Load map…", objectName="load_map")
+        load_map.setToolTip("Read the settings from an import map file (sbcore-import/1)")
         load_map.clicked.connect(self._choose_map)
         profiles = QHBoxLayout()
         for w in (QLabel("Profile:"), self.profile_combo, self.profile_name, save_profile,
@@ -167,15 +173,30 @@ class ImportDialog(QDialog):
         self.skip_rows = QSpinBox(objectName="skip_rows", maximum=10_000)
         self.decimal_combo = QComboBox(objectName="decimal_combo")
         self.decimal_combo.addItems([AUTO, ".", ","])
+        self.sheet_combo.setToolTip("The worksheet of an .xlsx file that holds the data")
+        self.header_row.setToolTip("The line (row) with the column names; 0 = the first line "
+                                   "that is not a comment")
+        self.skip_rows.setToolTip("Lines between the header and the first data row (e.g. a "
+                                  "units line)")
+        self.decimal_combo.setToolTip("Decimal separator of the numbers; auto = guessed from "
+                                      "the file")
         self.test_combo = QComboBox(objectName="test_combo")
         self.test_combo.addItems([AUTO, "cam", "shaker"])
+        self.test_combo.setToolTip("Cam machine (the clamp's displacement is fixed by the "
+                                   "cam's eccentricity) or shaker")
         self.eccentricity = QLineEdit(objectName="eccentricity")
         self.eccentricity.setPlaceholderText("mm (cam tests)")
+        self.eccentricity.setToolTip("The cam's eccentricity [mm]: the clamp's displacement "
+                                     "amplitude of a cam test")
         self.level_quantity = QComboBox(objectName="level_quantity")
         self.level_quantity.addItems(["(none)", *REFERENCE_QUANTITIES])
         self.level_unit = QComboBox(objectName="level_unit")
         self.level_value = QLineEdit(objectName="level_value")
         self.level_value.setPlaceholderText("e.g. 0.1")
+        self.level_quantity.setToolTip("When the export has no reference column: the quantity "
+                                       "the test held constant at the clamp")
+        self.level_unit.setToolTip("Unit of the held reference level")
+        self.level_value.setToolTip("The held reference level, in the unit beside it")
         for w in (self.header_row, self.skip_rows):
             w.valueChanged.connect(self._reread)
         self.sheet_combo.currentIndexChanged.connect(self._sheet_changed)
@@ -218,13 +239,17 @@ class ImportDialog(QDialog):
         self.status_label.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
 
         self.output_path = QLineEdit(objectName="output_path")
+        self.output_path.setToolTip("The sbcore stepped-sine CSV that the import writes")
         self.output_path.setText(str(self.source.with_name(self.source.stem + "_sbcore.csv")))
         browse = QPushButton("…", objectName="browse_output")
         browse.clicked.connect(self._choose_output)
+        browse.setToolTip("Choose where the imported recording is written")
         self.import_button = QPushButton("Import", objectName="import_button")
+        self.import_button.setToolTip("Write the recording and add it to the project")
         self.import_button.setDefault(True)
         self.import_button.clicked.connect(self.do_import)
         cancel = QPushButton("Cancel", objectName="cancel_button")
+        cancel.setToolTip("Close without importing (a saved profile stays)")
         cancel.clicked.connect(self.reject)
         bottom = QHBoxLayout()
         bottom.addWidget(QLabel("Write to:"))
@@ -420,11 +445,14 @@ class ImportDialog(QDialog):
             t.setItem(r, 0, name)
             combo = QComboBox(objectName=f"role_{r}")
             combo.addItems(ROLES)
+            combo.setToolTip("What this column holds: frequency, the reference, a channel's "
+                             "amplitude/phase or real/imaginary part, or ignore")
             combo.setCurrentText(role.role)
             combo.currentTextChanged.connect(lambda text, r=r: self._edit(r, role=text))
             t.setCellWidget(r, 1, combo)
             target = QLineEdit(role.target, objectName=f"sensor_{r}")
             target.setPlaceholderText("acc1 / force")
+            target.setToolTip("The model's sensor name this column belongs to, or force")
             target.textEdited.connect(lambda text, r=r: self._edit(r, target=text.strip()))
             t.setCellWidget(r, 2, target)
             self._fill_quantity_unit(r, role)
@@ -434,11 +462,13 @@ class ImportDialog(QDialog):
         t = self.mapping_table
         quantity = QComboBox(objectName=f"quantity_{r}")
         quantity.addItems(_quantities_for(role.role))
+        quantity.setToolTip("The physical quantity of the column")
         quantity.setCurrentText(role.quantity)
         quantity.currentTextChanged.connect(lambda text, r=r: self._edit(r, quantity=text))
         t.setCellWidget(r, 3, quantity)
         unit = QComboBox(objectName=f"unit_{r}")
         unit.addItems(_units_for(role.role, role.quantity))
+        unit.setToolTip("The column's unit; converted to SI on import")
         unit.setCurrentText(role.unit)
         unit.currentTextChanged.connect(lambda text, r=r: self._edit(r, unit=text))
         t.setCellWidget(r, 4, unit)

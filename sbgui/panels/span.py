@@ -80,6 +80,33 @@ NUMBER_FIELDS = (
     ("frequency_hz.step", "step [Hz]"),
     ("limit.strain_pkpk_microstrain", "limit [µε pk-pk]"),
 )
+#: what each field is, for its tooltip (docs/span.md has the formulas)
+FIELD_TIPS = {
+    "name": "Name of the conductor in the project's library",
+    "mass_per_length_kg_m": "Conductor mass per unit length m [kg/m]",
+    "diameter_m": "Conductor outer diameter D [m]: the wind power scales with D⁴ and the "
+                  "vortex-shedding frequency is St·U/D",
+    "rts_N": "Rated tensile strength RTS [N]; the tension is given as a percentage of it",
+    "bending_stiffness_min_Nm2": "Bending stiffness with the strands slipping, EI_min [N m²]: "
+                                 "sets the bending strain at the suspension clamp",
+    "bending_stiffness_max_Nm2": "Bending stiffness with the strands stuck, EI_max [N m²]: "
+                                 "enters the conductor's self-damping",
+    "outer_wire_diameter_m": "Diameter d of an outer-layer wire [m]: the strain is read at "
+                             "its surface",
+    "wire_modulus_Pa": "Young's modulus E of the outer wires [Pa] (aluminium about 69e9), "
+                       "for the Poffenberger–Swart stress",
+    "tension_percent_rts": "Everyday tension T as a percentage of the RTS [%]",
+    "span_m": "Span length L between the suspension clamps [m]",
+    "wind.turbulence_intensity": "Turbulence intensity I_v [-]: the wind power is divided by "
+                                 "√(1 + (I_v/0.09)²)",
+    "wind.strouhal": "Strouhal number St [-] (about 0.185 for a stranded conductor)",
+    "frequency_hz.start": "Lowest frequency of the energy balance [Hz]",
+    "frequency_hz.stop": "Highest frequency of the energy balance [Hz]",
+    "frequency_hz.step": "Frequency step of the energy balance [Hz]",
+    "limit.strain_pkpk_microstrain": "Allowed bending strain at the suspension clamp, peak to "
+                                     "peak [µε]; frequencies above it are reported as "
+                                     "exceedances",
+}
 SELF_DAMPING_KEYS = {"foti_martinelli": ("alpha_per_m",), "power_law": ("k", "l", "m", "n")}
 
 
@@ -198,12 +225,16 @@ class SpanPanel(QWidget):
         row = QHBoxLayout()  # the library: which conductor, copy, remove, import
         self.conductor_combo = QComboBox()
         self.conductor_combo.setObjectName("conductor_combo")
+        self.conductor_combo.setToolTip("The conductor of this span: the bundled library "
+                                        "(read-only) and the project's own conductors")
         self.conductor_combo.activated.connect(self._select)
         row.addWidget(self.conductor_combo, 1)
         self.copy_button = QPushButton("Copy")
         self.copy_button.setToolTip("add a copy of this conductor to the project's library")
         self.copy_button.clicked.connect(self._copy)
         self.remove_button = QPushButton("Remove")
+        self.remove_button.setToolTip("remove this conductor from the project's library "
+                                      "(bundled conductors stay)")
         self.remove_button.clicked.connect(self._remove)
         self.import_button = QPushButton("Import…")
         self.import_button.setToolTip("add a sbcore-conductor/1 file to the project's library")
@@ -220,6 +251,9 @@ class SpanPanel(QWidget):
             form.addRow(label, self.fields[key])
         self.self_damping_combo = QComboBox()
         self.self_damping_combo.setObjectName("self_damping_combo")
+        self.self_damping_combo.setToolTip("The conductor's self-damping law: Foti–Martinelli "
+                                           "(micro- and gross slip of the strands) or an "
+                                           "empirical power law k Y^l f^m / (T/1000)^n")
         self.self_damping_combo.addItems(list(SELF_DAMPING_KEYS))
         self.self_damping_combo.activated.connect(self._self_damping_model_changed)
         form.addRow("self-damping", self.self_damping_combo)
@@ -235,6 +269,8 @@ class SpanPanel(QWidget):
         form.addRow("dampers at [m]", self.fields["damper_positions_m"])
         self.wind_combo = QComboBox()
         self.wind_combo.setObjectName("wind_combo")
+        self.wind_combo.setToolTip("Wind power input: CIGRE (Foti–Martinelli 2018) or Diana & "
+                                   "Falco's fit of the EPRI table (valid up to Y/D = 0.85)")
         self.wind_combo.addItems(["cigre", "diana_falco"])
         self.wind_combo.activated.connect(self._wind_model_changed)
         form.addRow("wind model", self.wind_combo)
@@ -249,6 +285,8 @@ class SpanPanel(QWidget):
         for name in ("from", "to", "step"):
             edit = QLineEdit()
             edit.setObjectName(f"sweep_{name}")
+            edit.setToolTip(f"Damper distance from the span end: {name} [m] (at most 2000 "
+                            "distances, below half the span)")
             edit.editingFinished.connect(self._sweep_edited)
             srow.addWidget(QLabel(name))
             srow.addWidget(edit)
@@ -268,11 +306,17 @@ class SpanPanel(QWidget):
         buttons = QHBoxLayout()
         self.compute_button = QPushButton("Compute")
         self.compute_button.setObjectName("span_compute")
+        self.compute_button.setToolTip("Energy balance at the dampers' positions, then the "
+                                       "damper-position sweep (on a worker; Cancel keeps the "
+                                       "balance)")
         self.compute_button.clicked.connect(self.run)
         self.cancel_button = QPushButton("Cancel")
         self.cancel_button.setEnabled(False)
+        self.cancel_button.setToolTip("Stop the sweep; the balance already computed is kept")
         self.cancel_button.clicked.connect(self.cancel)
         self.report_button = QPushButton("Save PDF report…")
+        self.report_button.setToolTip("Balance, strain against the limit and the sweep, with "
+                                      "the inputs, as a PDF")
         self.report_button.setObjectName("span_report")
         self.report_button.setEnabled(False)
         self.report_button.clicked.connect(self._report_dialog)
@@ -333,6 +377,8 @@ class SpanPanel(QWidget):
     def _line(self, key: str) -> QLineEdit:
         edit = QLineEdit()
         edit.setObjectName(f"field_{key}")
+        if key in FIELD_TIPS:
+            edit.setToolTip(FIELD_TIPS[key])
         edit.editingFinished.connect(lambda k=key: self._edited(k))
         return edit
 

@@ -27,3 +27,20 @@ def type_number(field, text: str) -> None:
     QTest.keyClick(edit, Qt.Key.Key_A, Qt.KeyboardModifier.ControlModifier)
     QTest.keyClicks(edit, text)
     QTest.keyClick(edit, Qt.Key.Key_Return)
+
+
+def controls_without_tooltip(root) -> list[str]:
+    """The buttons, fields, boxes and spin boxes shown in ``root`` that have no tooltip."""
+    from PySide6.QtWidgets import QAbstractButton, QAbstractSpinBox, QComboBox, QLineEdit
+
+    missing = []
+    for kind in (QAbstractButton, QLineEdit, QComboBox, QAbstractSpinBox):
+        for w in root.findChildren(kind):
+            if isinstance(w, QLineEdit) and isinstance(w.parent(), (QComboBox, QAbstractSpinBox)):
+                continue  # the editor inside a combo or spin box: the box has the tooltip
+            if w.objectName().startswith("qt_"):
+                continue  # Qt's own parts (a table's corner button)
+            if w.isVisibleTo(root) and not w.toolTip().strip():
+                label = w.objectName() or (w.text() if hasattr(w, "text") else "")
+                missing.append(f"{type(w).__name__} {label!r}")
+    return missing

@@ -205,3 +205,17 @@ def test_closing_during_a_conversion_drops_its_late_result(qtbot):
     click(dialog.findChild(type(dialog.import_button), "cancel_button"))   # … and Cancel
     qtbot.waitUntil(lambda: not dialog.busy, timeout=10000)
     assert not dialog.isVisible() and dialog.recording is None
+
+
+def test_every_control_of_the_import_dialog_has_a_tooltip(qtbot, make_window, half_model,
+                                                          tmp_path):
+    from .interact import controls_without_tooltip
+
+    source = tmp_path / "run7.txt"
+    source.write_bytes((SAMPLE / "exports" / "testlab_cam_0p5mm.txt").read_bytes())
+    window = make_window(Project(half_model))
+    drop(window, source)
+    dialog = open_dialog(qtbot)
+    assert dialog.mapping_table.rowCount() > 3  # the per-column role, sensor, unit boxes too
+    assert controls_without_tooltip(dialog) == []
+    click(dialog.findChild(type(dialog.import_button), "cancel_button"))
