@@ -283,9 +283,10 @@ def _direct(damper: Damper, f: np.ndarray) -> FrequencyResponse:
     asm = assemble(damper)
     omega = 2 * np.pi * f
     q = np.empty((f.size, asm.size), dtype=complex)  # (nf, n), solved in chunks of frequency
+    base_load = asm.base_load()  # the same for every frequency: built once
     for c in _frequency_chunks(f.size, asm.size * asm.size):
         Z = asm.stiffness(omega[c]) - omega[c, None, None] ** 2 * asm.M
-        load = np.broadcast_to(asm.base_load(), (Z.shape[0], asm.size))[..., None]
+        load = np.broadcast_to(base_load, (Z.shape[0], asm.size))[..., None]
         q[c] = np.linalg.solve(Z, load)[..., 0]
     acc = {name: 1.0 - omega**2 * (q @ row) for name, row in asm.sensor_rows.items()}
     theta = q[:, asm.clamp_dof] if asm.clamp_dof is not None else np.zeros(f.size, complex)
