@@ -15,6 +15,24 @@ channel.  :func:`noise_level` reports it for an engineer (the recordings list of
 GUI, ``sbcore info``); the diagnosis pools it over recordings of one channel and floors it
 (:func:`pooled_noise`) so that noise-free synthetic data do not give zero weights, and
 refines it from a fitted model's residuals (:func:`residual_noise`).
+
+**An additive noise floor.**  A transducer's own electrical noise (and the quantisation of
+the acquisition) adds to each reading a complex error of roughly constant size ``F``
+whatever the reading: relative to a reading of magnitude ``L`` it is ``F / L``, large where
+the response is small (anti-resonances, the low-frequency end of a cam run whose base
+acceleration grows with the square of the frequency).  The noise of one reading is then
+
+    sigma_mag^2 = rel^2 + (F / L)^2,      sigma_phase^2 = phi^2 + (F / L)^2,
+
+``F`` being the standard deviation of each (real, imaginary) component.
+:func:`floor_noise` estimates ``rel``, ``phi`` (shared by the recordings of one channel) and
+``F`` (one per recording: the input range is set per run) by maximum likelihood from the
+second differences of a smooth model's residuals, whose variance is ``6 rel^2 + F^2 w_k``
+with ``w_k = 1/L_{k-1}^2 + 4/L_k^2 + 1/L_{k+1}^2``.  A floor is adopted only when it is
+significant (:data:`FLOOR_LR`) and what it explains is white noise
+(:data:`FLOOR_WHITENESS`): the second differences of white noise are correlated with
+their neighbours by -2/3, those of a model's misfit (smooth over several steps) are not,
+so a misfit of the model is never taken for a floor.
 """
 
 from __future__ import annotations
@@ -26,7 +44,7 @@ import numpy as np
 __all__ = [
     "NoiseEstimate", "noise_level", "ChannelNoise", "MAGNITUDE_FLOOR", "PHASE_FLOOR_RAD",
     "estimate_noise", "pooled_noise", "clipped_sigma", "residual_noise", "robust_sigma",
-    "second_differences",
+    "second_differences", "floor_noise", "FLOOR_LR", "FLOOR_WHITENESS", "FLOOR_MIN_STEPS",
 ]
 
 @dataclass(frozen=True)
@@ -110,16 +128,33 @@ class ChannelNoise:
         Standard deviation of the phase [rad].
     points : int
         Steps the estimate is based on.
+    floor : float
+        Additive noise floor: standard deviation of each (real, imaginary) component of
+        an additive complex error of every reading, in the reading's units (m/s^2 for an
+        accelerometer, N for the force); 0 when none is found (:func:`floor_noise`).
+    floor_rel : float
+        The floor relative to the recording's median reading (for reports).
     """
 
     magnitude_rel: float
     phase_rad: float
     points: int
+    floor: float = 0.0
+    floor_rel: float = 0.0
 
     @property
     def phase_deg(self) -> float:
         """Phase noise [deg]."""
         return float(np.rad2deg(self.phase_rad))
+
+    def sigmas(self, level: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Noise standard deviations of ``ln|H|`` and of the phase [rad] of readings of
+        magnitude ``level`` (m,) (in the units of :attr:`floor`); with no floor, the
+        constants broadcast to (m,)."""
+        level = np.asarray(level, dtype=float)
+        extra = (self.floor / level) ** 2 if self.floor > 0 else np.zeros(level.shape)
+        return (np.sqrt(self.magnitude_rel ** 2 + extra),
+                np.sqrt(self.phase_rad ** 2 + extra))
 
 
 def second_differences(x: np.ndarray) -> np.ndarray:
@@ -267,3 +302,161 @@ def residual_noise(frequency_hz_list: list[np.ndarray], log_ratios: list[np.ndar
     sp = clipped_sigma(np.concatenate(dp))
     return ChannelNoise(max(float(sm), MAGNITUDE_FLOOR), max(float(sp), PHASE_FLOOR_RAD),
                         int(sum(d.size + 2 for d in dm)))
+
+
+#: a floor is adopted for a recording's channel only when the likelihood-ratio statistic
+#: of the floor (twice the log-likelihood gain, divided by :data:`_OVERLAP`) exceeds this:
+#: far beyond chance (chi-square with 1 degree of freedom: p ~ 5e-7)
+FLOOR_LR = 25.0
+#: ... and the second differences where the floor dominates the noise are white: their
+#: lag-1 correlation (white noise: -2/3; a smooth misfit: about 0 or positive) at most this
+FLOOR_WHITENESS = -0.4
+#: ... over at least this many floor-dominated steps
+FLOOR_MIN_STEPS = 20
+#: neighbouring second differences share readings: the pseudo-likelihood of the
+#: overlapping differences counts each reading's information 1 + 2 (rho1^2 + rho2^2)
+#: times (rho1 = -4/6, rho2 = 1/6)
+_OVERLAP = 1.0 + 2.0 * (16.0 + 1.0) / 36.0
+_CLIP = 3.5
+
+
+@dataclass(frozen=True)
+class _Entry:
+    re: np.ndarray      # second differences of the log-magnitude residual
+    im: np.ndarray      # ... and of the unwrapped phase residual
+    w: np.ndarray       # 1/L_{k-1}^2 + 4/L_k^2 + 1/L_{k+1}^2
+    median_level: float
+
+
+def _entry(frequency_hz: np.ndarray, z: np.ndarray, level: np.ndarray) -> _Entry:
+    order = np.argsort(np.asarray(frequency_hz, dtype=float))
+    z = np.asarray(z, dtype=complex)[order]
+    lv = np.asarray(level, dtype=float)[order]
+    ok = np.isfinite(z) & np.isfinite(lv) & (lv > 0)
+    z, lv = z[ok], lv[ok]
+    if z.size < 4:
+        e = np.zeros(0)
+        return _Entry(e, e, e, float(np.median(lv)) if lv.size else 1.0)
+    inv = 1.0 / lv**2
+    return _Entry(second_differences(z.real), second_differences(np.unwrap(z.imag)),
+                  inv[:-2] + 4.0 * inv[1:-1] + inv[2:], float(np.median(lv)))
+
+
+def _nll(theta: np.ndarray, entries: list[_Entry], masks: list[tuple[np.ndarray, np.ndarray]],
+         free: list[bool]) -> float:
+    a, b = np.exp(theta[0]), np.exp(theta[1])
+    total = 0.0
+    for i, (e, (mr, mi)) in enumerate(zip(entries, masks, strict=True)):
+        c = np.exp(theta[2 + i]) if free[i] else 0.0
+        vr = 6.0 * a + c * e.w[mr]
+        vi = 6.0 * b + c * e.w[mi]
+        total += float(np.sum(np.log(vr) + e.re[mr] ** 2 / vr)
+                       + np.sum(np.log(vi) + e.im[mi] ** 2 / vi))
+    return total
+
+
+def _ml(entries: list[_Entry], masks: list[tuple[np.ndarray, np.ndarray]], free: list[bool],
+        theta: np.ndarray) -> tuple[np.ndarray, float]:
+    from scipy.optimize import minimize
+
+    bounds = [(-40.0, 5.0), (-40.0, 5.0)] + [(-80.0, 30.0)] * len(entries)
+    r = minimize(_nll, theta, args=(entries, masks, free), method="L-BFGS-B", bounds=bounds)
+    return np.asarray(r.x, dtype=float), float(r.fun)
+
+
+def _masks(entries: list[_Entry], theta: np.ndarray, free: list[bool]
+           ) -> list[tuple[np.ndarray, np.ndarray]]:
+    a, b = np.exp(theta[0]), np.exp(theta[1])
+    out = []
+    for i, e in enumerate(entries):
+        c = np.exp(theta[2 + i]) if free[i] else 0.0
+        out.append((np.abs(e.re) < _CLIP * np.sqrt(6.0 * a + c * e.w),
+                    np.abs(e.im) < _CLIP * np.sqrt(6.0 * b + c * e.w)))
+    return out
+
+
+def _whiteness(e: _Entry, a: float, b: float, c: float) -> tuple[float, int]:
+    """Lag-1 correlation of the standardised second differences where the floor
+    dominates the noise (``c w_k > 6 a``), magnitude and phase pooled; and their count."""
+    dominated = c * e.w > 6.0 * a
+    pairs = dominated[:-1] & dominated[1:]
+    if np.count_nonzero(pairs) < 3:
+        return float("nan"), int(np.count_nonzero(dominated))
+    xs, ys = [], []
+    for d, rel in ((e.re, a), (e.im, b)):
+        s = d / np.sqrt(6.0 * rel + c * e.w)
+        xs.append(s[:-1][pairs])
+        ys.append(s[1:][pairs])
+    x, y = np.concatenate(xs), np.concatenate(ys)
+    rho = float(np.sum(x * y) / np.sqrt(np.sum(x * x) * np.sum(y * y)))
+    return rho, int(np.count_nonzero(dominated))
+
+
+def floor_noise(frequency_hz_list: list[np.ndarray], log_ratios: list[np.ndarray],
+                levels: list[np.ndarray]) -> tuple[ChannelNoise, ...]:
+    """Relative noise and an additive noise floor of the recordings of one channel.
+
+    Parameters
+    ----------
+    frequency_hz_list : list of ndarray
+        Frequencies of each recording of the channel [Hz].
+    log_ratios : list of complex ndarray
+        ``log(model / data)`` of a smooth fitted model at those frequencies.
+    levels : list of ndarray
+        The magnitude of each reading (sensor: acceleration [m/s^2], force [N]) at those
+        frequencies, e.g. the geometric mean of the measured and modelled magnitudes.
+
+    Returns
+    -------
+    tuple of ChannelNoise
+        One per recording: the relative magnitude and phase noise shared by all, the
+        floor (:attr:`ChannelNoise.floor`) of each recording, 0 where none is adopted
+        (see the module docstring: significance :data:`FLOOR_LR`, whiteness
+        :data:`FLOOR_WHITENESS` over :data:`FLOOR_MIN_STEPS` steps).  The relative parts
+        are not floored here (the caller bounds them).
+    """
+    from scipy.stats import truncnorm
+
+    entries = [_entry(f, z, lv) for f, z, lv in zip(frequency_hz_list, log_ratios, levels,
+                                                        strict=True)]
+    n_points = int(sum(e.re.size + 2 for e in entries))
+    sm = clipped_sigma(np.concatenate([e.re for e in entries]))
+    sp = clipped_sigma(np.concatenate([e.im for e in entries]))
+    if not (np.isfinite(sm) and np.isfinite(sp) and sm > 0 and sp > 0):
+        return tuple(ChannelNoise(float(sm), float(sp), n_points) for _ in entries)
+    # start: the floor equal to the relative noise at the median reading
+    theta = np.array([np.log(sm**2), np.log(sp**2)]
+                     + [np.log(6.0 * sm**2 / np.median(e.w)) if e.w.size else 0.0
+                        for e in entries])
+    free = [e.re.size >= 4 for e in entries]
+    masks = [(np.ones(e.re.size, bool), np.ones(e.im.size, bool)) for e in entries]
+    for _ in range(4):  # clip what lies beyond 3.5 sigma of the noise model, refit
+        theta, _f = _ml(entries, masks, free, theta)
+        masks = _masks(entries, theta, free)
+    shrink2 = float(truncnorm.var(-_CLIP, _CLIP))  # the clipping's bias on a variance
+    for _ in range(len(entries)):  # drop the floors that do not qualify, one at a time
+        theta, best = _ml(entries, masks, free, theta)
+        a, b = np.exp(theta[0]), np.exp(theta[1])
+        worst, worst_lr = None, np.inf
+        for i, e in enumerate(entries):
+            if not free[i]:
+                continue
+            rho, n_dom = _whiteness(e, a, b, float(np.exp(theta[2 + i])))
+            without = list(free)
+            without[i] = False
+            _t, f0 = _ml(entries, masks, without, theta)
+            lr = 2.0 * (f0 - best) / _OVERLAP
+            ok = lr > FLOOR_LR and n_dom >= FLOOR_MIN_STEPS and rho <= FLOOR_WHITENESS
+            if not ok and lr < worst_lr:
+                worst, worst_lr = i, lr
+        if worst is None:
+            break
+        free[worst] = False
+    theta, _f = _ml(entries, masks, free, theta)
+    rel = float(np.sqrt(np.exp(theta[0]) / shrink2))
+    ph = float(np.sqrt(np.exp(theta[1]) / shrink2))
+    out = []
+    for i, e in enumerate(entries):
+        floor = float(np.sqrt(np.exp(theta[2 + i]) / shrink2)) if free[i] else 0.0
+        out.append(ChannelNoise(rel, ph, n_points, floor, floor / e.median_level))
+    return tuple(out)

@@ -69,9 +69,20 @@ class Campaign:
     def has_force(self) -> bool:
         return any(c.channel == FORCE for c in self.channels)
 
-    def with_noise(self, noise: Sequence[ChannelNoise]) -> Campaign:
-        """The campaign re-weighted with new noise levels (one per channel entry)."""
-        return replace(self, channels=with_noise(self.channels, noise), noise=tuple(noise))
+    def with_noise(self, noise: Sequence[ChannelNoise],
+                   levels: Sequence[np.ndarray] | None = None) -> Campaign:
+        """The campaign re-weighted with new noise levels (one per channel entry).
+
+        ``levels``: per entry the magnitude of each reading, which an additive noise
+        floor (:attr:`ChannelNoise.floor`) is relative to; the weights of an entry with a
+        floor are then per step (:meth:`ChannelNoise.sigmas`)."""
+        channels = list(with_noise(self.channels, noise))
+        if levels is not None:
+            for i, (n, lv) in enumerate(zip(noise, levels, strict=True)):
+                if n.floor > 0:
+                    sm, sp = n.sigmas(lv)
+                    channels[i] = replace(channels[i], sigma_magnitude=sm, sigma_phase_rad=sp)
+        return replace(self, channels=tuple(channels), noise=tuple(noise))
 
     def groups(self) -> dict[tuple[str, str], list[int]]:
         """Channel entries sharing one noise level: (channel, test kind) -> indices."""

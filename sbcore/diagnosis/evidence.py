@@ -24,7 +24,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..quality import ChannelNoise, residual_noise
+from ..quality import (
+    MAGNITUDE_FLOOR,
+    PHASE_FLOOR_RAD,
+    ChannelNoise,
+    floor_noise,
+    residual_noise,
+)
 from ..recordings import SteppedSine
 from ..recordings.resonance import ResonanceEstimate, estimate_resonances
 from .campaign import FORCE, Campaign
@@ -49,6 +55,7 @@ __all__ = [
     "fit_error",
     "localise",
     "log_ratios",
+    "reading_levels",
     "refined_noise",
 ]
 
@@ -455,18 +462,44 @@ def log_ratios(model: Sequence[Mapping[str, np.ndarray]], campaign: Campaign
     return out
 
 
+def reading_levels(campaign: Campaign, raw: Sequence[np.ndarray]) -> list[np.ndarray]:
+    """Per channel entry, the magnitude of each reading (sensor: acceleration [m/s^2];
+    force [N]) where an additive noise floor is judged: the geometric mean of the
+    measured and the modelled magnitude (``raw``: ``log(model / data)``), so that neither
+    a model's anti-resonance the data lack nor one of the data the model lacks is taken
+    for a place where noise dominates."""
+    out = []
+    for c, z in zip(campaign.channels, raw, strict=True):
+        base = np.asarray(campaign.recordings[c.recording].base_acc_amp_m_s2, float)[c.rows]
+        out.append(np.abs(c.data) * base * np.exp(0.5 * np.asarray(z).real))
+    return out
+
+
 def refined_noise(campaign: Campaign, raw: Sequence[np.ndarray]) -> list[ChannelNoise]:
     """Noise re-estimated from the baseline residuals' second differences (per group).
 
     The baseline removes the resonances' curvature that biases the raw estimate upward;
     where the baseline misfits, its residuals are not smooth and the raw estimate is kept:
     the smaller of the two, never below half the raw estimate (a safety against a
-    degenerate residual).
+    degenerate residual).  With an additive noise floor (:func:`sbcore.quality.floor_noise`,
+    found only when significant and white) the relative parts are the floor model's,
+    bounded by the raw estimate above and the absolute floors of :mod:`sbcore.quality`
+    below (the raw estimate then mixes the floor into the relative noise).
     """
     out: list[ChannelNoise] = list(campaign.noise)
+    levels = reading_levels(campaign, raw)
     for members in campaign.groups().values():
-        est = residual_noise([campaign.channels[i].frequency_hz for i in members],
-                             [raw[i] for i in members])
+        freqs = [campaign.channels[i].frequency_hz for i in members]
+        floors = floor_noise(freqs, [raw[i] for i in members], [levels[i] for i in members])
+        if any(n.floor > 0 for n in floors):
+            for i, n in zip(members, floors, strict=True):
+                first = campaign.noise[i]
+                out[i] = ChannelNoise(
+                    float(np.clip(n.magnitude_rel, MAGNITUDE_FLOOR, first.magnitude_rel)),
+                    float(np.clip(n.phase_rad, PHASE_FLOOR_RAD, first.phase_rad)), n.points,
+                    n.floor, n.floor_rel)
+            continue
+        est = residual_noise(freqs, [raw[i] for i in members])
         for i in members:
             first = campaign.noise[i]
             out[i] = ChannelNoise(

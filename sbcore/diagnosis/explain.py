@@ -11,7 +11,7 @@ from .decide import CandidateResult, Decision
 from .evidence import Localisation, Mismatch
 from .fits import FittedModel
 
-__all__ = ["explain", "describe_parameters"]
+__all__ = ["explain", "describe_parameters", "noise_words"]
 
 _EFFECT_WORDS = {
     "friction_hysteresis": "dry friction between the cable strands (stiffness falls and "
@@ -58,6 +58,21 @@ def _summaries(regions: Sequence[Mismatch]) -> list[str]:
         others = ", ".join(m.dataset for m in ms[1:])
         out.append(f"{first.description} (likewise in {others})")
     return out
+
+
+def noise_words(campaign: Any) -> str:
+    """A sentence on the additive noise floors found (:func:`sbcore.quality.floor_noise`),
+    empty when there is none: they weight the residuals, they are never a finding."""
+    found = [(campaign.labels[c.recording], c.channel, n.floor_rel)
+             for c, n in zip(campaign.channels, campaign.noise, strict=True) if n.floor > 0]
+    if not found:
+        return ""
+    what = "; ".join(f"{'the clamp force' if ch == 'force' else ch} in {lab} "
+                     f"{100 * rel:.2f} %" for lab, ch, rel in found)
+    return (f"\n\nNoise: besides the relative noise, an additive noise floor was found "
+            f"(white, independent of the reading; its size per component relative to the "
+            f"recording's median reading): {what}. It is part of the noise model — the "
+            f"readings where it dominates weigh less — and is never reported as physics.")
 
 
 def explain(baseline: FittedModel, baseline_error: float, candidates: Sequence[CandidateResult],

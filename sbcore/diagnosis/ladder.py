@@ -43,8 +43,15 @@ from .decide import (
     ranking,
 )
 from .effects.base import Evidence, Hypothesis, baseline_parameters
-from .evidence import Localisation, fit_error, localise, log_ratios, refined_noise
-from .explain import explain, headline, ladder_words
+from .evidence import (
+    Localisation,
+    fit_error,
+    localise,
+    log_ratios,
+    reading_levels,
+    refined_noise,
+)
+from .explain import explain, headline, ladder_words, noise_words
 from .fits import Cancelled, FittedModel, chi2, fit, refit
 from .result import Diagnosis, Step
 from .unexplained import (
@@ -247,7 +254,8 @@ class Diagnoser:
                               baseline_parameters(self.damper), ())
         base0 = self._fit(base_hyp, campaign)
         raw0 = log_ratios(base0.curves(campaign), campaign)
-        campaign = campaign.with_noise(refined_noise(campaign, raw0))
+        campaign = campaign.with_noise(refined_noise(campaign, raw0),
+                                       reading_levels(campaign, raw0))
         baseline = refit(base0, campaign, standard_errors=True, cancel=self._cancel)
         timings["baseline"] = time.perf_counter() - t
         yield DiagnosisProgress("baseline", 0.15,
@@ -305,6 +313,7 @@ class Diagnoser:
                        decision0, loc0)
         if steps:
             text += "\n\n" + ladder_words(steps, last, current)
+        text += noise_words(campaign)
         head = headline(verdict, steps, berror, cerror, unexplained, baseline.reduced_chi2,
                         current.reduced_chi2)
         best0 = steps[0].candidate if steps else None

@@ -145,7 +145,8 @@ def report_dict(d: Diagnosis) -> dict[str, Any]:
         "error_measure": "rms over all points and channels of |model - data| / |data|",
         "noise": [
             {"dataset": d.campaign.labels[c.recording], "channel": c.channel,
-             "magnitude_rel": _num(n.magnitude_rel), "phase_deg": _num(n.phase_deg)}
+             "magnitude_rel": _num(n.magnitude_rel), "phase_deg": _num(n.phase_deg),
+             "floor_rel": _num(n.floor_rel)}
             for c, n in zip(d.campaign.channels, d.campaign.noise, strict=True)
         ],
         "seed": d.seed,

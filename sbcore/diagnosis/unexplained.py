@@ -73,10 +73,10 @@ class ChannelResidual:
     data, model : ndarray (n,) complex
         Measured and modelled response (any common normalisation, e.g. per unit base
         acceleration).
-    sigma_magnitude : float
-        Noise standard deviation of ``ln |data|``.
-    sigma_phase_rad : float
-        Noise standard deviation of the phase [rad].
+    sigma_magnitude : float or ndarray (n,)
+        Noise standard deviation of ``ln |data|`` (per step with an additive noise floor).
+    sigma_phase_rad : float or ndarray (n,)
+        Noise standard deviation of the phase [rad], likewise.
     """
 
     dataset: str
@@ -84,8 +84,8 @@ class ChannelResidual:
     frequency_hz: np.ndarray
     data: np.ndarray
     model: np.ndarray
-    sigma_magnitude: float
-    sigma_phase_rad: float
+    sigma_magnitude: float | np.ndarray
+    sigma_phase_rad: float | np.ndarray
 
     def log_ratio(self) -> np.ndarray:
         """``ln(data / model)``: real part the relative magnitude excess of the data,
@@ -263,7 +263,8 @@ def _delay_ms(ch: ChannelResidual, mask: np.ndarray) -> float | None:
     w = 2 * np.pi * f
     tau = -float(np.dot(w, ph) / np.dot(w, w))
     resid = ph + tau * w
-    if abs(tau) * w.max() < 3 * ch.sigma_phase_rad:
+    noise = float(np.median(np.broadcast_to(ch.sigma_phase_rad, mask.shape)[mask]))
+    if abs(tau) * w.max() < 3 * noise:
         return None
     if np.sqrt(np.mean(resid**2)) > 0.3 * abs(tau) * w.max():
         return None

@@ -191,10 +191,12 @@ class ChannelData:
         (m,) their frequencies [Hz].
     data : numpy.ndarray
         (m,) complex transmissibility (sensors) or force per base acceleration [N s^2/m].
-    sigma_magnitude : float
-        Weight of the log-magnitude residuals (standard deviation, relative).
-    sigma_phase_rad : float
-        Weight of the phase residuals [rad].
+    sigma_magnitude : float or numpy.ndarray
+        Weight of the log-magnitude residuals (standard deviation, relative); one per
+        step (m,) where the noise varies over the steps (an additive noise floor,
+        :class:`sbcore.quality.ChannelNoise`).
+    sigma_phase_rad : float or numpy.ndarray
+        Weight of the phase residuals [rad], likewise.
     band : numpy.ndarray
         (m,) bool, the paper objective's band around the measured resonance.
     """
@@ -204,8 +206,8 @@ class ChannelData:
     rows: np.ndarray
     frequency_hz: np.ndarray
     data: np.ndarray
-    sigma_magnitude: float
-    sigma_phase_rad: float
+    sigma_magnitude: float | np.ndarray
+    sigma_phase_rad: float | np.ndarray
     band: np.ndarray = field(repr=False)
 
     @property
@@ -215,9 +217,13 @@ class ChannelData:
     def restricted(self, mask: np.ndarray) -> ChannelData:
         """This channel at the steps where ``mask`` (m,) holds."""
         m = np.asarray(mask, dtype=bool)
+
+        def per_step(s: float | np.ndarray) -> float | np.ndarray:
+            return s[m] if isinstance(s, np.ndarray) else s
+
         return ChannelData(self.recording, self.channel, self.rows[m], self.frequency_hz[m],
-                           self.data[m], self.sigma_magnitude, self.sigma_phase_rad,
-                           self.band[m])
+                           self.data[m], per_step(self.sigma_magnitude),
+                           per_step(self.sigma_phase_rad), self.band[m])
 
 
 def recording_labels(recordings: Sequence[SteppedSine]) -> tuple[str, ...]:
