@@ -17,6 +17,8 @@ from __future__ import annotations
 import json
 import math
 import time
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 import pyqtgraph as pg
@@ -41,6 +43,7 @@ from PySide6.QtWidgets import (
 from superqt.utils import GeneratorWorker
 
 from sbcore.errors import InputError
+from sbcore.fitting.problem import FORCE
 
 from ..components.curves import frequency_grid, model_curves
 from ..components.eta import progress_text
@@ -62,6 +65,24 @@ __all__ = ["DiagnosisPanel"]
 #: shading of a region the final model still misses
 UNEXPLAINED_BRUSH = (255, 152, 0, 60)
 WINNER_BRUSH = QColor("#c8e6c9")
+
+
+def _measured(recording: Any, channel: str) -> np.ndarray | None:
+    """A recording's transmissibility of sensor ``channel``, or its clamp force per base
+    acceleration for ``"force"``; None when the recording lacks the channel."""
+    if channel == FORCE:
+        return None if recording.force is None else recording.force_per_base_acceleration()
+    if channel in recording.channel_names:
+        return np.asarray(recording.transmissibility(channel))
+    return None
+
+
+def _modelled(curves: Any, channel: str) -> np.ndarray:
+    """A model's curve of ``channel`` (sensor transmissibility or force per base
+    acceleration)."""
+    if channel == FORCE:
+        return np.asarray(curves.force_per_base_acc)
+    return np.asarray(curves.transmissibility[channel])
 
 
 def _value(v: object, se: float | None = None) -> str:
@@ -326,46 +347,43 @@ class DiagnosisPanel(QWidget):
         grid = frequency_grid(before, [r.frequency_range_hz for r in project.recordings])
         b = model_curves(before, grid)
         a = None if after is None or per_recording else model_curves(after, grid)
-        for col, name in enumerate(before.sensor_names):
+        has_force = any(e.recording.force is not None for e in project.recordings)
+        channels = list(before.sensor_names) + ([FORCE] if has_force else [])
+        for col, name in enumerate(channels):
             plot = self.before_after.addPlot(row=col, col=0, axisItems=frequency_axes())
-            style_plot(plot, f"{name}: |T| = |a_{name} / a_reference|, before / after")
+            if name == FORCE:
+                style_plot(plot, "clamp force: |F / a_reference| [kg], before / after")
+                plot.setLabel("left", "|F / a|", color=TEXT_COLOR)
+            else:
+                style_plot(plot, f"{name}: |T| = |a_{name} / a_reference|, before / after")
+                plot.setLabel("left", "|T|", color=TEXT_COLOR)
             plot.setLogMode(x=True, y=True)
             plot.showGrid(x=True, y=True, alpha=0.25)
             plot.setLabel("bottom", "frequency", units="Hz", color=TEXT_COLOR)
-            plot.setLabel("left", "|T|", color=TEXT_COLOR)
             self.plots[name] = plot
-            for u in () if view is None else view.unexplained:
-                if u.channel != name or not (u.f_low_hz > 0 and u.f_high_hz > 0):
-                    continue
-                region = pg.LinearRegionItem(
-                    values=(math.log10(u.f_low_hz), math.log10(max(u.f_high_hz,
-                                                                   1.0001 * u.f_low_hz))),
-                    movable=False, brush=UNEXPLAINED_BRUSH, pen=pg.mkPen(None))
-                region.setToolTip(u.description)
-                region.setZValue(-10)
-                plot.addItem(region)
-                self.unexplained_items.append((name, region))
+            self._shade_unexplained(plot, name, () if view is None else view.unexplained)
             for k, e in enumerate(project.recordings):
-                if name in e.recording.channel_names:
+                measured = _measured(e.recording, name)
+                if measured is not None:
                     self.visibility.own(k, plot.plot(
-                        e.recording.frequency_hz, np.abs(e.recording.transmissibility(name)),
+                        e.recording.frequency_hz, np.abs(measured),
                         pen=None, symbol="o", symbolSize=4, symbolPen=None,
                         symbolBrush=recording_color(k), name=labels[k]))
-            plot.plot(grid, np.abs(b.transmissibility[name]), pen=pg.mkPen("k", width=2),
+            plot.plot(grid, np.abs(_modelled(b, name)), pen=pg.mkPen("k", width=2),
                       name="before (current model)")
             if per_recording:
                 label: str | None = "after, at each recording's level"
                 for k, e in enumerate(project.recordings):
-                    if name in e.recording.channel_names:
+                    if _measured(e.recording, name) is not None:
                         item = plot.plot([], [], pen=nonlinear_pen(k), name=label)
                         self.after_curves[(name, k)] = self.visibility.own(k, item)
                         self._after_items.add(id(item))
                         label = None  # one legend entry
-            elif a is not None and name in a.transmissibility:
+            elif a is not None and (name == FORCE or name in a.transmissibility):
                 # a nonlinear best model without recordings to solve it at: its linear part
                 label = "after: linear part (no recording)" \
                     if after.nonlinear else "after (with found physics)"
-                plot.plot(grid, np.abs(a.transmissibility[name]),
+                plot.plot(grid, np.abs(_modelled(a, name)),
                           pen=pg.mkPen("#2e7d32", width=2), name=label)
         if self.plots:  # one legend, right of the plots (it hides no data), as on Plots
             legend = side_legend(self.before_after, next(iter(self.plots.values())), 1)
@@ -381,6 +399,22 @@ class DiagnosisPanel(QWidget):
         self._apply_after()  # results already there (same model and recordings)
         self._show_after_state()
 
+    def _shade_unexplained(self, plot: pg.PlotItem, channel: str,
+                           regions: Sequence[Any]) -> None:
+        """Shade on ``plot`` (the plot of ``channel``) the unexplained regions of that
+        channel, each with its words as tooltip."""
+        for u in regions:
+            if u.channel != channel or not (u.f_low_hz > 0 and u.f_high_hz > 0):
+                continue
+            region = pg.LinearRegionItem(
+                values=(math.log10(u.f_low_hz), math.log10(max(u.f_high_hz,
+                                                               1.0001 * u.f_low_hz))),
+                movable=False, brush=UNEXPLAINED_BRUSH, pen=pg.mkPen(None))
+            region.setToolTip(u.description)
+            region.setZValue(-10)
+            plot.addItem(region, ignoreBounds=True)  # it does not stretch the axes
+            self.unexplained_items.append((channel, region))
+
     def _curve_name(self, item: pg.PlotDataItem) -> str:
         """The name the cursor reads ``item`` out by: a recording, "before", "after"."""
         k = self.visibility.recording_of(item)
@@ -394,7 +428,10 @@ class DiagnosisPanel(QWidget):
         """Fill the per-recording "after" curves with the predictions that have arrived."""
         for k, r in self.after_runner.results.items():
             c = r.curves
-            for name, t in c.transmissibility.items():
+            series = dict(c.transmissibility)
+            if c.force_per_base_acc is not None:
+                series[FORCE] = c.force_per_base_acc
+            for name, t in series.items():
                 item = self.after_curves.get((name, k))
                 if item is not None:
                     item.setData(c.frequency_hz, np.abs(t), connect="finite")  # gaps: NaN

@@ -57,7 +57,10 @@ def test_cursor_snaps_reads_out_and_differences(window, qtbot) -> None:
     _, x, y = _points(panel, "acc2", label)
     _, _, y_other = _points(panel, "acc2", other)
     i = int(np.argmax(np.abs(y - y_other)))  # where the two recordings' points lie apart
-    j = (i + 10) % len(x)
+    # a second point apart from the other recording's too (the plots share the page's
+    # height with the force plot: neighbouring points of two recordings may overlap)
+    far = np.abs(np.arange(len(x)) - i) >= 10
+    j = int(np.flatnonzero(far)[np.argmax(np.abs(y - y_other)[far])])
     vp = panel.before_after.viewport()
     target = _screen(panel, "acc2", x[i], y[i]) + QPoint(2, 1)  # near the point: snaps
     QTest.mouseMove(vp, target)
