@@ -55,12 +55,14 @@ check and not used to tune them (``docs/diagnosis.md``).
 from __future__ import annotations
 
 import threading
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Collection, Sequence
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ..fitting.solve import MIN_POINTS_PER_PARAMETER
+from ..fitting.spec import is_nonlinear_name
+from ..parameters import with_parameters
 from .campaign import Campaign
 from .effects.base import Hypothesis, baseline_parameters
 from .fits import FittedModel, chi2, refit
@@ -327,9 +329,42 @@ def folds(campaign: Campaign) -> tuple[str, list[list[np.ndarray]]]:
     return "held-out frequency bands", out
 
 
+def held_at_fitted(model: FittedModel, names: Collection[str]) -> FittedModel:
+    """``model`` with its shared coordinates named ``names`` no longer searched: held at
+    their fitted values (linear ones set in the model, nonlinear ones fixed), so that a
+    refit moves only the others."""
+    layout = model.problem.layout
+    assert model.result.z is not None
+    x = layout.to_physical(model.result.z)
+    keep = [i for i, c in enumerate(layout.coordinates)
+            if c.name not in names or c.recording is not None]
+    if len(keep) == len(layout.coordinates):
+        return model
+    held = {c.name: float(x[i]) for i, c in enumerate(layout.coordinates) if i not in keep}
+    linear = {n: v for n, v in held.items() if not is_nonlinear_name(layout.damper, n)}
+    nonlinear = dict(layout.nonlinear_fixed)
+    nonlinear.update({n: v for n, v in held.items() if n not in linear})
+    new_layout = replace(layout, damper=with_parameters(layout.damper, linear),
+                         coordinates=tuple(layout.coordinates[i] for i in keep),
+                         nonlinear_fixed=tuple(nonlinear.items()))
+    result = replace(model.result, z=np.asarray(model.result.z)[keep])
+    return FittedModel(result, replace(model.problem, layout=new_layout), model.rss, model.n,
+                       model.p - len(held))
+
+
 def generalisation(campaign: Campaign, baseline: FittedModel, candidate: FittedModel,
-                   cancel: threading.Event) -> Generalisation:
-    """Both models refitted without each fold, predicting it (:func:`folds`)."""
+                   cancel: threading.Event, *, held: Collection[str] = ()) -> Generalisation:
+    """Both models refitted without each fold, predicting it (:func:`folds`).
+
+    ``held``: parameters of the effects adopted at earlier steps, held at their values
+    fitted to all the data in both refits (:func:`held_at_fitted`).  The check asks
+    whether the *new* effect predicts held-out data; a fold may lack the only recordings
+    that identify an earlier effect (the force recording that shows an added arm), and
+    refits that let those parameters wander off would judge the wandering, not the new
+    effect.
+    """
+    if held:
+        baseline, candidate = held_at_fitted(baseline, held), held_at_fitted(candidate, held)
     scheme, fs = folds(campaign)
     tb = tc = 0.0
     better = 0

@@ -366,7 +366,9 @@ class Diagnoser:
             yield DiagnosisProgress("holdout", 0.15 + 0.8 * (number - 0.1) / MAX_STEPS,
                                     f"step {number}: checking that {c.hypothesis.label} "
                                     f"predicts held-out data")
-            g = generalisation(campaign, current, c.fit, self._cancel)
+            # the earlier effects' own parameters held in the folds (decide.generalisation)
+            held = {p.name for p in kept} - {p.name for p in baseline_parameters(self.damper)}
+            g = generalisation(campaign, current, c.fit, self._cancel, held=held)
             cands[order[0]] = CandidateResult(c.hypothesis, c.fit, c.delta_bic, c.error,
                                               c.region_gain, g)
         return cands, loc, decide(current, cands)
