@@ -47,9 +47,11 @@ from ..hbm.damper import (
     CubicStiffness,
     FrictionDamping,
     Nonlinearity,
+    NonlinearResponse,
     StrandFriction,
-    nonlinear_frequency_response,
+    nonlinear_frequency_responses,
 )
+from ..hbm.population import SweepCancelled
 from ..model import Damper
 from .spec import NONLINEAR_KEYS, FitParameter, ParameterLayout, is_nonlinear_name
 
@@ -173,8 +175,7 @@ def harmonic_balance_channels(
         (P,) non-converged steps of each member.
     """
     X = np.atleast_2d(np.asarray(X, dtype=float))
-    bad = np.zeros(X.shape[0], dtype=int)
-    out = []
+    jobs = []
     shared: list[Damper] | None = None
     for r, rec in enumerate(recordings):
         if shared is None or layout.has_per_recording:
@@ -188,13 +189,13 @@ def harmonic_balance_channels(
         rr = rows[r] if r < len(rows) else None
         if rr is None:
             rr = np.zeros(0, dtype=int)  # no channel uses a step of this recording
-        ch, nonconverged, _ = population_nonlinear_response(
-            pop, els, rec, rr, harmonics=settings.harmonics, tol=settings.tol,
-            max_iter=settings.max_iter, samples=settings.samples, cancel=cancel,
-            workers=settings.workers)
+        jobs.append((pop, els, rec, rr))
+    solved = _population_responses(jobs, (settings.harmonics, settings.tol, settings.max_iter,
+                                          settings.samples), cancel, settings.workers)
+    bad = np.zeros(X.shape[0], dtype=int)
+    for _, nonconverged, _ in solved:
         bad += nonconverged
-        out.append(ch)
-    return out, bad
+    return [ch for ch, _, _ in solved], bad
 
 
 def _dampers(layout: ParameterLayout, X: np.ndarray, recording: int) -> list[Damper]:
@@ -259,66 +260,104 @@ def population_nonlinear_response(
     sweeps : int
         Nonlinear sweeps solved.
     """
+    return _population_responses([(dampers, elements, rec, rows)],
+                                 (harmonics, tol, max_iter, samples), cancel, workers)[0]
+
+
+_Settings = tuple[int, float, int, "int | None"]
+_Task = tuple[Damper, tuple[Nonlinearity, ...]]
+
+
+def _population_responses(
+    jobs: Sequence[tuple[Sequence[Damper], Sequence[tuple[Nonlinearity, ...]], SteppedSine,
+                         np.ndarray | None]],
+    settings: _Settings, cancel: Callable[[], bool] | None, workers: int | None,
+) -> list[tuple[dict[str, np.ndarray], np.ndarray, int]]:
+    """:func:`population_nonlinear_response` of several (dampers, elements, recording, rows)
+    jobs, their sweeps solved together (all recordings' sweeps in one round of workers)."""
     from ..response import population_response
 
-    n = rec.frequency_hz.size
-    P = len(dampers)
-    names = list(dampers[0].sensor_names) + [FORCE]
-    ch = {k: np.full((P, n), np.nan, dtype=complex) for k in names}
-    bad = np.zeros(P, dtype=int)
-    idx = np.arange(n) if rows is None else np.asarray(rows, dtype=int)
-    if idx.size == 0:
-        return ch, bad, 0
-    f = np.asarray(rec.frequency_hz, dtype=float)[idx]
-    a0 = np.asarray(rec.base_acc_amp_m_s2, dtype=float)[idx]
-    linear = [p for p in range(P) if not elements[p] and not dampers[p].nonlinear]
-    solved_linearly = set(linear)
-    if linear:
-        resp = population_response([dampers[p] for p in linear], f)
-        for j, p in enumerate(linear):
-            for k, v in resp.acceleration.items():
-                ch[k][p, idx] = v[j]
-            ch[FORCE][p, idx] = resp.force[j]
-    keys: dict[tuple[int, tuple[Nonlinearity, ...]], int] = {}
-    tasks: list[tuple[Damper, tuple[Nonlinearity, ...]]] = []
-    member_task = np.full(P, -1)
-    for p in range(P):
-        if p in solved_linearly:
+    out = []
+    sweeps: list[tuple[list[_Task], np.ndarray, np.ndarray]] = []
+    assign = []
+    for dampers, elements, rec, rows in jobs:
+        n = rec.frequency_hz.size
+        P = len(dampers)
+        names = list(dampers[0].sensor_names) + [FORCE]
+        ch = {k: np.full((P, n), np.nan, dtype=complex) for k in names}
+        bad = np.zeros(P, dtype=int)
+        idx = np.arange(n) if rows is None else np.asarray(rows, dtype=int)
+        out.append((ch, bad, 0))
+        assign.append((idx, names, np.full(P, -1)))
+        if idx.size == 0:
+            sweeps.append(([], np.zeros(0), np.zeros(0)))
             continue
-        key = (id(dampers[p]), tuple(elements[p]))
-        if key not in keys:
-            keys[key] = len(tasks)
-            tasks.append((dampers[p], tuple(elements[p])))
-        member_task[p] = keys[key]
-    settings = (harmonics, tol, max_iter, samples)
-    results = _solve_sweeps(tasks, f, a0, settings, cancel, workers)
-    for p in range(P):
-        if member_task[p] < 0:
-            continue
-        got, nbad = results[member_task[p]]
-        for k in names:
-            ch[k][p, idx] = got[k]
-        bad[p] += nbad
-    return ch, bad, len(tasks)
+        f = np.asarray(rec.frequency_hz, dtype=float)[idx]
+        a0 = np.asarray(rec.base_acc_amp_m_s2, dtype=float)[idx]
+        linear = [p for p in range(P) if not elements[p] and not dampers[p].nonlinear]
+        if linear:
+            resp = population_response([dampers[p] for p in linear], f)
+            for j, p in enumerate(linear):
+                for k, v in resp.acceleration.items():
+                    ch[k][p, idx] = v[j]
+                ch[FORCE][p, idx] = resp.force[j]
+        keys: dict[tuple[int, tuple[Nonlinearity, ...]], int] = {}
+        tasks: list[_Task] = []
+        member_task = assign[-1][2]
+        solved_linearly = set(linear)
+        for p in range(P):
+            if p in solved_linearly:
+                continue
+            key = (id(dampers[p]), tuple(elements[p]))
+            if key not in keys:
+                keys[key] = len(tasks)
+                tasks.append((dampers[p], tuple(elements[p])))
+            member_task[p] = keys[key]
+        sweeps.append((tasks, f, a0))
+    results = _solve_sweeps(sweeps, settings, cancel, workers)
+    final = []
+    for (ch, bad, _), (idx, names, member_task), res, (tasks, _, _) in zip(
+            out, assign, results, sweeps, strict=True):
+        for p in range(len(member_task)):
+            if member_task[p] < 0:
+                continue
+            got, nbad = res[member_task[p]]
+            for k in names:
+                ch[k][p, idx] = got[k]
+            bad[p] += nbad
+        final.append((ch, bad, len(tasks)))
+    return final
 
 
-def _sweep(damper: Damper, elements: tuple[Nonlinearity, ...], f: np.ndarray, a0: np.ndarray,
-           settings: tuple[int, float, int, int | None]) -> tuple[dict[str, np.ndarray], int]:
-    """One member's sweep (runs in this process or in a worker process)."""
-    harmonics, tol, max_iter, samples = settings
-    res = nonlinear_frequency_response(damper, f, a0, elements, harmonics=harmonics, tol=tol,
-                                       max_iter=max_iter, samples=samples)
+def _channels(res: NonlinearResponse) -> tuple[dict[str, np.ndarray], int]:
+    """Channels of one member's sweep (NaN where not converged) and its failed steps."""
     ok = np.asarray(res.converged, dtype=bool)
     got = {k: np.where(ok, v, np.nan) for k, v in res.acceleration.items()}
     got[FORCE] = np.where(ok, res.force, np.nan)
     return got, int(np.count_nonzero(~ok))
 
 
-def _sweeps(tasks: Sequence[tuple[Damper, tuple[Nonlinearity, ...]]], f: np.ndarray,
-            a0: np.ndarray, settings: tuple[int, float, int, int | None]
+def _sweeps(tasks: Sequence[_Task], f: np.ndarray, a0: np.ndarray, settings: _Settings,
+            cancel: Callable[[], bool] | None = None
             ) -> list[tuple[dict[str, np.ndarray], int]]:
-    """Several sweeps in one worker call."""
-    return [_sweep(d, els, f, a0, settings) for d, els in tasks]
+    """Several members' sweeps of one recording, solved side by side (in this process or in
+    a worker process) by :func:`sbcore.hbm.damper.nonlinear_frequency_responses`."""
+    if not tasks:
+        return []
+    harmonics, tol, max_iter, samples = settings
+    try:
+        res = nonlinear_frequency_responses([d for d, _ in tasks], f, a0, [e for _, e in tasks],
+                                            harmonics, samples=samples, tol=tol,
+                                            max_iter=max_iter, cancel=cancel)
+    except SweepCancelled:
+        raise EvaluationCancelled from None
+    return [_channels(r) for r in res]
+
+
+def _sweep_jobs(jobs: Sequence[tuple[Sequence[_Task], np.ndarray, np.ndarray]], settings: _Settings
+                ) -> list[list[tuple[dict[str, np.ndarray], int]]]:
+    """Several recordings' batches of sweeps in one worker call."""
+    return [_sweeps(t, f, a0, settings) for t, f, a0 in jobs]
 
 
 _POOL: tuple[int, ProcessPoolExecutor] | None = None
@@ -355,35 +394,39 @@ def _pool(workers: int) -> ProcessPoolExecutor:
     return _POOL[1]
 
 
-def _solve_sweeps(tasks: Sequence[tuple[Damper, tuple[Nonlinearity, ...]]], f: np.ndarray,
-                  a0: np.ndarray, settings: tuple[int, float, int, int | None],
-                  cancel: Callable[[], bool] | None, workers: int | None
-                  ) -> list[tuple[dict[str, np.ndarray], int]]:
-    """Every task's sweep, in parallel processes when there are several and workers > 1.
+def _solve_sweeps(sweeps: Sequence[tuple[Sequence[_Task], np.ndarray, np.ndarray]],
+                  settings: _Settings, cancel: Callable[[], bool] | None, workers: int | None
+                  ) -> list[list[tuple[dict[str, np.ndarray], int]]]:
+    """Every recording's member sweeps: in this process, or split over worker processes.
 
-    Cancel is cooperative: polled before each sweep when serial and every
-    :data:`CANCEL_POLL_S` while workers run; when true, the sweeps not yet started are
-    dropped and :class:`EvaluationCancelled` is raised (running ones finish unseen).
+    In this process the members of a recording are solved side by side and cancel is
+    polled before every frequency.  With workers > 1 each recording's members are split
+    into one share per worker (each share solved side by side in its worker, all
+    recordings' shares sent at once) and cancel is polled every :data:`CANCEL_POLL_S`; when
+    true, the shares not yet started are dropped and :class:`EvaluationCancelled` is raised
+    (running ones finish unseen).  Either way the results are identical.
     """
     global _POOL
     requested = default_workers() if workers is None else max(1, int(workers))
-    n_workers = min(requested, len(tasks))
+    biggest = max((len(t) for t, _, _ in sweeps), default=0)
+    n_workers = min(requested, biggest)
     if n_workers <= 1:
-        out = []
-        for d, els in tasks:
-            if cancel is not None and cancel():
-                raise EvaluationCancelled
-            out.append(_sweep(d, els, f, a0, settings))
-        return out
+        return [_sweeps(t, f, a0, settings, cancel) for t, f, a0 in sweeps]
     if cancel is not None and cancel():
         raise EvaluationCancelled
     pool = _pool(requested)  # keyed on the request: a smaller population reuses the pool
-    # a few sweeps per message (each ~0.05-0.5 s): less inter-process traffic, cancel still
-    # within about a second
-    n_chunks = min(len(tasks), 2 * n_workers)
-    chunks = [list(c) for c in np.array_split(np.arange(len(tasks)), n_chunks)]
+    # share w of every recording goes to one message: n_workers messages in all
+    shares: list[list[tuple[list[_Task], np.ndarray, np.ndarray]]] = [[] for _ in range(n_workers)]
+    where: list[list[tuple[int, int]]] = []
+    for t, f, a0 in sweeps:
+        parts = [list(c) for c in np.array_split(np.arange(len(t)), n_workers)]
+        where.append([])
+        for w, c in enumerate(parts):
+            if c:
+                where[-1].append((w, len(shares[w])))
+                shares[w].append(([t[i] for i in c], f, a0))
     try:
-        futures = [pool.submit(_sweeps, [tasks[i] for i in c], f, a0, settings) for c in chunks]
+        futures = [pool.submit(_sweep_jobs, share, settings) for share in shares]
         pending = set(futures)
         while pending:
             _, pending = wait(pending, timeout=CANCEL_POLL_S, return_when=FIRST_COMPLETED)
@@ -391,7 +434,8 @@ def _solve_sweeps(tasks: Sequence[tuple[Damper, tuple[Nonlinearity, ...]]], f: n
                 for fu in futures:
                     fu.cancel()
                 raise EvaluationCancelled
-        return [r for fu in futures for r in fu.result()]
+        results = [fu.result() for fu in futures]
     except BrokenProcessPool:
         _POOL = None  # a worker died: next time a fresh pool; this time serially
-        return _solve_sweeps(tasks, f, a0, settings, cancel, 1)
+        return _solve_sweeps(sweeps, settings, cancel, 1)
+    return [[r for w, k in where[s] for r in results[w][k]] for s in range(len(sweeps))]

@@ -27,7 +27,7 @@ harmonic per unit base acceleration, in the shape of
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -48,6 +48,7 @@ __all__ = [
     "NonlinearResponse",
     "damper_system",
     "nonlinear_frequency_response",
+    "nonlinear_frequency_responses",
     "cam_base_acceleration",
 ]
 
@@ -261,6 +262,80 @@ def nonlinear_frequency_response(
         q1[j] = to_complex(Q)[1] / acc[j]
         if coeffs is not None:
             coeffs[j] = Q
+    return _response(asm, f, q1, acc, conv, resid, int(harmonics), coeffs)
+
+
+def _response(asm: Assembly, f: np.ndarray, q1: np.ndarray, acc: np.ndarray, conv: np.ndarray,
+              resid: np.ndarray, harmonics: int, coeffs: np.ndarray | None) -> NonlinearResponse:
+    """The response of fundamental amplitudes ``q1`` (n, dofs) per unit base acceleration."""
+    w = 2 * np.pi * f
     accel = {name: 1.0 - w**2 * (q1 @ row) for name, row in asm.sensor_rows.items()}
     force = asm.clamp_force(q1, w)
-    return NonlinearResponse(f, accel, force, acc, conv, resid, int(harmonics), coeffs)
+    return NonlinearResponse(f, accel, force, acc, conv, resid, harmonics, coeffs)
+
+
+def nonlinear_frequency_responses(
+    dampers: Sequence[Damper],
+    freqs_hz: np.ndarray | Sequence[float],
+    base_acc_amp_m_s2: np.ndarray | Sequence[float] | float,
+    nonlinearities: Sequence[Sequence[Nonlinearity]],
+    harmonics: int = 1,
+    *,
+    samples: int | None = None,
+    tol: float = DEFAULT_TOLERANCE,
+    max_iter: int = 30,
+    cancel: Callable[[], bool] | None = None,
+) -> list[NonlinearResponse]:
+    """:func:`nonlinear_frequency_response` of many dampers over one sweep, solved together.
+
+    Member p is ``dampers[p]`` with ``nonlinearities[p]``.  Members whose harmonic-balance
+    problems have one structure (:func:`sbcore.hbm.population.structure_key`: same DOFs,
+    nonlinear DOFs, element kinds and counts -- a GA population of one model) are solved
+    side by side by :func:`sbcore.hbm.population.solve_sweeps`, which follows each member's
+    own Newton iteration and sweep rule: the results equal member-by-member calls of
+    :func:`nonlinear_frequency_response` to round-off, at a fraction of the time for a
+    population.  Members without any nonlinear element are solved one by one.
+
+    Parameters
+    ----------
+    dampers : sequence of Damper (P,)
+    freqs_hz, base_acc_amp_m_s2, harmonics, samples, tol, max_iter
+        As for :func:`nonlinear_frequency_response` (one sweep for all members).
+    nonlinearities : sequence (P,) of sequences of Nonlinearity
+    cancel : callable, optional
+        Polled before each frequency of the side-by-side sweeps (and before each
+        member solved alone); true raises :class:`sbcore.hbm.population.SweepCancelled`.
+
+    Returns
+    -------
+    list of NonlinearResponse (P,)
+    """
+    from .population import SweepCancelled, solve_sweeps, structure_key
+
+    if len(dampers) != len(nonlinearities):
+        raise ValueError("one sequence of nonlinearities per damper")
+    f = np.atleast_1d(np.asarray(freqs_hz, float))
+    acc = np.broadcast_to(np.asarray(base_acc_amp_m_s2, float), f.shape).astype(float)
+    if np.any(acc <= 0) or np.any(f <= 0):
+        raise ValueError("frequencies and base accelerations must be > 0")
+    w = 2 * np.pi * f
+    out: list[NonlinearResponse | None] = [None] * len(dampers)
+    groups: dict[tuple[object, ...], list[tuple[int, HarmonicProblem, Assembly]]] = {}
+    for p, (d, nls) in enumerate(zip(dampers, nonlinearities, strict=True)):
+        system, asm = damper_system(d, tuple(nls))
+        problem = HarmonicProblem(system, harmonics, samples)
+        if not problem.has_nonlinear:
+            if cancel is not None and cancel():
+                raise SweepCancelled
+            out[p] = nonlinear_frequency_response(d, f, acc, tuple(nls), harmonics,
+                                                  samples=samples, tol=tol, max_iter=max_iter)
+            continue
+        groups.setdefault(structure_key(problem), []).append((p, problem, asm))
+    for members in groups.values():
+        sol = solve_sweeps([m[1] for m in members], w, acc, tol=tol, max_iter=max_iter,
+                           cancel=cancel)
+        for i, (p, _, asm) in enumerate(members):
+            q1 = sol.fundamental[i] / acc[:, None]
+            out[p] = _response(asm, f, q1, acc, sol.converged[i], sol.residual[i],
+                               int(harmonics), None)
+    return [r for r in out if r is not None]
