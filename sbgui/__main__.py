@@ -2,4 +2,5 @@
 
 from .app import main
 
-raise SystemExit(main())
+if __name__ == "__main__":  # worker processes (forkserver) import this module again
+    raise SystemExit(main())

@@ -26,11 +26,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--tab", default="Plots",
                    help="tab shown in the screenshot (Model, Plots, Fit, Diagnosis, ...)")
     p.add_argument("--size", default="1400x860", help="window size WxH of the screenshot")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="processes that solve a harmonic-balance fit's population in parallel "
+                        "(default: one per core, at most 4; 1: in the application's process)")
     return p
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run sbgui; the exit code (2: a file given on the command line is damaged)."""
+    """Run sbgui; the exit code (2: a file given on the command line is damaged).
+
+    Harmonic-balance fits solve their populations in worker processes (one per core, at
+    most 4, unless ``--workers`` says otherwise); :func:`launch` alone (tests) keeps the
+    library's single process unless ``--workers`` is given.
+    """
+    from sbcore.fitting.nonlinear import set_population_workers
+
+    set_population_workers(None)
     window = launch(argv)
     if isinstance(window, int):
         return window
@@ -42,7 +53,14 @@ def main(argv: Sequence[str] | None = None) -> int:
 def launch(argv: Sequence[str] | None = None) -> object:
     """Everything of :func:`main` but the event loop: the shown main window, or the exit
     code of a non-interactive run (``--screenshot``).  Tests drive the window it returns."""
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.workers is not None:
+        if args.workers < 1:
+            parser.error(f"--workers must be at least 1, got {args.workers}")
+        from sbcore.fitting.nonlinear import set_population_workers
+
+        set_population_workers(args.workers)
     if args.screenshot:
         os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
 

@@ -37,11 +37,23 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="GA generations of each fit (default 15)")
     p.add_argument("--linear-only", action="store_true",
                    help="do not try the harmonic-balance effects (friction, cubic stiffness)")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="processes that solve a harmonic-balance population in parallel "
+                        "(default: one per core, at most 4; 1: in this process); the result "
+                        "does not depend on it")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run the command with its populations solved by ``--workers`` processes."""
+    from ..fitting.nonlinear import using_population_workers
+
+    with using_population_workers(getattr(args, "workers", None)):
+        return _run(args)
+
+
+def _run(args: argparse.Namespace) -> int:
     """Load, diagnose, write; print the verdict and the explanation."""
     from dataclasses import replace
 
@@ -66,7 +78,8 @@ def run(args: argparse.Namespace) -> int:
     from ._checks import check_counts, check_outputs
 
     check_counts(population=getattr(args, "population", None),
-                 generations=getattr(args, "generations", None))
+                 generations=getattr(args, "generations", None),
+                 workers=getattr(args, "workers", None))
     check_outputs({"--report": args.report, "--curves": args.curves})
     damper = load_damper(args.model)
     recordings = [load_recording(Path(f), damper) for f in args.data]

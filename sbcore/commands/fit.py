@@ -67,6 +67,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         "--table writes Table 1 and with --curves the Fig. 7 curves")
     p.add_argument("--curves", metavar="CURVES.csv",
                    help="with --per-eccentricity: parameters against base displacement")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="processes that solve a harmonic-balance population in parallel "
+                        "(default: one per core, at most 4; 1: in this process); the result "
+                        "does not depend on it")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     p.set_defaults(run=run)
 
@@ -109,6 +113,14 @@ def _noise(text: str | None) -> object:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run the command with its populations solved by ``--workers`` processes."""
+    from ..fitting.nonlinear import using_population_workers
+
+    with using_population_workers(getattr(args, "workers", None)):
+        return _run(args)
+
+
+def _run(args: argparse.Namespace) -> int:
     from ..fitting import FitOptions, FitParameter, FitProgress, Fitter, parse_free_option
     from ..fitting.workflow import paper_table, result_table, write_curves_csv
     from ..modelfile import load_damper
@@ -116,7 +128,8 @@ def run(args: argparse.Namespace) -> int:
     from ._checks import check_bounds, check_counts, check_outputs, check_values
 
     check_outputs({"--out": args.out, "--table": args.table, "--curves": args.curves})
-    check_counts(population=args.population, generations=args.generations)
+    check_counts(population=args.population, generations=args.generations,
+                 workers=args.workers)
     damper = load_damper(args.model)
     recordings = [load_recording(Path(f), damper) for f in args.data]
     free = [parse_free_option(t) for t in args.free] or None

@@ -35,9 +35,10 @@ from __future__ import annotations
 
 import multiprocessing
 import os
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
+from contextlib import contextmanager
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -66,6 +67,10 @@ __all__ = [
     "nonlinear_elements",
     "population_nonlinear_response",
     "default_workers",
+    "population_workers",
+    "set_population_workers",
+    "using_population_workers",
+    "MAX_DEFAULT_WORKERS",
 ]
 
 FORCE = "force"
@@ -246,9 +251,10 @@ def population_nonlinear_response(
         true raises :class:`EvaluationCancelled`.
     workers : int or None
         Processes for the members' sweeps: 1 (default) = in this process, ``None`` =
-        :func:`default_workers` (a calling script needs an ``if __name__ == "__main__":``
-        guard: workers start by ``forkserver``).  Members' sweeps are independent, so the population is solved in parallel
-        (results identical to the serial evaluation).
+        :func:`population_workers` (a calling script with more than 1 needs an
+        ``if __name__ == "__main__":`` guard: workers start by ``forkserver``).  Whole
+        recordings go to the workers (members split only for fewer recordings than
+        workers); the results are identical to the evaluation in this process.
 
     Returns
     -------
@@ -366,14 +372,58 @@ _POOL: tuple[int, ProcessPoolExecutor] | None = None
 CANCEL_POLL_S = 0.05
 
 
-def default_workers() -> int:
-    """Worker processes for a population: the CPUs this process may use (1 inside a worker)."""
+#: The command line's and the GUI's default worker count is the usable CPUs, at most this
+#: many (a fit has a handful of recordings, each solved by one worker at a time).
+MAX_DEFAULT_WORKERS = 4
+
+_PROCESS_WORKERS = 1
+
+
+def default_workers(cap: int | None = None) -> int:
+    """The CPUs this process may use (at most ``cap``; 1 inside a worker process)."""
     if multiprocessing.parent_process() is not None:
         return 1  # already a worker (batch jobs, a pool): never nest pools
     try:
-        return max(1, len(os.sched_getaffinity(0)))
+        n = max(1, len(os.sched_getaffinity(0)))
     except AttributeError:  # not on Linux
-        return max(1, os.cpu_count() or 1)
+        n = max(1, os.cpu_count() or 1)
+    return n if cap is None else max(1, min(n, int(cap)))
+
+
+def set_population_workers(workers: int | None) -> None:
+    """Set this process's worker count for populations whose :class:`HarmonicBalance`
+    leaves it open (``workers=None``, the default); ``None``: :func:`default_workers`
+    capped at :data:`MAX_DEFAULT_WORKERS`.
+
+    The library's own setting is 1 (solved in the calling process), so a script without an
+    ``if __name__ == "__main__":`` guard stays safe (worker processes start by
+    ``forkserver``, which re-imports the main script).  ``sbcore fit`` / ``sbcore diagnose``
+    (``--workers``) and the GUI (``sbgui --workers``) set it at start-up.
+    """
+    global _PROCESS_WORKERS
+    _PROCESS_WORKERS = default_workers(MAX_DEFAULT_WORKERS) if workers is None else \
+        max(1, int(workers))
+
+
+@contextmanager
+def using_population_workers(workers: int | None) -> Iterator[None]:
+    """:func:`set_population_workers` for the duration of a ``with`` block (a command run
+    in a longer-lived process, e.g. ``sbcore.cli.main`` called by a test or a script)."""
+    global _PROCESS_WORKERS
+    before = _PROCESS_WORKERS
+    set_population_workers(workers)
+    try:
+        yield
+    finally:
+        _PROCESS_WORKERS = before
+
+
+def population_workers() -> int:
+    """This process's worker count for populations (:func:`set_population_workers`; 1 in a
+    worker process)."""
+    if multiprocessing.parent_process() is not None:
+        return 1
+    return _PROCESS_WORKERS
 
 
 def _pool(workers: int) -> ProcessPoolExecutor:
@@ -407,7 +457,7 @@ def _solve_sweeps(sweeps: Sequence[tuple[Sequence[_Task], np.ndarray, np.ndarray
     (running ones finish unseen).  Either way the results are identical.
     """
     global _POOL
-    requested = default_workers() if workers is None else max(1, int(workers))
+    requested = population_workers() if workers is None else max(1, int(workers))
     biggest = max((len(t) for t, _, _ in sweeps), default=0)
     n_workers = min(requested, biggest)
     if n_workers <= 1:
@@ -415,16 +465,27 @@ def _solve_sweeps(sweeps: Sequence[tuple[Sequence[_Task], np.ndarray, np.ndarray
     if cancel is not None and cancel():
         raise EvaluationCancelled
     pool = _pool(requested)  # keyed on the request: a smaller population reuses the pool
-    # share w of every recording goes to one message: n_workers messages in all
+    # one message per worker.  A recording's members are solved side by side, so its time
+    # is set by its slowest member's iterations rather than by the number of members:
+    # whole recordings are dealt to the workers (longest first, to the least loaded), and
+    # only when there are fewer recordings than workers are the members split.
     shares: list[list[tuple[list[_Task], np.ndarray, np.ndarray]]] = [[] for _ in range(n_workers)]
-    where: list[list[tuple[int, int]]] = []
-    for t, f, a0 in sweeps:
-        parts = [list(c) for c in np.array_split(np.arange(len(t)), n_workers)]
-        where.append([])
-        for w, c in enumerate(parts):
-            if c:
-                where[-1].append((w, len(shares[w])))
-                shares[w].append(([t[i] for i in c], f, a0))
+    where: list[list[tuple[int, int]]] = [[] for _ in sweeps]
+    used = [s for s in range(len(sweeps)) if sweeps[s][0]]
+    if len(used) >= n_workers:
+        load = [0] * n_workers
+        for s in sorted(used, key=lambda s: -len(sweeps[s][1]) * len(sweeps[s][0]) ** 0.5):
+            w = load.index(min(load))
+            load[w] += len(sweeps[s][1])
+            where[s].append((w, len(shares[w])))
+            shares[w].append((list(sweeps[s][0]), sweeps[s][1], sweeps[s][2]))
+    else:
+        for s in used:
+            t, f, a0 = sweeps[s]
+            for w, c in enumerate(np.array_split(np.arange(len(t)), n_workers)):
+                if c.size:
+                    where[s].append((w, len(shares[w])))
+                    shares[w].append(([t[i] for i in c], f, a0))
     try:
         futures = [pool.submit(_sweep_jobs, share, settings) for share in shares]
         pending = set(futures)

@@ -154,11 +154,12 @@ class HarmonicBalance:
         ``<arm>.strand_slip_curvature_per_m`` (one slider at the threshold by default;
         several spread the softening over a range of amplitudes).
     workers : int or None
-        Processes that solve a population's members in parallel; 1 (default) solves them
-        in this process, None uses :func:`sbcore.fitting.nonlinear.default_workers` (the
-        usable CPUs, 1 inside a worker process).  Worker processes start by ``forkserver``,
-        which re-imports the calling script: a script must guard its top level with
-        ``if __name__ == "__main__":`` (the CLI and the GUI do).
+        Processes that solve a population's sweeps in parallel; None (default) uses this
+        process's setting (:func:`sbcore.fitting.nonlinear.set_population_workers`: 1 in
+        the library, the usable CPUs up to 4 in ``sbcore fit`` / ``diagnose`` and the GUI);
+        1 solves them in this process.  Worker processes start by ``forkserver``, which
+        re-imports the calling script: a script asking for more than 1 must guard its top
+        level with ``if __name__ == "__main__":``.  The results do not depend on it.
     """
 
     harmonics: int = 1
@@ -166,7 +167,7 @@ class HarmonicBalance:
     max_iter: int = 30
     samples: int | None = None
     strand_spread: tuple[float, ...] = (1.0,)
-    workers: int | None = 1
+    workers: int | None = None
 
     def __post_init__(self) -> None:
         if int(self.harmonics) < 1:

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .aft import cubic_forces, jenkins_forces, tanh_friction_forces, to_complex
+from .aft import cubic_forces, jenkins_forces, tanh_friction_forces
 from .describing import describing_group_forces
 from .residual import HarmonicProblem
 
@@ -97,11 +97,82 @@ class _Stack:
             self.cB = np.stack([p._coulomb_projection for p in problems])
         self.coulomb = p0.coulomb is not None
         self.fex = np.stack([p._fex for p in problems])  # (P, nc n) at load factor 1
+        self.H = p0.H
+        self._linear_setup()
 
-    def operators(self, omega: float) -> tuple[np.ndarray, np.ndarray]:
-        """Every member's linear operator L (P, size, size) and load b (P, size) at omega."""
-        ops = [p.linear.operator(omega) for p in self.problems]
-        return np.stack([o[0] for o in ops]), np.stack([o[2] for o in ops])
+    def _linear_setup(self) -> None:
+        ps = self.problems
+        self.K = np.stack([p.system.K for p in ps])
+        self.M = np.stack([p.system.M for p in ps])
+        self.C = np.stack([p.system.C for p in ps])
+        self.force = np.stack([p.system.force for p in ps])  # (P, n) complex
+        self.condensed = bool(ps[0].linear.condensed)
+        self.dofs = np.asarray(ps[0].linear.dofs, int)
+        self.lin = np.asarray(ps[0].linear.lin, int) if self.condensed else np.zeros(0, int)
+
+    def operators(self, omega: float) -> tuple[np.ndarray, np.ndarray, np.ndarray | None,
+                                               np.ndarray | None]:
+        """Every member's linear operator L (P, size, size) and load b (P, size) at omega,
+        and for the condensed form the first harmonic's T = S_LL^-1 S_LN (P, nL, nv) and
+        g = S_LL^-1 F_L (P, nL) that recover the linear DOFs.
+
+        The same operations as the members' own :class:`~sbcore.hbm.linear.FullLinear` /
+        :class:`~sbcore.hbm.linear.CondensedLinear` (so the same numbers), on stacks.
+        """
+        H, ps = self.H, self.problems
+        k = np.arange(H + 1, dtype=float)
+        w = k * omega
+        S = (self.K[:, None] - (w * w)[None, :, None, None] * self.M[:, None]
+             + 1j * (w[None, :, None, None] * self.C[:, None]))  # (P, H+1, n, n)
+        for i, p in enumerate(ps):
+            D = p.system.D
+            if D is None:
+                continue
+            if callable(D):
+                for kk in range(1, H + 1):
+                    S[i, kk] += 1j * np.sign(w[kk]) * p.system.hysteretic(abs(w[kk]))
+            else:
+                S[i, 1:] += 1j * np.sign(w[1:])[:, None, None] * D
+        P, nc = len(ps), self.nc
+        if not self.condensed:
+            load = np.zeros((P, nc, self.force.shape[1]))
+            load[:, 1] = self.force.real
+            load[:, 2] = -self.force.imag
+            return _real_blocks_stack(S), load.reshape(P, -1), None, None
+        N, L = self.dofs, self.lin
+        F = np.zeros((P, H + 1, S.shape[-1]), dtype=complex)
+        F[:, 1] = self.force
+        Nr, Nc, Lr_, Lc = N[:, None], N[None, :], L[:, None], L[None, :]
+        SNN, SNL = S[:, :, Nr, Nc], S[:, :, Nr, Lc]
+        if len(L):
+            SLN, SLL = S[:, :, Lr_, Nc], S[:, :, Lr_, Lc]
+            rhs = np.concatenate([SLN, F[:, :, L, None]], axis=3)
+            sol = np.linalg.solve(SLL, rhs)
+            T, g = sol[..., :-1], sol[..., -1]
+            Z = SNN - SNL @ T
+            b = F[:, :, N] - np.einsum("pkij,pkj->pki", SNL, g)
+            T1, g1 = T[:, 1], g[:, 1]
+        else:
+            Z, b = SNN, F[:, :, N]
+            T1, g1 = np.zeros((P, 0, self.nv), complex), np.zeros((P, 0), complex)
+        load = np.zeros((P, nc, self.nv))
+        load[:, 1] = b[:, 1].real
+        load[:, 2] = -b[:, 1].imag
+        return _real_blocks_stack(Z), load.reshape(P, -1), T1, g1
+
+    def fundamental(self, X: np.ndarray, T1: np.ndarray | None, g1: np.ndarray | None,
+                    load_factor: float) -> np.ndarray:
+        """First-harmonic complex amplitudes (P, n) of all DOFs from the unknowns (P, size)."""
+        P = X.shape[0]
+        Xn = X.reshape(P, self.nc, self.nv)
+        qn = Xn[:, 1] - 1j * Xn[:, 2]
+        if not self.condensed:
+            return qn
+        out = np.zeros((P, self.force.shape[1]), dtype=complex)
+        out[:, self.dofs] = qn
+        if len(self.lin):
+            out[:, self.lin] = load_factor * g1 - np.einsum("pij,pj->pi", T1, qn)
+        return out
 
     def _forces(self, kind: str, a: np.ndarray, omega: float, p1: np.ndarray,
                 p2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -163,6 +234,27 @@ class _Stack:
         J += np.einsum("kmi,kmhs->khis", W, G).reshape(k, size, size)
 
 
+def _real_blocks_stack(Z: np.ndarray) -> np.ndarray:
+    """:func:`sbcore.hbm.linear._real_blocks` of a stack Z (P, H+1, m, m): (P, nc m, nc m)."""
+    P, H, m = Z.shape[0], Z.shape[1] - 1, Z.shape[2]
+    nc = 2 * H + 1
+    S = np.zeros((P, nc, m, nc, m))
+    S[:, 0, :, 0, :] = Z[:, 0].real
+    if H:
+        c = np.arange(1, 2 * H, 2)
+        A, B = Z[:, 1:].real, Z[:, 1:].imag
+        S[:, c, :, c, :] = A.transpose(1, 0, 2, 3)
+        S[:, c + 1, :, c + 1, :] = A.transpose(1, 0, 2, 3)
+        S[:, c, :, c + 1, :] = B.transpose(1, 0, 2, 3)
+        S[:, c + 1, :, c, :] = -B.transpose(1, 0, 2, 3)
+    return S.reshape(P, nc * m, nc * m)
+
+
+def _norms(R: np.ndarray) -> np.ndarray:
+    """Euclidean norms of the rows of R, each exactly as ``numpy.linalg.norm`` of the row."""
+    return np.sqrt((R[:, None, :] @ R[:, :, None])[:, 0, 0])
+
+
 def _newton_step(J: np.ndarray, R: np.ndarray) -> np.ndarray:
     """Newton steps -J^-1 R of a stack; a singular member by least squares (as newton())."""
     try:
@@ -185,10 +277,10 @@ def _newton(stack: _Stack, omega: float, X0: np.ndarray, idx: np.ndarray, L: np.
     Returns the solutions (k, size), converged flags (k,) and relative residuals (k,).
     """
     fex = stack.fex[idx] * load_factor
-    scale = np.maximum(np.sqrt(np.einsum("ki,ki->k", fex, fex)), 1e-300)
+    scale = np.maximum(_norms(fex), 1e-300)
     x = np.array(X0, dtype=float)
     R, J = stack.evaluate(x, idx, L, b, load_factor, omega)
-    r = np.sqrt(np.einsum("ki,ki->k", R, R)) / scale
+    r = _norms(R) / scale
     active = np.ones(len(idx), dtype=bool)
     for _ in range(max_iter):
         active &= ~(r <= tol)
@@ -202,7 +294,7 @@ def _newton(stack: _Stack, omega: float, X0: np.ndarray, idx: np.ndarray, L: np.
         for _ in range(8):  # backtracking on the residual norm
             xs = x[act[searching]] + step[searching, None] * dx[searching]
             Rs, Js = stack.evaluate(xs, idx[act[searching]], L, b, load_factor, omega)
-            rs = np.sqrt(np.einsum("ki,ki->k", Rs, Rs)) / scale[act[searching]]
+            rs = _norms(Rs) / scale[act[searching]]
             xn[searching], Rn[searching], Jn[searching], rn[searching] = xs, Rs, Js, rs
             stop = (rs < r[act[searching]]) | (step[searching] < 0.02)
             step[searching[~stop]] *= 0.5
@@ -251,7 +343,7 @@ def solve_sweeps(problems: Sequence[HarmonicProblem], omega: np.ndarray,
         w, lf = float(omega[j]), float(load_factors[j])
         for p in problems:
             p.load_factor = lf
-        L, b = stack.operators(w)
+        L, b, T1, g1 = stack.operators(w)
         if x is None:
             start = np.stack([p.linear_guess(w) for p in problems])
             xj, cj, rj = _newton(stack, w, start, every, L, b, lf, tol, max_iter)
@@ -265,6 +357,5 @@ def solve_sweeps(problems: Sequence[HarmonicProblem], omega: np.ndarray,
                 xj[bad[take]], cj[bad[take]], rj[bad[take]] = xa[take], ca[take], ra[take]
         x = xj
         xs[:, j], conv[:, j], resid[:, j] = xj, cj, rj
-        for i, p in enumerate(problems):  # the linear parts are still cached at w
-            q1[i, j] = to_complex(p.expand(xj[i], w))[1]
+        q1[:, j] = stack.fundamental(xj, T1, g1, lf)
     return SweepSolution(xs, conv, resid, q1)

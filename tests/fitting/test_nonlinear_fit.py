@@ -181,22 +181,23 @@ def test_cli_nonlinear(tmp_path):
     assert {K3, FS} <= set(d["parameters"]) and d["parameters"][K3] < 0
 
 
-def test_cancel_stops_within_one_sweep(monkeypatch):
-    """A cancel during a generation ends the fit before the next member's sweep."""
-    import sbcore.fitting.nonlinear as nl
+def test_cancel_stops_within_one_frequency(monkeypatch):
+    """A cancel during a generation ends the fit before the population's next frequency
+    (the members of a recording are solved side by side, frequency by frequency)."""
+    import sbcore.hbm.population as hp
     from sbcore.fitting import make_problem, solve
 
     recs = _campaign([CubicStiffness("large", -5e6)], eccentricities=(1.5,))
     problem = make_problem(_start(), recs, LIN + [FitParameter(K3, -3e7, 3e7)],
                            model="harmonic_balance")
-    sweeps = [0]
-    real = nl.nonlinear_frequency_response
+    sweeps = [0]  # frequencies at which the population was solved
+    real = hp._Stack.operators
 
     def counted(*args, **kwargs):
         sweeps[0] += 1
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(nl, "nonlinear_frequency_response", counted)
+    monkeypatch.setattr(hp._Stack, "operators", counted)
 
     class AfterThreeSweeps:
         def is_set(self) -> bool:
@@ -209,5 +210,5 @@ def test_cancel_stops_within_one_sweep(monkeypatch):
                 cancel=AfterThreeSweeps())  # type: ignore[arg-type]
     result = job.run()
     assert result.cancelled and result.generations == 0
-    assert sweeps[0] == 3  # no sweep after the cancel, no standard errors computed
+    assert sweeps[0] == 3  # no solve after the cancel, no standard errors computed
     assert all(np.isnan(v) for v in result.standard_errors.values())
