@@ -35,3 +35,51 @@ def test_cancel_raises_before_any_sweep(workers):
     dampers, members, rec = _population()
     with pytest.raises(EvaluationCancelled):
         population_nonlinear_response(dampers, members, rec, workers=workers, cancel=lambda: True)
+
+
+def test_recordings_dealt_to_workers_equal_the_evaluation_in_this_process():
+    """Three recordings over two workers (whole recordings per worker) and one recording
+    over two workers (members split) give what one process gives, bit for bit."""
+    from sbcore.fitting import FitParameter, HarmonicBalance, make_problem
+
+    recs = _campaign([FrictionDamping("large", 0.05)], eccentricities=(0.25, 0.75, 1.5),
+                     f_stop=9.0)
+    free = [FitParameter("large.bending_stiffness_Nm2"),
+            FitParameter("large.cubic_k3_N_per_m3", -2e7, 2e7),
+            FitParameter("large.friction_slip_force_N", 0.0, 0.3)]
+    X = None
+    for subset in (recs, recs[:1]):
+        one = make_problem(_start(), subset, free, model=HarmonicBalance(workers=1))
+        two = make_problem(_start(), subset, free, model=HarmonicBalance(workers=2))
+        if X is None:
+            X = one.layout.to_physical(np.random.default_rng(4).uniform(0, 1, (5, 3)))
+        a, b = one.evaluate(X), two.evaluate(X)
+        assert np.array_equal(a.nonconverged, b.nonconverged)
+        for ca, cb in zip(a.channels, b.channels, strict=True):
+            for k in ca:
+                assert np.array_equal(ca[k], cb[k], equal_nan=True)
+
+
+def test_cancel_while_workers_run_leaves_the_pool_usable():
+    dampers, members, rec = _population()
+    polls = []
+
+    def cancel() -> bool:
+        polls.append(1)
+        return len(polls) >= 2  # the first poll passes, the next one (workers busy) cancels
+
+    with pytest.raises(EvaluationCancelled):
+        population_nonlinear_response(dampers, members, rec, workers=2, cancel=cancel)
+    serial = population_nonlinear_response(dampers, members, rec, workers=1)[0]
+    again = population_nonlinear_response(dampers, members, rec, workers=2)[0]
+    for k in serial:
+        assert np.array_equal(serial[k], again[k], equal_nan=True)
+
+
+def test_library_default_is_this_process_and_commands_restore_it():
+    from sbcore.fitting.nonlinear import population_workers, using_population_workers
+
+    assert population_workers() == 1
+    with using_population_workers(3):
+        assert population_workers() == 3
+    assert population_workers() == 1
