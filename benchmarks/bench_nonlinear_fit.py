@@ -106,7 +106,7 @@ print(json.dumps({"times": times, "total": total, "parameters": r.parameters, "c
 
 
 def _load() -> str:
-    return "load %.2f %.2f %.2f" % os.getloadavg()
+    return "load " + " ".join(f"{v:.2f}" for v in os.getloadavg())
 
 
 def _before_tree(folder: Path) -> Path:
@@ -170,7 +170,7 @@ def main() -> None:
           f"{'fit [s]':>8s} {'ratio':>6s}  load before / after")
     for name, res in runs.items():
         g0, per = _per_generation(res)
-        la = "%.2f %.2f %.2f" % tuple(res["load"])
+        la = " ".join(f"{v:.2f}" for v in res["load"])
         print(f"{name:40s} {g0:9.2f} {per:11.2f} {base / per:5.2f}x {res['total']:8.1f} "
               f"{base_total / res['total']:5.2f}x  {res['load_before'][5:]} / {la}")
     print(f"(per gen: mean GA generation after the initial population; fit: the whole fit, GA + "
