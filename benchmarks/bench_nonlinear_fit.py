@@ -192,11 +192,19 @@ def main() -> None:
     print(f"\nreference, 1 worker and {args.workers} workers identical (bit for bit): {identical}")
     if not args.no_before:
         b = runs[base_key]["parameters"]
-        rel = {p: abs(ref["parameters"][p] - b.get(p, b.get(p.replace("_N_per_m3", "_N_m3"), 0.0)))
-               / max(abs(ref["parameters"][p]), 1e-300) for p in params}
-        print("before vs now, relative difference: "
-              + ", ".join(f"{p} {v:.2e}" for p, v in rel.items())
-              + " (different friction law, see the notes)")
+        words, worst = [], 0.0
+        for p in params:
+            x, y = ref["parameters"][p], b.get(p, b.get(p.replace("_N_per_m3", "_N_m3"), 0.0))
+            if max(abs(x), abs(y)) < 1e-9:  # a slip force at its bound 0 in both
+                words.append(f"{p} 0 in both (at its bound)")
+            else:
+                rel = abs(x - y) / max(abs(x), abs(y))
+                worst = max(worst, rel)
+                words.append(f"{p} {rel:.1e}")
+        cb, cn = runs[base_key]["cost"], ref["cost"]
+        print("before vs now, relative difference: " + ", ".join(words)
+              + f"; cost {abs(cb - cn) / abs(cn):.1e} (before: tanh friction law, now exact)")
+        print(f"before and now agree within 1e-4 relative: {worst < 1e-4}")
     if not identical:
         sys.exit(1)
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 import time
 from dataclasses import replace
 
+import pytest
 from PySide6.QtCore import Qt
 
 import sbcore
@@ -16,8 +17,15 @@ from sbgui.project import Project
 FRICTION = StrandFriction("large", 0.25, (0.08, 0.16, 0.32))
 
 
+@pytest.mark.parametrize("workers", [1, 2])
 def test_cancel_of_a_harmonic_balance_fit_within_a_second(make_window, small_model,
-                                                          short_campaign, qtbot) -> None:
+                                                          short_campaign, qtbot, monkeypatch,
+                                                          workers) -> None:
+    """In the GUI's process (1) and with the population solved by worker processes (2, as
+    ``sbgui`` runs on a 2-core machine)."""
+    import sbcore.fitting.nonlinear as nl
+
+    monkeypatch.setattr(nl, "_PROCESS_WORKERS", workers)
     start = sbcore.with_parameters(replace(small_model, nonlinear=(FRICTION,)),
                                    {"large.bending_stiffness_Nm2": 2.3})
     project = Project(start)
