@@ -15,7 +15,9 @@ Decision (:func:`decide`), in this order:
   and better in at least half of the folds.
 - :data:`REGION_GAIN`: it must remove this fraction of the baseline's excess chi-square
   in the regions the localisation flagged ...
-- :data:`EXCESS_GAIN`: ... and this fraction of the excess reduced chi-square overall.
+- :data:`EXCESS_GAIN`: ... and this fraction of the excess reduced chi-square overall
+  (at a later step of the ladder: of the engineer's model's, by every effect so far and
+  this one; :func:`decide`).
 
 Search of the candidates (:mod:`.ladder`):
 
@@ -60,6 +62,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..fitting.linearised import EquivalentLinear
 from ..fitting.solve import MIN_POINTS_PER_PARAMETER
 from ..fitting.spec import is_nonlinear_name
 from ..parameters import with_parameters
@@ -172,6 +175,10 @@ class CandidateResult:
         Fraction of the baseline's excess chi-square in the flagged regions removed.
     generalisation : Generalisation or None
         Held-out check (computed for the leading candidates only).
+    screening : bool
+        The fit is a screening fit (against the equivalent linearisation of a nonlinear
+        model so far, :mod:`sbcore.fitting.linearised`): it ranks the candidates but
+        never decides — only a candidate refitted by harmonic balance can be accepted.
     """
 
     hypothesis: Hypothesis
@@ -180,6 +187,7 @@ class CandidateResult:
     error: float
     region_gain: float
     generalisation: Generalisation | None = None
+    screening: bool = False
 
     @property
     def effect(self) -> str:
@@ -228,17 +236,35 @@ def ranking(candidates: Sequence[CandidateResult]) -> list[int]:
     return sorted(range(len(candidates)), key=lambda i: candidates[i].bic)
 
 
-def decide(baseline: FittedModel, candidates: Sequence[CandidateResult]) -> Decision:
-    """Apply the decision rules of the module docstring."""
+def decide(baseline: FittedModel, candidates: Sequence[CandidateResult], *,
+           reference: FittedModel | None = None) -> Decision:
+    """Apply the decision rules of the module docstring.
+
+    ``baseline`` is the model the candidates extend (the model so far, at a later step of
+    the ladder); ``reference`` (default: ``baseline``) the engineer's model, whose excess
+    reduced chi-square :data:`EXCESS_GAIN` is measured against.  At the first step they
+    are the same model: the first effect must explain half of the misfit beyond the noise
+    (the guard against a candidate that soaks up a little of a misfit of other origin).
+    At a later step the misfit left over includes the form error of the effects already
+    adopted (a catalogue law is an approximation of the real friction, say), which no
+    further effect can remove; demanding half of *that* would refuse a real second or
+    third effect for the imperfection of the first.  So the share is asked of the model
+    with every effect so far and this one, against the engineer's model's excess, and
+    the step itself must still pass BIC, the held-out prediction and
+    :data:`REGION_GAIN` (the excess where its own step's localisation flagged the
+    model)."""
+    ref = baseline if reference is None else reference
     if not enough_data(baseline):
         return Decision("none", None, None, None,
                         f"too little data to judge: {baseline.n // 2} data point(s) "
                         f"for {baseline.p} baseline parameter(s), fewer than "
                         f"{MIN_POINTS_PER_PARAMETER:g} per parameter", judged=False)
-    order = ranking(candidates)
+    # screening fits rank, they do not decide: the leader is the best honest fit
+    order = [i for i in ranking(candidates) if not candidates[i].screening]
     leader = order[0] if order else None
-    runner = next((i for i in order[1:] if candidates[i].effect != candidates[order[0]].effect),
-                  None) if order else None
+    runner = next((i for i in ranking(candidates) if i != leader and
+                   candidates[i].effect != candidates[leader].effect),
+                  None) if leader is not None else None
     chi2_b = baseline.reduced_chi2
     if chi2_b <= CHI2_EXPLAINED:
         return Decision("none", None, leader, runner,
@@ -261,11 +287,12 @@ def decide(baseline: FittedModel, candidates: Sequence[CandidateResult]) -> Deci
         return Decision("none", None, leader, runner,
                         f"{c.hypothesis.label} removes only {100 * c.region_gain:.0f} % of the "
                         f"excess misfit where the model disagrees with the data")
-    gain = (chi2_b - c.fit.reduced_chi2) / (chi2_b - 1.0)
+    chi2_r = ref.reduced_chi2
+    gain = (chi2_r - c.fit.reduced_chi2) / (chi2_r - 1.0)
     if gain < EXCESS_GAIN:
         return Decision("none", None, leader, runner,
                         f"{c.hypothesis.label} explains only {100 * gain:.0f} % of the misfit "
-                        f"beyond the noise (reduced chi-square {chi2_b:.2f} -> "
+                        f"beyond the noise (reduced chi-square {chi2_r:.2f} -> "
                         f"{c.fit.reduced_chi2:.2f})")
     return Decision(c.effect, leader, leader, runner,
                     f"{c.hypothesis.label} wins by delta BIC {c.delta_bic:.1f}")
@@ -329,6 +356,10 @@ def folds(campaign: Campaign) -> tuple[str, list[list[np.ndarray]]]:
     return "held-out frequency bands", out
 
 
+#: least-squares iterations of a held-out refit against a linearisation
+SCREEN_REFIT = 5
+
+
 def held_at_fitted(model: FittedModel, names: Collection[str]) -> FittedModel:
     """``model`` with its shared coordinates named ``names`` no longer searched: held at
     their fitted values (linear ones set in the model, nonlinear ones fixed), so that a
@@ -353,7 +384,9 @@ def held_at_fitted(model: FittedModel, names: Collection[str]) -> FittedModel:
 
 
 def generalisation(campaign: Campaign, baseline: FittedModel, candidate: FittedModel,
-                   cancel: threading.Event, *, held: Collection[str] = ()) -> Generalisation:
+                   cancel: threading.Event, *, held: Collection[str] = (),
+                   screens: tuple[EquivalentLinear, EquivalentLinear] | None = None
+                   ) -> Generalisation:
     """Both models refitted without each fold, predicting it (:func:`folds`).
 
     ``held``: parameters of the effects adopted at earlier steps, held at their values
@@ -362,6 +395,12 @@ def generalisation(campaign: Campaign, baseline: FittedModel, candidate: FittedM
     that identify an earlier effect (the force recording that shows an added arm), and
     refits that let those parameters wander off would judge the wandering, not the new
     effect.
+
+    With ``screens`` (harmonic-balance models: the equivalent linearisations of the
+    baseline and of the candidate at their fits to all the data) each fold's refit is
+    made against its model's linearisation — an optimiser's shortcut that does not see
+    the held-out data either — and the held-out data are then predicted by harmonic
+    balance at the refitted parameters: the chi-squares compared are honest ones.
     """
     if held:
         baseline, candidate = held_at_fitted(baseline, held), held_at_fitted(candidate, held)
@@ -371,8 +410,20 @@ def generalisation(campaign: Campaign, baseline: FittedModel, candidate: FittedM
     for fold in fs:
         train = campaign.rows_subset([~m for m in fold])
         test = campaign.rows_subset(fold)
-        cb = chi2(refit(baseline, train, cancel=cancel).blocks(test))
-        cc = chi2(refit(candidate, train, cancel=cancel).blocks(test))
+        if screens is None:
+            rb = refit(baseline, train, cancel=cancel)
+            rc = refit(candidate, train, cancel=cancel)
+        else:
+            # against a linearisation the nonlinear parameters stay at their values
+            # (:meth:`FittedModel.nonlinear_fixed`), for both models alike
+            rb = refit(baseline.nonlinear_fixed().as_model(screens[0]), train,
+                       polish_evaluations=SCREEN_REFIT, cancel=cancel
+                       ).as_model(baseline.problem.harmonic_balance)
+            rc = refit(candidate.nonlinear_fixed().as_model(screens[1]), train,
+                       polish_evaluations=SCREEN_REFIT, cancel=cancel
+                       ).as_model(candidate.problem.harmonic_balance)
+        cb = chi2(rb.blocks(test))
+        cc = chi2(rc.blocks(test))
         tb, tc = tb + cb, tc + cc
         better += int(cc < cb)
     return Generalisation(scheme, len(fs), tb, tc, better)

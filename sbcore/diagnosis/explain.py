@@ -106,8 +106,9 @@ def explain(baseline: FittedModel, baseline_error: float, candidates: Sequence[C
     why = f"It lowers BIC by {-best.delta_bic:.0f}"
     if decision.runner_up is not None:
         r = candidates[decision.runner_up]
+        scr = ", screening fit against the linearised model" if r.screening else ""
         why += (f", {r.bic - best.bic:.0f} more than the runner-up, {r.hypothesis.label} "
-                f"(delta BIC {r.delta_bic:.1f}, error {100 * r.error:.1f} %)")
+                f"(delta BIC {r.delta_bic:.1f}, error {100 * r.error:.1f} %{scr})")
     g = best.generalisation
     if g is not None:
         why += (f"; refitted without each held-out part ({g.scheme}) it predicts the held-out "

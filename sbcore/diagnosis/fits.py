@@ -15,14 +15,19 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..fitting.linearised import EquivalentLinear, freeze
 from ..fitting.problem import HarmonicBalance, Problem
 from ..fitting.result import FitResult
 from ..fitting.solve import FitOptions, solve
-from ..fitting.spec import FitParameter, ParameterLayout, resolve_parameters
+from ..fitting.spec import FitParameter, ParameterLayout, is_nonlinear_name, resolve_parameters
 from ..model import Damper
 from .campaign import Campaign
 
 __all__ = ["Cancelled", "FittedModel", "chi2", "fit", "problem_of", "refit"]
+
+#: the model kinds of a diagnosis fit: linear (None), harmonic balance, or its
+#: linearisation at frozen amplitudes (screening)
+ModelKind = HarmonicBalance | EquivalentLinear | None
 
 
 class Cancelled(Exception):
@@ -120,6 +125,49 @@ class FittedModel:
         assert self.result.z is not None
         return self.problem.layout.to_physical(self.result.z)
 
+    @property
+    def screening(self) -> bool:
+        """Fitted against an equivalent linearisation (a screening fit, not a decision)."""
+        return isinstance(self.problem.harmonic_balance, EquivalentLinear)
+
+    def linearised(self, campaign: Campaign) -> EquivalentLinear:
+        """This harmonic-balance model's equivalent linearisation on ``campaign``'s steps
+        (one set of sweeps)."""
+        return freeze(on_campaign(self.problem, campaign), self._x)
+
+    def as_model(self, model: ModelKind) -> FittedModel:
+        """The same parameters evaluated by another model kind (``model``)."""
+        return replace(self, problem=replace(self.problem, harmonic_balance=model))
+
+    @property
+    def fitted_values(self) -> dict[str, float]:
+        """Every fitted value by parameter name, the fixed nonlinear ones included."""
+        return {**dict(self.problem.layout.nonlinear_fixed), **dict(self.values)}
+
+    def nonlinear_fixed(self) -> FittedModel:
+        """The same fit with its nonlinear parameters fixed at their values (for a fit
+        against a linearisation: with them free, it could reshape the frozen describing
+        functions in ways the harmonic balance cannot follow)."""
+        layout = self.problem.layout
+        x = self._x
+        params: list[FitParameter] = []
+        linear_x: list[float] = []
+        for c, v in zip(layout.coordinates, x, strict=True):
+            if c.recording is not None:
+                raise ValueError("per-recording parameters are not frozen here")
+            if is_nonlinear_name(layout.damper, c.name):
+                params.append(FitParameter(c.name, free=False, value=float(v)))
+            else:
+                params.append(FitParameter(c.name, c.lower, c.upper, value=float(v),
+                                           scale=c.scale))
+                linear_x.append(float(v))
+        params += [FitParameter(n, free=False, value=v) for n, v in layout.nonlinear_fixed]
+        params += [FitParameter(n, tied_to=t, ratio=r) for n, t, r in layout.ties]
+        new = resolve_parameters(layout.damper, params, layout.recording_labels)
+        z = new.to_search(np.asarray(linear_x))
+        return replace(self, problem=replace(self.problem, layout=new),
+                       result=replace(self.result, z=z, layout=new))
+
     def with_chi2(self, rss: float, n: int) -> FittedModel:
         """The same fit judged on other data (``rss`` over ``n`` residuals)."""
         return replace(self, rss=float(rss), n=int(n))
@@ -133,7 +181,7 @@ def chi2(blocks: Sequence[np.ndarray], masks: Sequence[np.ndarray] | None = None
 
 
 def problem_of(layout: ParameterLayout, campaign: Campaign,
-               harmonic_balance: HarmonicBalance | None, calibration: bool) -> Problem:
+               harmonic_balance: ModelKind, calibration: bool) -> Problem:
     """The diagnosis' problem of ``layout`` on ``campaign``."""
     return Problem(layout, campaign.recordings, campaign.channels, "log", harmonic_balance,
                    calibration, campaign.noise)
@@ -153,7 +201,7 @@ def fit(
     free: Sequence[FitParameter],
     campaign: Campaign,
     *,
-    harmonic_balance: HarmonicBalance | None = None,
+    harmonic_balance: ModelKind = None,
     calibration: bool = True,
     starts: Sequence[Mapping[str, float]] = (),
     extra_p: int = 0,
@@ -179,7 +227,8 @@ def fit(
 
 def refit(model: FittedModel, campaign: Campaign, *, polish_evaluations: int = 40,
           standard_errors: bool = False, cancel: threading.Event) -> FittedModel:
-    """Polish ``model``'s parameters again on another (reduced) campaign."""
+    """Polish ``model``'s parameters again on another (reduced) campaign (or, with the
+    same campaign and another model kind, a confirmation refit)."""
     problem = on_campaign(model.problem, campaign)
     assert model.result.z is not None
     options = FitOptions(generations=0, reweight=False, max_polish_evaluations=polish_evaluations,

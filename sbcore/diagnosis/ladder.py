@@ -18,6 +18,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..errors import InputError
+from ..fitting.linearised import EquivalentLinear
 from ..fitting.problem import HarmonicBalance
 from ..fitting.solve import FitOptions, check_seed
 from ..fitting.spec import FitParameter, nonlinear_parameter_names
@@ -68,15 +69,32 @@ __all__ = ["MAX_STEPS", "Diagnoser", "Diagnosis", "DiagnosisOptions", "Diagnosis
 MAX_STEPS = 4
 
 
-def keep_free(h: Hypothesis, kept: Sequence[FitParameter]) -> Hypothesis:
-    """``h`` with the parameters ``kept`` (of the effects adopted so far) free as well."""
+def keep_free(h: Hypothesis, kept: Sequence[FitParameter],
+              values: Mapping[str, float] | None = None) -> Hypothesis:
+    """``h`` with the parameters ``kept`` (of the effects adopted so far) free as well,
+    starting from their fitted ``values`` (a parameter the hypothesis' model does not
+    carry as a field — a nonlinear one — would otherwise restart from its first guess)."""
     names = {p.name for p in h.free}
     known = set(parameter_names(h.damper)) | set(nonlinear_parameter_names(h.damper))
+    values = values or {}
     # a parameter the model no longer has (a coefficient renamed by a new damping law) or
     # tied to one goes
-    extra = tuple(p for p in kept if p.name not in names and p.name in known
+    extra = tuple(replace(p, value=float(values[p.name]))
+                  if p.tied_to is None and p.free and p.name in values else p
+                  for p in kept if p.name not in names and p.name in known
                   and (p.tied_to is None or p.tied_to in known))
     return replace(h, free=tuple(h.free) + extra) if extra else h
+
+
+def nonlinear_fixed(h: Hypothesis) -> Hypothesis:
+    """``h`` with its free nonlinear parameters fixed at their start values (the fitted
+    values :func:`keep_free` gave them): against a linearisation they would reshape the
+    frozen describing functions in ways the harmonic balance cannot follow."""
+    known = set(nonlinear_parameter_names(h.damper))
+    free = tuple(FitParameter(p.name, free=False, value=p.value)
+                 if p.name in known and p.free and p.tied_to is None and p.value is not None
+                 else p for p in h.free)
+    return replace(h, free=free)
 
 
 def fixed_reference_generalisation(campaign: Campaign, cblocks: Sequence[np.ndarray],
@@ -146,6 +164,28 @@ NONLINEAR_SEARCH = FitOptions(population=8, generations=2, patience=3, tol=1e-3,
                               paper_error=False)
 
 
+#: screening candidates confirmed by harmonic balance per step at most
+CONFIRMATIONS = 2
+#: re-linearisations of a confirmation: the candidate's own harmonic-balance solution at
+#: the screening optimum is frozen again and the fit polished against it, so that the
+#: optimum converges to the harmonic balance's (each costs two sets of sweeps)
+RELINEARISATIONS = 2
+#: least-squares iterations (function evaluations; each Jacobian is 2k more model
+#: evaluations) of a polish against a linearisation: screening fits, confirmations and
+#: their held-out refits
+SCREEN_POLISH = 10
+
+
+def region_gain(loc: Localisation, before: Sequence[np.ndarray], after: Sequence[np.ndarray]
+                ) -> float:
+    """Fraction of the excess chi-square of the flagged regions removed (NaN: none)."""
+    flag_n = 2 * sum(int(m.sum()) for m in loc.flagged_rows)
+    chi2_before = chi2(before, loc.flagged_rows)
+    if not flag_n or chi2_before <= flag_n:
+        return float("nan")
+    return (chi2_before - chi2(after, loc.flagged_rows)) / (chi2_before - flag_n)
+
+
 class Diagnoser:
     """A diagnosis as an iterable job.
 
@@ -196,11 +236,27 @@ class Diagnoser:
                           patience=6, tol=1e-4, reweight=False, max_polish_evaluations=60,
                           polish_tol=1e-8, paper_error=False)
 
-    def _fit(self, h: Hypothesis, campaign: Campaign) -> FittedModel:
-        return fit(h.damper, h.free, campaign, harmonic_balance=h.harmonic_balance
+    def _screen_search(self, starts: int) -> FitOptions:
+        """A screening fit's search: it starts at the model so far (every kept parameter
+        at its fitted value) and the effect's start points, and only ranks."""
+        return FitOptions(population=max(12, starts + 4), generations=5, patience=3,
+                          tol=1e-4, reweight=False, max_polish_evaluations=SCREEN_POLISH,
+                          polish_tol=1e-6, paper_error=False, standard_errors=False)
+
+    def _fit(self, h: Hypothesis, campaign: Campaign, screen: EquivalentLinear | None = None
+             ) -> FittedModel:
+        """Fit ``h`` (a linear effect: against ``screen``, the equivalent linearisation
+        of the model so far, when given)."""
+        # a screening fit ranks; its standard errors would not be reported as a finding
+        screening = screen is not None
+        if screening:
+            h = nonlinear_fixed(h)
+        return fit(h.damper, h.free, campaign, harmonic_balance=screen or h.harmonic_balance
                    or self.harmonic_balance, calibration=self.options.calibration,
                    starts=h.starts, extra_p=h.extra_p, seed=self.seed,
-                   options=self._linear_search(len(h.starts)), cancel=self._cancel)
+                   options=self._screen_search(len(h.starts)) if screening
+                   else self._linear_search(len(h.starts)),
+                   cancel=self._cancel)
 
     def _fit_nonlinear(self, h: Hypothesis, campaign: Campaign, baseline: FittedModel,
                        bblocks: Sequence[np.ndarray]
@@ -227,7 +283,12 @@ class Diagnoser:
 
     def _hypotheses(self, fitted: Damper, evidence: Evidence, amplitude_dependent: bool
                     ) -> tuple[list[Hypothesis], list[Hypothesis]]:
-        """(hypotheses to fit, nonlinear fallbacks if no linear one explains the data)."""
+        """(hypotheses to fit, nonlinear fallbacks if no linear one explains the data).
+
+        ``fitted`` carries the nonlinear elements its fit found; they are left out of the
+        hypotheses' models because their parameters stay free (:func:`keep_free`) and
+        make them again — kept, they would be there twice."""
+        fitted = replace(fitted, nonlinear=tuple(self.damper.nonlinear))
         linear = effects.linear_hypotheses(fitted, evidence)
         if not self.options.nonlinear:
             return linear, []
@@ -277,7 +338,7 @@ class Diagnoser:
                 break  # the model explains every recording within its noise
             cands, loc, decision = yield from self._search(
                 campaign, current, ccurves, cblocks, kept, nonlinear, [st.effect for st in steps],
-                number, judged, timings)
+                number, judged, timings, baseline)
             all_cands += cands
             last = decision
             if first is None:
@@ -327,12 +388,13 @@ class Diagnoser:
                 ccurves: Sequence[Mapping[str, np.ndarray]], cblocks: Sequence[np.ndarray],
                 kept: tuple[FitParameter, ...],
                 nonlinear: HarmonicBalance | None, adopted: Sequence[str], number: int,
-                judged: bool, timings: dict[str, float]
+                judged: bool, timings: dict[str, float], reference: FittedModel
                 ) -> Generator[DiagnosisProgress, None,
                                tuple[list[CandidateResult], Localisation, Decision]]:
         """One step: localise what ``current`` misses, fit every candidate on top of it
         (the parameters ``kept`` of the effects adopted so far stay free), check the leader
-        on held-out data, decide."""
+        on held-out data, decide (``reference``: the engineer's model fitted, for the
+        share of its excess misfit explained, :func:`~.decide.decide`)."""
         t = time.perf_counter()
         loc = localise(campaign, cblocks, log_ratios(ccurves, campaign), ccurves)
         yield DiagnosisProgress("localise", 0.15 + 0.8 * (number - 1) / MAX_STEPS,
@@ -351,37 +413,116 @@ class Diagnoser:
         # an effect is adopted once; a second instance only where that is physical (a
         # mass on another sensor: the sensor-mass hypotheses skip sensors with a mass)
         once = set(adopted) - {"sensor_mass"}
-        hyps = [keep_free(h, kept) for h in hyps if h.effect not in once]
-        fallback = [keep_free(h, kept) for h in fallback if h.effect not in once] \
-            if number == 1 or amp_dep else []
+        values = current.fitted_values
+        hyps = [keep_free(h, kept, values) for h in hyps if h.effect not in once]
+        fallback = [keep_free(h, kept, values) for h in fallback
+                    if h.effect not in once] if number == 1 or amp_dep else []
         if nonlinear is not None:  # linear effects fitted together with the nonlinear one
-            hyps = [replace(h, harmonic_balance=nonlinear) for h in hyps if not h.nonlinear]
+            hyps = [h for h in hyps if not h.nonlinear]
             fallback = []
+        hb = current.problem.harmonic_balance
+        screen = None
+        if isinstance(hb, HarmonicBalance) and any(not h.nonlinear for h in hyps):
+            # the model so far is a harmonic-balance model: its linear extensions are
+            # screened against its equivalent linearisation (fast), the best confirmed by
+            # harmonic balance (the decision is made on confirmed fits only)
+            t = time.perf_counter()
+            screen = current.linearised(campaign)
+            timings[f"step {number} linearise"] = time.perf_counter() - t
         cands = yield from self._candidates(campaign, current, loc, hyps, fallback, timings,
-                                            number, cblocks)
-        order = ranking(cands)
+                                            number, cblocks, screen)
+        if screen is not None:
+            assert isinstance(hb, HarmonicBalance)
+            cands = yield from self._confirm(campaign, current, loc, cands, hb, timings,
+                                             number, cblocks)
+        order = [i for i in ranking(cands) if not cands[i].screening]
         if order and cands[order[0]].delta_bic < DELTA_BIC and \
                 cands[order[0]].generalisation is None:
             c = cands[order[0]]
             yield DiagnosisProgress("holdout", 0.15 + 0.8 * (number - 0.1) / MAX_STEPS,
                                     f"step {number}: checking that {c.hypothesis.label} "
                                     f"predicts held-out data")
+            t = time.perf_counter()
+            screens = None
+            if isinstance(c.fit.problem.harmonic_balance, HarmonicBalance) and \
+                    isinstance(hb, HarmonicBalance):
+                screens = (screen if screen is not None else current.linearised(campaign),
+                           c.fit.linearised(campaign))
             # the earlier effects' own parameters held in the folds (decide.generalisation)
             held = {p.name for p in kept} - {p.name for p in baseline_parameters(self.damper)}
-            g = generalisation(campaign, current, c.fit, self._cancel, held=held)
-            cands[order[0]] = CandidateResult(c.hypothesis, c.fit, c.delta_bic, c.error,
-                                              c.region_gain, g)
-        return cands, loc, decide(current, cands)
+            g = generalisation(campaign, current, c.fit, self._cancel, held=held,
+                               screens=screens)
+            cands[order[0]] = replace(c, generalisation=g)
+            timings[f"step {number} holdout"] = time.perf_counter() - t
+        return cands, loc, decide(current, cands, reference=reference)
+
+    def _confirmed(self, c: CandidateResult, campaign: Campaign, hb: HarmonicBalance
+                   ) -> FittedModel:
+        """The harmonic-balance fit of screening candidate ``c``: every parameter free
+        again (the nonlinear ones too), started at the screening optimum, frozen again
+        at the candidate's own harmonic-balance solution and polished against that
+        (:data:`RELINEARISATIONS` times).  Each iterate is judged by harmonic balance and
+        the best kept: its chi-square is the harmonic balance's at its parameters — an
+        honest figure, which at worst understates the candidate, never the model so far.
+        The standard errors come from the last linearisation."""
+        h = c.hypothesis
+        f = fit(h.damper, h.free, campaign, harmonic_balance=hb, calibration=self.options.calibration,
+                starts=[c.fit.fitted_values], extra_p=h.extra_p, seed=self.seed,
+                options=FitOptions(generations=0, polish=False, reweight=False,
+                                   standard_errors=False, paper_error=False),
+                cancel=self._cancel)
+        best = f
+        for k in range(RELINEARISATIONS):
+            screen = f.linearised(campaign)
+            g = refit(f.as_model(screen), campaign, polish_evaluations=SCREEN_POLISH,
+                      standard_errors=k == RELINEARISATIONS - 1, cancel=self._cancel)
+            f = g.as_model(hb)
+            f = f.with_chi2(chi2(f.blocks(campaign)), campaign.n_residuals)
+            if f.rss < best.rss or k == 0 and not np.isfinite(best.rss):
+                best = f
+        return best
+
+    def _confirm(self, campaign: Campaign, current: FittedModel, loc: Localisation,
+                 cands: list[CandidateResult], hb: HarmonicBalance,
+                 timings: dict[str, float], number: int, cblocks: Sequence[np.ndarray]
+                 ) -> Generator[DiagnosisProgress, None, list[CandidateResult]]:
+        """Refit the best screening candidates by harmonic balance (in the order of their
+        screening BIC, while it is below :data:`DELTA_BIC`, at most
+        :data:`CONFIRMATIONS`, until one is confirmed below it)."""
+        t = time.perf_counter()
+        out = list(cands)
+        done = 0
+        for i in ranking(cands):
+            c = cands[i]
+            if not c.screening:
+                continue
+            if not c.delta_bic < DELTA_BIC or done >= CONFIRMATIONS:
+                break
+            yield DiagnosisProgress("candidate", 0.15 + 0.8 * (number - 0.2) / MAX_STEPS,
+                                    f"step {number}: confirming {c.hypothesis.label} by "
+                                    f"harmonic balance")
+            th = time.perf_counter()
+            f = self._confirmed(c, campaign, hb)
+            curves, blocks = f.curves_and_blocks(campaign)
+            f = f.with_chi2(chi2(blocks), campaign.n_residuals)
+            out[i] = CandidateResult(c.hypothesis, f, f.bic - current.bic,
+                                     fit_error(curves, campaign),
+                                     region_gain(loc, cblocks, blocks))
+            timings[f"step {number} confirm {c.hypothesis.label}"] = time.perf_counter() - th
+            done += 1
+            if out[i].delta_bic < DELTA_BIC:
+                break
+        timings[f"step {number} confirmations"] = time.perf_counter() - t
+        return out
 
     def _candidates(self, campaign: Campaign, baseline: FittedModel, loc: Localisation,
                     hyps: list[Hypothesis], fallback: list[Hypothesis],
                     timings: dict[str, float], number: int,
-                    bblocks: Sequence[np.ndarray]
+                    bblocks: Sequence[np.ndarray], screen: EquivalentLinear | None = None
                     ) -> Generator[DiagnosisProgress, None, list[CandidateResult]]:
         """Fit every hypothesis on top of ``baseline`` (the model so far, whose residual
-        blocks on ``campaign`` are ``bblocks``)."""
-        flag_n = 2 * sum(int(m.sum()) for m in loc.flagged_rows)
-        chi2_flag_b = chi2(bblocks, loc.flagged_rows)
+        blocks on ``campaign`` are ``bblocks``; the linear ones against ``screen`` when
+        given)."""
         cands: list[CandidateResult] = []
         t = time.perf_counter()
         k = 0
@@ -399,13 +540,11 @@ class Diagnoser:
             if h.nonlinear:
                 f, curves, blocks, g = self._fit_nonlinear(h, campaign, baseline, bblocks)
             else:
-                f = self._fit(h, campaign)
+                f = self._fit(h, campaign, screen)
                 curves, blocks = f.curves_and_blocks(campaign)
-            gain = float("nan")
-            if flag_n and chi2_flag_b > flag_n:
-                gain = (chi2_flag_b - chi2(blocks, loc.flagged_rows)) / (chi2_flag_b - flag_n)
             cands.append(CandidateResult(h, f, f.bic - baseline.bic, fit_error(curves, campaign),
-                                         gain, g))
+                                         region_gain(loc, bblocks, blocks), g,
+                                         screening=f.screening))
             timings[f"step {number} candidate {h.label}"] = time.perf_counter() - th
             if k == len(hyps) and fallback and fallback_needed(baseline, cands):
                 hyps += fallback  # no linear effect explains it: try the nonlinear ones

@@ -56,6 +56,8 @@ def _candidate(c: CandidateResult) -> dict[str, Any]:
         "delta_bic": _num(c.delta_bic),
         "reduced_chi2": _num(c.fit.reduced_chi2),
         "time_s": _num(c.fit.time_s),
+        "model": c.fit.problem.model_name,
+        "screening": c.screening,
     }
     g = c.generalisation
     if g is not None:

@@ -80,6 +80,7 @@ from .spec import ParameterLayout
 
 if TYPE_CHECKING:
     from ..recordings import SteppedSine
+    from .linearised import EquivalentLinear
 
 __all__ = [
     "DEFAULT_NOISE",
@@ -398,8 +399,10 @@ class Problem:
     channels : tuple of ChannelData
         From :func:`build_channels`, weighted by their noise.
     objective : {"log", "paper"}
-    harmonic_balance : HarmonicBalance or None
-        The harmonic-balance model; ``None`` is the linear FE model.
+    harmonic_balance : HarmonicBalance, EquivalentLinear or None
+        The harmonic-balance model; ``None`` is the linear FE model;
+        :class:`~sbcore.fitting.linearised.EquivalentLinear` the harmonic balance
+        linearised at frozen amplitudes (a screening model).
     calibration : bool
         Profile out a bounded calibration factor per channel (module docstring).
     noise : tuple of ChannelNoise or None
@@ -410,7 +413,7 @@ class Problem:
     recordings: tuple[SteppedSine, ...]
     channels: tuple[ChannelData, ...]
     objective: ObjectiveKind = "log"
-    harmonic_balance: HarmonicBalance | None = None
+    harmonic_balance: HarmonicBalance | EquivalentLinear | None = None
     calibration: bool = False
     noise: tuple[ChannelNoise, ...] | None = None
 
@@ -469,9 +472,14 @@ class Problem:
         :class:`~sbcore.fitting.nonlinear.EvaluationCancelled`.
         """
         X = np.atleast_2d(np.asarray(X, dtype=float))
+        from .linearised import EquivalentLinear, equivalent_linear_channels
+
         if self.harmonic_balance is None:
             ev = Evaluation(_linear_channels(self.layout, X, self.recordings),
                             np.zeros(X.shape[0], dtype=int))
+        elif isinstance(self.harmonic_balance, EquivalentLinear):
+            ev = Evaluation(*equivalent_linear_channels(self.layout, X, self.recordings,
+                                                        self.rows_used, self.harmonic_balance))
         else:
             from .nonlinear import harmonic_balance_channels
 
