@@ -62,7 +62,7 @@ from .unexplained import (
     unexplained_regions,
 )
 
-__all__ = ["MAX_STEPS", "Diagnoser", "Diagnosis", "DiagnosisOptions", "DiagnosisProgress",
+__all__ = ["MAX_STEPS", "Diagnoser", "combined_balance", "model_so_far", "Diagnosis", "DiagnosisOptions", "DiagnosisProgress",
            "Step", "diagnose", "diagnose_iter", "keep_free"]
 
 #: steps of the model building at most (each adopts one effect)
@@ -95,6 +95,28 @@ def nonlinear_fixed(h: Hypothesis) -> Hypothesis:
                  if p.name in known and p.free and p.tied_to is None and p.value is not None
                  else p for p in h.free)
     return replace(h, free=free)
+
+
+def model_so_far(current: FittedModel) -> Damper:
+    """The fitted model as the base of the next step's hypotheses: its fitted linear
+    values, and only the nonlinear elements it was given (not those of adopted nonlinear
+    effects — their parameters stay free, ``keep_free``, and rebuild them; the fitted
+    model itself, ``current.damper``, carries them, and a hypothesis built on it would
+    have every adopted friction or cubic element twice)."""
+    layout = current.problem.layout
+    assert current.result.z is not None
+    return layout.damper_for(layout.to_physical(current.result.z), 0)
+
+
+def combined_balance(adopted: HarmonicBalance, other: HarmonicBalance | None
+                     ) -> HarmonicBalance:
+    """The harmonic balance of a model with an adopted nonlinear element and another one:
+    the adopted settings, with the strand-friction sliders' spread of whichever of the
+    two carries friction (a cubic spring needs no setting of its own)."""
+    if other is not None and other.strand_spread != adopted.strand_spread and \
+            adopted.strand_spread == HarmonicBalance().strand_spread:
+        return replace(adopted, strand_spread=other.strand_spread)
+    return adopted
 
 
 def fixed_reference_generalisation(campaign: Campaign, cblocks: Sequence[np.ndarray],
@@ -408,7 +430,8 @@ class Diagnoser:
                 # origin makes per-level refits look better without any nonlinearity
                 amp_dep, _ = level_test(campaign, current, self._cancel)
         timings[f"step {number} localise"] = time.perf_counter() - t
-        hyps, fallback = self._hypotheses(current.damper, Evidence(campaign, loc), amp_dep) \
+        base = model_so_far(current)
+        hyps, fallback = self._hypotheses(base, Evidence(campaign, loc), amp_dep) \
             if judged else ([], [])
         # an effect is adopted once; a second instance only where that is physical (a
         # mass on another sensor: the sensor-mass hypotheses skip sensors with a mass)
@@ -419,7 +442,11 @@ class Diagnoser:
                     if h.effect not in once] if number == 1 or amp_dep else []
         if nonlinear is not None:  # linear effects fitted together with the nonlinear one
             hyps = [h for h in hyps if not h.nonlinear]
-            fallback = []
+            # the other nonlinear effect, with the adopted one, when no linear one explains
+            fallback = [keep_free(replace(h, harmonic_balance=combined_balance(
+                nonlinear, h.harmonic_balance)), kept, values)
+                for h in effects.nonlinear_hypotheses(base, Evidence(campaign, loc))
+                if h.effect not in once] if judged and self.options.nonlinear else []
         hb = current.problem.harmonic_balance
         screen = None
         if isinstance(hb, HarmonicBalance) and any(not h.nonlinear for h in hyps):

@@ -275,3 +275,85 @@ def test_effects_extend_a_model_by_named_values() -> None:
     assert tuple(e.thresholds) == pytest.approx((0.05, 0.1, 0.2))
     cu = EFFECTS["cubic_stiffness"].extend(hm, {"large.cubic_k3_N_per_m3": -4e6})
     assert cu.nonlinear == (CubicStiffness("large", -4e6),)
+
+
+def test_held_parameters_stay_put_in_a_refit(paper_campaign) -> None:
+    """The held-out check's refits at later steps: a held parameter keeps its value fitted
+    to all data, the others move (decide.held_at_fitted)."""
+    import threading
+
+    from sbcore.diagnosis.decide import held_at_fitted
+    from sbcore.diagnosis.effects.base import baseline_parameters
+    from sbcore.diagnosis.fits import refit
+    from sbcore.parameters import get_parameter
+
+    full, model, recs = paper_campaign
+    campaign = make_campaign(model, recs)
+    free = baseline_parameters(model)
+    f = fits_fit(model, free, campaign)
+    ei = free[0].name
+    held = held_at_fitted(f, {ei})
+    assert held.p == f.p - 1 and held.values == f.values
+    assert chi2_of(held, campaign) == pytest.approx(chi2_of(f, campaign), rel=1e-9)
+    one = campaign.rows_subset([np.full(c.size, c.recording == 0) for c in campaign.channels])
+    moved = refit(f, one, cancel=threading.Event())
+    kept = refit(held, one, cancel=threading.Event())
+    assert ei not in kept.values  # not searched
+    assert get_parameter(kept.damper, ei) == pytest.approx(f.values[ei], rel=1e-12)
+    assert moved.values[ei] != pytest.approx(f.values[ei], rel=1e-6)
+    others = [p.name for p in free[1:] if p.name in kept.values]
+    assert others and any(kept.values[n] != pytest.approx(f.values[n], rel=1e-6)
+                          for n in others)
+
+
+def fits_fit(model, free, campaign):
+    import threading
+
+    from sbcore.diagnosis.fits import fit
+    from sbcore.fitting.solve import FitOptions
+
+    return fit(model, free, campaign, options=FitOptions(population=8, generations=3,
+                                                         reweight=False, paper_error=False),
+               cancel=threading.Event())
+
+
+def chi2_of(f, campaign) -> float:
+    from sbcore.diagnosis.fits import chi2
+
+    return chi2(f.blocks(campaign))
+
+
+def test_next_step_builds_on_the_model_without_its_adopted_elements(paper_campaign) -> None:
+    """After friction is adopted, a candidate of the next step starts exactly at the model
+    so far: its friction rebuilt once from the kept parameters at their fitted values (not
+    the fitted element plus a rebuilt one, not restarted from the first guess)."""
+    import threading
+
+    from sbcore.diagnosis.effects import cubic_stiffness, friction_hysteresis
+    from sbcore.diagnosis.effects.base import Evidence
+    from sbcore.diagnosis.fits import chi2, fit, problem_of
+    from sbcore.diagnosis.ladder import combined_balance, keep_free, model_so_far
+    from sbcore.fitting.solve import FitOptions
+    from sbcore.fitting.spec import resolve_parameters
+
+    full, model, recs = paper_campaign
+    campaign = make_campaign(model, recs)
+    campaign = campaign.rows_subset([np.arange(c.size) % 4 == 0 for c in campaign.channels])
+    (h,) = friction_hysteresis.FrictionHysteresis().hypotheses(model, Evidence(campaign, None))
+    f = fit(h.damper, h.free, campaign, harmonic_balance=h.harmonic_balance,
+            starts=({"large.strand_slip_fraction": 0.3},),
+            options=FitOptions(population=3, generations=0, reweight=False,
+                               max_polish_evaluations=3, paper_error=False),
+            cancel=threading.Event())
+    assert len(f.damper.nonlinear) == 1  # the fitted model carries its friction
+    base = model_so_far(f)
+    assert base.nonlinear == ()
+    (c,) = cubic_stiffness.CubicStiffnessEffect().hypotheses(base, Evidence(campaign, None))
+    c = keep_free(replace(c, harmonic_balance=combined_balance(h.harmonic_balance,
+                                                               c.harmonic_balance)),
+                  h.free, f.values)
+    layout = resolve_parameters(c.damper, list(c.free), campaign.labels)
+    start = layout.to_physical(layout.start_points([{c.own[0]: 0.0}])[1])
+    problem = problem_of(layout, campaign, c.harmonic_balance, True)
+    assert chi2(problem.residual_blocks(start)) == pytest.approx(chi2(f.blocks(campaign)),
+                                                                 rel=1e-9)
