@@ -16,6 +16,7 @@ for the discretised problem.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -66,6 +67,12 @@ class FourierBasis:
     Ed: np.ndarray
     P: np.ndarray
     nabla: np.ndarray
+    rows: np.ndarray | None = None  # coefficient indices of the columns of E (None: 0..2H)
+
+    @property
+    def coefficient_rows(self) -> np.ndarray:
+        """Coefficient index (0 = mean, 2k-1 / 2k = cos / sin of harmonic k) of every column."""
+        return np.arange(self.E.shape[1]) if self.rows is None else self.rows
 
     @classmethod
     def create(cls, harmonics: int, samples: int | None = None) -> FourierBasis:
@@ -88,6 +95,19 @@ class FourierBasis:
             nabla[c, s] = kk  # d/dtau (s sin k tau) = k s cos k tau
             nabla[s, c] = -kk  # d/dtau (c cos k tau) = -k c sin k tau
         return cls(H, N, E, E @ nabla, P, nabla)
+
+    def restricted(self, rows: np.ndarray) -> FourierBasis:
+        """The basis on a subset of the coefficients (e.g. the odd harmonics above some H).
+
+        ``rows`` are coefficient indices (0 = mean, 2k-1 / 2k = cos / sin of harmonic k), sorted
+        and containing both rows of every harmonic they touch, so that d/dtau maps the subset
+        onto itself.  Synthesis, analysis and the AFT Jacobians of the subset are the
+        corresponding rows/columns of the full matrices (the subset is orthogonal on the
+        samples).
+        """
+        r = np.asarray(rows, int)
+        return FourierBasis(self.harmonics, self.samples, self.E[:, r], self.Ed[:, r],
+                            self.P[r], self.nabla[np.ix_(r, r)], self.coefficient_rows[r])
 
 
 def to_complex(a: np.ndarray) -> np.ndarray:
@@ -201,11 +221,74 @@ def jenkins_forces(
     else:
         z, idx = _play_scan(x, a[0], Xs)
     fs = k * (x - z)
+    F = basis.P @ fs
+    if nc >= _GRAM_COLUMNS:
+        return GroupForces(F, _stick_jacobian(basis, idx, k), None, None)
     Eext = np.vstack([E, np.eye(nc)[:1]])  # row -1: the mean (slider still at a0)
     gs = k[None, :, None] * (E[:, None, :] - Eext[idx])  # (N, m, nc)
-    F = basis.P @ fs
     dF = np.tensordot(basis.P, gs, axes=(1, 0)).transpose(1, 0, 2)
     return GroupForces(F, dF, None, None)
+
+
+#: From this many coefficients on, the Jenkins Jacobian is assembled from the stick mask's
+#: FFT (O(nc^2 + N log N)) instead of the product P @ [k (E_j - E_r(j))] (O(nc^2 N)).
+_GRAM_COLUMNS = 48
+
+
+@functools.lru_cache(maxsize=32)
+def _gram_tables(samples: int, rows: bytes) -> tuple[np.ndarray, ...]:
+    """Index and sign tables of :func:`_masked_gram` for a basis (cached per basis)."""
+    r = np.frombuffer(rows, dtype=np.int64)
+    k = (r + 1) // 2
+    sin = (r > 0) & (r % 2 == 0)
+    d = (k[:, None] - k[None, :]) % samples
+    p = (k[:, None] + k[None, :]) % samples
+    sa, sb = sin[:, None], sin[None, :]
+    cc, ss, cs, sc = ~sa & ~sb, sa & sb, ~sa & sb, sa & ~sb
+    a1 = (cc | ss).astype(float)
+    a2 = cc.astype(float) - ss.astype(float)
+    b1 = sc.astype(float) - cs.astype(float)
+    b2 = (cs | sc).astype(float)
+    w = np.where(r == 0, 1.0, 2.0) / samples * 0.5
+    return d, p, a1 * w[:, None], a2 * w[:, None], b1 * w[:, None], b2 * w[:, None]
+
+
+def _masked_gram(basis: FourierBasis, mask: np.ndarray) -> np.ndarray:
+    """P diag(mask) E (nc, nc) from the DFT of the sample mask (products of cosines and sines
+    are cosines and sines of the sum and difference harmonics, aliasing included)."""
+    rows = np.ascontiguousarray(basis.coefficient_rows, dtype=np.int64).tobytes()
+    d, p, a1, a2, b1, b2 = _gram_tables(basis.samples, rows)
+    M = np.fft.fft(mask.astype(float))
+    C, S = M.real, -M.imag
+    return a1 * C[d] + a2 * C[p] + b1 * S[d] + b2 * S[p]
+
+
+def _stick_jacobian(basis: FourierBasis, idx: np.ndarray, k: np.ndarray) -> np.ndarray:
+    """dF/da (m, nc, nc) of Jenkins elements from the last-bound sample indices ``idx`` (N, m).
+
+    P [k (E_j - E_r(j))] = k (P diag(stuck) E - sum over stick intervals of p_I e_r^T): the
+    slipping samples (r(j) = j) contribute nothing, the stuck ones a masked Gram matrix and one
+    rank-one term per distinct sample r they are stuck at (r = -1: the mean, e_0).
+    """
+    E, P = basis.E, basis.P
+    N, nc = E.shape
+    m = idx.shape[1]
+    j = np.arange(N)
+    e0 = np.zeros(nc)
+    e0[0] = 1.0
+    out = np.empty((m, nc, nc))
+    for e in range(m):
+        stuck = idx[:, e] != j
+        G = _masked_gram(basis, stuck)
+        r = idx[stuck, e]
+        if r.size:
+            groups, inv = np.unique(r, return_inverse=True)
+            onehot = (inv[:, None] == np.arange(len(groups))[None, :]).astype(float)
+            Pg = P[:, stuck] @ onehot  # (nc, groups)
+            Eg = np.where(groups[:, None] < 0, e0[None, :], E[np.maximum(groups, 0)])
+            G -= Pg @ Eg
+        out[e] = k[e] * G
+    return out
 
 
 #: Up to this many elements the play operator is marched sample by sample on Python floats

@@ -23,11 +23,19 @@ import numpy as np
 
 from .branch import Branch, Solution
 from .residual import HarmonicProblem
-from .solve import DEFAULT_TOLERANCE, newton
+from .solve import DEFAULT_TOLERANCE, newton, refined_newton
 from .stability import hill_stable
 from .system import System
 
-__all__ = ["iter_continuation", "continuation", "collect", "TARGET_TURN_DEG"]
+__all__ = ["iter_continuation", "continuation", "collect", "TARGET_TURN_DEG", "PATH_CONTACT_HARMONICS"]
+
+#: Step halvings of the corrector's line search.
+_BACKTRACK = 4
+
+#: Contact harmonics of the path when more are asked for (each point is then refined at its
+#: frequency): the exact friction law's residual is smoother at fewer harmonics, so the
+#: arc-length steps are longer and cheaper.
+PATH_CONTACT_HARMONICS = 31
 
 #: Default target turn of the tangent per continuation step [deg].
 TARGET_TURN_DEG = 8.0
@@ -46,6 +54,7 @@ def iter_continuation(system: System, omega_start: float, omega_end: float, harm
                       x_scale: float | None = None,
                       exact_describing_function: bool = True,
                       condensation: bool | None = None,
+                      contact_harmonics: int | None = None,
                       max_turn_deg: float = TARGET_TURN_DEG) -> Iterator[Solution]:
     """Yield solution points along the forced-response path from omega_start to omega_end.
 
@@ -77,6 +86,11 @@ def iter_continuation(system: System, omega_start: float, omega_end: float, harm
         the AFT (see :class:`sbcore.hbm.HarmonicProblem`).
     condensation : bool or None
         Solve on the nonlinear DOFs only; ``None`` chooses automatically.
+    contact_harmonics : int or None
+        Harmonics H_c >= H solved for (on the nonlinear DOFs when condensed; odd ones only
+        above H for an odd-symmetric system); ``None`` = H.  The result has H harmonics.
+        Exact Coulomb friction in a mostly sticking contact needs many
+        (:data:`sbcore.hbm.coulomb.CONVERGED_CONTACT_HARMONICS`, see docs/hbm.md).
     max_turn_deg : float
         Target turn of the tangent per step [deg]: the step adapts to the path's curvature
         so that every step turns the tangent by about this much (and never by more than
@@ -88,19 +102,43 @@ def iter_continuation(system: System, omega_start: float, omega_end: float, harm
         In path order; the last point is at ``omega_end`` unless the path turned back for good
         or ``max_points`` was reached.
     """
-    problem = HarmonicProblem(system, harmonics, samples,
-                              exact_describing_function=exact_describing_function,
-                              condensation=condensation)
+    target = HarmonicProblem(system, harmonics, samples,
+                             exact_describing_function=exact_describing_function,
+                             condensation=condensation, contact_harmonics=contact_harmonics)
+    # many contact harmonics: follow the path at fewer (smoother, cheaper) and refine each point
+    path_h = min(target.solver_harmonics, max(target.H, PATH_CONTACT_HARMONICS))
+    if path_h < target.solver_harmonics:
+        problem = HarmonicProblem(system, harmonics, None,
+                                  exact_describing_function=exact_describing_function,
+                                  condensation=target.linear.condensed, contact_harmonics=path_h)
+    else:
+        problem = target
     direction = 1.0 if omega_end >= omega_start else -1.0
     xs = _x_scale(system, problem, omega_start, omega_end) if x_scale is None else float(x_scale)
     ws = abs(omega_end - omega_start) or abs(omega_start) or 1.0
     size = problem.size
     fnorm = max(float(np.linalg.norm(problem.fex)), 1e-300)
-    full = problem.full_problem() if stability else None
+    full = target.full_problem() if stability else None
     cos_max = np.cos(np.radians(2.0 * max_turn_deg))
+    # step control sees the result's harmonics and the frequency only: the contact harmonics
+    # above H (exact friction) ripple along the path without changing the curve
+    shown = np.r_[np.arange(problem.output_size), size] if problem.output_size < size else None
+
+    def seen(v: np.ndarray) -> np.ndarray:
+        return v if shown is None else v[shown]
+
+    def cos_turn(a: np.ndarray, b: np.ndarray) -> float:
+        a, b = seen(a), seen(b)
+        return float(np.clip(a @ b / max(np.linalg.norm(a) * np.linalg.norm(b), 1e-300), -1.0, 1.0))
 
     def point(x: np.ndarray, w: float, ok: bool, r: float, it: int) -> Solution:
-        Q = problem.expand(x, w)
+        if target is not problem and ok:
+            res = newton(target, w, target.embed(problem, x), tol=tol)
+            if not res.converged:
+                res = refined_newton(target, w, target.embed(problem, x), tol=tol)
+            Q, ok, r, it = target.expand(res.x, w), res.converged, res.residual, it + res.iterations
+        else:
+            Q = problem.expand(x, w)
         st = hill_stable(full, full.restrict(Q), w) if (stability and ok) else (False if stability else None)
         return Solution(float(w), Q, ok, r, it, st)
 
@@ -123,32 +161,39 @@ def iter_continuation(system: System, omega_start: float, omega_end: float, harm
         return tangent_from(J, dw, prev)
 
     def corrector(yp: np.ndarray, t: np.ndarray, max_iter: int = 10):
-        """Newton on R = 0, t.(y - yp) = 0; returns (y, ok, r, iterations, J, dR/dOmega)."""
+        """Newton on R = 0, t.(y - yp) = 0 with backtracking on the residual norm (the exact
+        friction law's residual is only piecewise smooth); returns
+        (y, ok, r, iterations, J, dR/dOmega)."""
         y = yp.copy()
-        r = np.inf
-        J = dw = None
+        x, w = y[:-1] * xs, y[-1] * ws
+        R, J, dw = problem.evaluate(x, w)
+        r = float(np.linalg.norm(R)) / fnorm
+        g = t @ (y - yp)
         for it in range(1, max_iter + 1):
-            x, w = y[:-1] * xs, y[-1] * ws
-            R, J, dw = problem.evaluate(x, w)
-            r = float(np.linalg.norm(R)) / fnorm
-            g = t @ (y - yp)
             if r <= tol and abs(g) < 1e-10:
                 return y, True, r, it - 1, J, dw
             try:
                 dy = np.linalg.solve(bordered(J, dw, t), -np.concatenate([R, [g]]))
             except np.linalg.LinAlgError:
                 return y, False, r, it, J, dw
-            y = y + dy
-            if not np.all(np.isfinite(y)):
-                return yp, False, np.inf, it, None, None
-        x, w = y[:-1] * xs, y[-1] * ws
-        R, J, dw = problem.evaluate(x, w)
-        r = float(np.linalg.norm(R)) / fnorm
-        return y, r <= tol, r, max_iter, J, dw
+            merit = np.hypot(r, abs(g))
+            lam = 1.0
+            for _ in range(_BACKTRACK):
+                yn = y + lam * dy
+                if not np.all(np.isfinite(yn)):
+                    return yp, False, np.inf, it, None, None
+                Rn, Jn, dwn = problem.evaluate(yn[:-1] * xs, yn[-1] * ws)
+                rn = float(np.linalg.norm(Rn)) / fnorm
+                gn = t @ (yn - yp)
+                if np.hypot(rn, abs(gn)) < merit or lam < 0.1:
+                    break
+                lam *= 0.5
+            y, R, J, dw, r, g = yn, Rn, Jn, dwn, rn, gn
+        return y, r <= tol and abs(g) < 1e-10, r, max_iter, J, dw
 
     # starting point
     x0 = problem.linear_guess(omega_start) if initial is None else problem.restrict(initial)
-    res = newton(problem, omega_start, x0, tol=tol)
+    res = refined_newton(problem, omega_start, x0, tol=tol)
     yield point(res.x, omega_start, res.converged, res.residual, res.iterations)
     y = np.concatenate([res.x / xs, [omega_start / ws]])
     prev = np.zeros(size + 1)
@@ -160,11 +205,11 @@ def iter_continuation(system: System, omega_start: float, omega_end: float, harm
     while count < max_points:
         yp = y + ds * t
         yn, ok, r, it, J, dw = corrector(yp, t)
-        if ok and ds > min_step and np.linalg.norm(yn - yp) > 0.5 * ds:
+        if ok and ds > min_step and np.linalg.norm(seen(yn - yp)) > 0.5 * ds:
             ok = False  # the corrector wandered off (possibly to another branch)
         if ok:
             tn = tangent_from(J, dw, t)
-            turn = float(np.clip(tn @ t, -1.0, 1.0))
+            turn = cos_turn(tn, t)
             if turn < cos_max and ds > min_step:
                 ds = max(ds * 0.5, min_step)  # tangent turned too fast: retry shorter
                 continue

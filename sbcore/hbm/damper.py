@@ -196,6 +196,7 @@ def nonlinear_frequency_response(
     max_iter: int = 30,
     keep_coefficients: bool = False,
     exact_describing_function: bool = True,
+    contact_harmonics: int | None = 0,
 ) -> NonlinearResponse:
     """Nonlinear steady-state response of ``damper`` at ``freqs_hz`` in the sweep's order.
 
@@ -224,6 +225,11 @@ def nonlinear_frequency_response(
         Also return the harmonic coefficients (n, 2H+1, dofs).
     exact_describing_function : bool
         At H = 1, the closed-form describing functions (default) rather than the AFT.
+    contact_harmonics : int or None
+        Harmonics solved for on the nonlinear DOFs (:class:`sbcore.hbm.HarmonicProblem`):
+        0 (default) = ``harmonics``, the fast setting of fits and predictions; ``None`` =
+        automatic (many for exact Coulomb friction: the converged stick--slip answer, about
+        10x slower).
 
     Returns
     -------
@@ -237,7 +243,8 @@ def nonlinear_frequency_response(
     system, asm = damper_system(damper, nonlinearity)
     w = 2 * np.pi * f
     problem = HarmonicProblem(system, harmonics, samples,
-                              exact_describing_function=exact_describing_function)
+                              exact_describing_function=exact_describing_function,
+                              contact_harmonics=contact_harmonics)
     n, nc = problem.n, problem.nc
     q1 = np.zeros((len(f), n), dtype=complex)
     conv = np.zeros(len(f), dtype=bool)

@@ -54,26 +54,33 @@ def choose_condensation(n: int, n_nonlinear: int) -> bool:
     return 0 < n_nonlinear <= n // 2
 
 
-def dynamic_stiffnesses(system: System, harmonics: int, omega: float, derivative: bool = False
-                        ) -> np.ndarray:
-    """S_k(Omega) for k = 0..H as a complex array (H+1, n, n) (or dS_k/dOmega)."""
+def dynamic_stiffnesses(system: System, harmonics: int, omega: float, derivative: bool = False,
+                        *, orders: np.ndarray | None = None) -> np.ndarray:
+    """S_k(Omega) for k = 0..H as a complex array (H+1, n, n) (or dS_k/dOmega).
+
+    With ``orders`` (sorted harmonic numbers) only those k are computed and returned,
+    (len(orders), n, n).
+    """
     H = harmonics
-    k = np.arange(H + 1, dtype=float)
+    k = np.arange(H + 1, dtype=float) if orders is None else np.asarray(orders, float)
     w = k * omega
     M, C = system.M, system.C
     if derivative:
         out = (-2.0 * omega) * (k * k)[:, None, None] * M + 1j * (k[:, None, None] * C)
         if callable(system.D):
-            for kk in range(1, H + 1):
-                out[kk] += 1j * kk * np.sign(w[kk]) * _dD(system, abs(w[kk]))
+            for i, kk in enumerate(k):
+                if kk > 0:
+                    out[i] += 1j * kk * np.sign(w[i]) * _dD(system, abs(w[i]))
         return out
     out = system.K - (w * w)[:, None, None] * M + 1j * (w[:, None, None] * C)
     if system.D is not None:
         if callable(system.D):
-            for kk in range(1, H + 1):
-                out[kk] += 1j * np.sign(w[kk]) * system.hysteretic(abs(w[kk]))
+            for i, kk in enumerate(k):
+                if kk > 0:
+                    out[i] += 1j * np.sign(w[i]) * system.hysteretic(abs(w[i]))
         else:
-            out[1:] += 1j * np.sign(w[1:])[:, None, None] * system.D
+            pos = k > 0
+            out[pos] += 1j * np.sign(w[pos])[:, None, None] * system.D
     return out
 
 
@@ -151,8 +158,11 @@ class CondensedLinear:
 
     condensed = True
 
-    def __init__(self, system: System, harmonics: int, dofs: np.ndarray) -> None:
+    def __init__(self, system: System, harmonics: int, dofs: np.ndarray,
+                 orders: np.ndarray | None = None) -> None:
         self.system, self.H = system, int(harmonics)
+        # harmonics whose blocks are needed (the unknowns'); the others are left zero
+        self.orders = np.arange(self.H + 1) if orders is None else np.asarray(orders, int)
         self.nc = 2 * self.H + 1
         n = system.n
         self.dofs = np.asarray(dofs, int)
@@ -170,30 +180,39 @@ class CondensedLinear:
         if self._cache is not None and self._cache[0] == key:
             return self._cache[1]
         N, L = self.dofs, self.lin
-        S = dynamic_stiffnesses(self.system, self.H, omega)
-        dS = dynamic_stiffnesses(self.system, self.H, omega, derivative=True)
-        F = np.zeros((self.H + 1, self.system.n), dtype=complex)
-        F[1] = self.system.force
+        ks, H1 = self.orders, self.H + 1
+        S = dynamic_stiffnesses(self.system, self.H, omega, orders=ks)
+        dS = dynamic_stiffnesses(self.system, self.H, omega, derivative=True, orders=ks)
+        F = np.zeros((len(ks), self.system.n), dtype=complex)
+        F[ks == 1] = self.system.force
         Nr, Nc, Lr_, Lc = N[:, None], N[None, :], L[:, None], L[None, :]
         SNN, SNL, SLN, SLL = S[:, Nr, Nc], S[:, Nr, Lc], S[:, Lr_, Nc], S[:, Lr_, Lc]
+        nv = len(N)
+        Z = np.zeros((H1, nv, nv), dtype=complex)
+        dZ = np.zeros((H1, nv, nv), dtype=complex)
+        b = np.zeros((H1, nv), dtype=complex)
+        db = np.zeros((H1, nv), dtype=complex)
         if len(L):
-            rhs = np.concatenate([SLN, F[:, L, None]], axis=2)  # (H+1, nL, nv+1)
+            rhs = np.concatenate([SLN, F[:, L, None]], axis=2)  # (K, nL, nv+1)
             sol = np.linalg.solve(SLL, rhs)
-            T, g = sol[:, :, :-1], sol[:, :, -1]
+            Tk, gk = sol[:, :, :-1], sol[:, :, -1]
             if self.symmetric:
-                U = np.transpose(T, (0, 2, 1))  # S_NL S_LL^-1 = (S_LL^-1 S_LN)^T
+                U = np.transpose(Tk, (0, 2, 1))  # S_NL S_LL^-1 = (S_LL^-1 S_LN)^T
             else:
                 U = np.transpose(np.linalg.solve(np.transpose(SLL, (0, 2, 1)),
                                                  np.transpose(SNL, (0, 2, 1))), (0, 2, 1))
-            Z = SNN - SNL @ T
-            b = F[:, N] - np.einsum("kij,kj->ki", SNL, g)
+            Z[ks] = SNN - SNL @ Tk
+            b[ks] = F[:, N] - np.einsum("kij,kj->ki", SNL, gk)
             dSNN, dSNL, dSLN, dSLL = dS[:, Nr, Nc], dS[:, Nr, Lc], dS[:, Lr_, Nc], dS[:, Lr_, Lc]
-            dZ = dSNN - dSNL @ T - U @ dSLN + U @ dSLL @ T
-            db = -np.einsum("kij,kj->ki", dSNL, g) + np.einsum("kij,kj->ki", U @ dSLL, g)
+            dZ[ks] = dSNN - dSNL @ Tk - U @ dSLN + U @ dSLL @ Tk
+            db[ks] = -np.einsum("kij,kj->ki", dSNL, gk) + np.einsum("kij,kj->ki", U @ dSLL, gk)
+            T = np.zeros((H1, len(L), nv), dtype=complex)
+            g = np.zeros((H1, len(L)), dtype=complex)
+            T[ks], g[ks] = Tk, gk
         else:
             T = g = None
-            Z, b = SNN, F[:, N]
-            dZ, db = dS[:, N][:, :, N], np.zeros_like(b)
+            Z[ks], b[ks] = SNN, F[:, N]
+            dZ[ks] = dS[:, N][:, :, N]
         dZ[0] = 0.0
         Lr = _real_blocks(Z)
         dLr = _real_blocks(dZ)

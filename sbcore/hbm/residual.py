@@ -24,10 +24,11 @@ from .aft import (
     FourierBasis,
     GroupForces,
     cubic_forces,
+    default_time_samples,
     jenkins_forces,
     tanh_friction_forces,
 )
-from .coulomb import default_penalties
+from .coulomb import default_penalties, odd_symmetric, resolve_contact_harmonics, solver_rows
 from .describing import describing_group_forces
 from .linear import (
     CondensedLinear,
@@ -128,10 +129,11 @@ class HarmonicProblem:
     ----------
     system : System
     harmonics : int
-        Number of harmonics H (>= 1).
+        Number of harmonics H (>= 1) of the result.
     samples : int or None
         Time samples per period of the AFT; default :func:`sbcore.hbm.aft.default_time_samples`.
-        Unused by the closed-form describing functions.
+        With contact harmonics H_c > H at least the power of two >= 4 H_c.  Unused by the
+        closed-form describing functions.
     exact_describing_function : bool
         With ``harmonics=1`` (the default ``True``) evaluate every element from its closed-form
         describing function (:mod:`sbcore.hbm.describing`): the exact single-harmonic
@@ -140,34 +142,66 @@ class HarmonicProblem:
     condensation : bool or None
         Solve for the nonlinear DOFs only (:class:`sbcore.hbm.linear.CondensedLinear`);
         ``None`` (default) chooses by :func:`sbcore.hbm.linear.choose_condensation`.
+    contact_harmonics : int or None
+        Harmonics H_c >= H solved for (:func:`sbcore.hbm.coulomb.resolve_contact_harmonics`):
+        ``None`` (default) = H; an int = max(H, contact_harmonics).  Above H only the odd
+        harmonics are unknowns when the system is odd-symmetric.  With condensation only the
+        nonlinear DOFs carry them (the linear DOFs' receptance at every harmonic is one
+        batched solve), which is how exact Coulomb friction is converged cheaply
+        (:mod:`sbcore.hbm.coulomb`).  The result reports the first H harmonics.
 
     Attributes
     ----------
     closed_form : bool
         True when the closed-form describing functions are in use.
     linear : FullLinear or CondensedLinear
-        The linear part; ``linear.condensed`` tells which form is in use.
+        The linear part (at H_c harmonics); ``linear.condensed`` tells which form is in use.
+    H : int
+        Harmonics of the result; ``nc = 2H + 1`` rows of :meth:`expand`'s coefficients.
+    solver_harmonics : int
+        H_c: the highest harmonic in the unknowns.
+    rows : ndarray
+        The coefficient rows (of 0..2 H_c) that are unknowns: all of 0..2H, and above H all
+        harmonics or, for an odd-symmetric system, the odd ones only.
     size : int
-        Number of unknowns, (2H+1) n_v.
+        Number of unknowns, len(rows) n_v; the first (2H+1) n_v are the result's harmonics.
     load_factor : float
         Multiplies the load F (1 by default; the damper sweep scales it per point).
     """
 
     def __init__(self, system: System, harmonics: int, samples: int | None = None, *,
-                 exact_describing_function: bool = True, condensation: bool | None = None) -> None:
+                 exact_describing_function: bool = True, condensation: bool | None = None,
+                 contact_harmonics: int | None = None) -> None:
         self.system = system
-        self.basis = FourierBasis.create(harmonics, samples)
-        self.H = self.basis.harmonics
-        self.closed_form = bool(exact_describing_function) and self.H == 1
+        H = int(harmonics)
+        if H < 1:
+            raise ValueError("harmonics must be >= 1")
+        self.H = H
         self.n = system.n
-        self.nc = 2 * self.H + 1
+        self.nc = 2 * H + 1
         nl = nonlinear_dofs(system)
         if condensation is None:
             condensation = choose_condensation(self.n, len(nl))
         condensation = bool(condensation) and len(nl) > 0
-        self.linear = CondensedLinear(system, self.H, nl) if condensation else FullLinear(system, self.H)
+        Hs = resolve_contact_harmonics(system, H, contact_harmonics, condensed=condensation)
+        self.solver_harmonics = Hs
+        self._samples = samples
+        if Hs > H:  # samples are at least 4 H_c (a power of two); ``samples`` is a minimum
+            fine = int(2 ** np.ceil(np.log2(4 * Hs)))
+            samples = max(default_time_samples(H) if samples is None else int(samples), fine)
+        full_basis = FourierBasis.create(Hs, samples)
+        self.rows = solver_rows(H, Hs, odd_only=odd_symmetric(system))
+        self.basis = full_basis if len(self.rows) == 2 * Hs + 1 else full_basis.restricted(self.rows)
+        self.closed_form = bool(exact_describing_function) and Hs == 1
+        orders = np.unique((self.rows + 1) // 2)
+        self.linear = (CondensedLinear(system, Hs, nl, orders) if condensation
+                       else FullLinear(system, Hs))
         self.nv = self.linear.nv
-        self.size = self.nc * self.nv
+        self.na = len(self.rows)
+        self.size = self.na * self.nv
+        self._unknowns = (self.rows[:, None] * self.nv + np.arange(self.nv)).reshape(-1)
+        self._subset = self.na != 2 * Hs + 1
+        self._operator_cache: tuple[float, tuple] | None = None
         self.groups, self.coulomb = _groups(system, self.linear.dofs)
 
         if self.coulomb is not None:
@@ -177,6 +211,11 @@ class HarmonicProblem:
         fex[2] = -system.force.imag
         self._fex = fex.reshape(-1)
         self.load_factor = 1.0
+
+    @property
+    def output_size(self) -> int:
+        """Number of unknowns of the result's harmonics, (2H+1) n_v (they come first)."""
+        return self.nc * self.nv
 
     @property
     def fex(self) -> np.ndarray:
@@ -212,7 +251,7 @@ class HarmonicProblem:
 
     def _scatter(self, W: np.ndarray, d: np.ndarray) -> np.ndarray:
         # J[j, i, l, p] = sum_e d[e, j, l] W[e, i] W[e, p], as one small matrix product
-        m, nv, nc = W.shape[0], self.nv, self.nc
+        m, nv, nc = W.shape[0], self.nv, self.na
         WW = (W[:, :, None] * W[:, None, :]).reshape(m, nv * nv)
         J = (d.reshape(m, nc * nc).T @ WW).reshape(nc, nc, nv, nv).transpose(0, 2, 1, 3)
         return J.reshape(self.size, self.size)
@@ -220,10 +259,10 @@ class HarmonicProblem:
     def nonlinear(self, X: np.ndarray, omega: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """F_nl (size,), dF_nl/dX (size, size) and dF_nl/dOmega (size,) of the smooth/AFT
         elements (exact Coulomb friction is added in :meth:`evaluate`)."""
-        Q = X.reshape(self.nc, self.nv)
-        F = np.zeros((self.nc, self.nv))
+        Q = X.reshape(self.na, self.nv)
+        F = np.zeros((self.na, self.nv))
         J = np.zeros((self.size, self.size))
-        dW = np.zeros((self.nc, self.nv))
+        dW = np.zeros((self.na, self.nv))
         for g, gf in self.group_forces(Q, omega):
             F += gf.F @ g.W
             J += self._scatter(g.W, gf.dF_da)
@@ -233,7 +272,7 @@ class HarmonicProblem:
 
     def velocity_jacobian(self, X: np.ndarray, omega: float) -> np.ndarray:
         """P diag(df/dv) E assembled (size, size): the nonlinear damping seen by Hill's method."""
-        Q = X.reshape(self.nc, self.nv)
+        Q = X.reshape(self.na, self.nv)
         J = np.zeros((self.size, self.size))
         for g, gf in self.group_forces(Q, omega):
             if gf.dF_dv is not None:
@@ -248,7 +287,7 @@ class HarmonicProblem:
 
     def evaluate(self, X: np.ndarray, omega: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Residual R (size,), dR/dX (size, size) and dR/dOmega (size,)."""
-        L, dL, b, db = self.linear.operator(omega)
+        L, dL, b, db = self.operator(omega)
         X = np.asarray(X, float)
         R = L @ X - self.load_factor * b
         J = L.copy()
@@ -266,7 +305,7 @@ class HarmonicProblem:
                      dR: np.ndarray) -> None:
         """Dynamic Lagrangian friction forces added in place (see :mod:`sbcore.hbm.coulomb`)."""
         g, B = self.coulomb, self._coulomb_projection
-        nc, nv, size = self.nc, self.nv, self.size
+        nc, nv, size = self.na, self.nv, self.size
         eps = g.p2
         Q = X.reshape(nc, nv)
         # the force the rest of the equation demands (the linear prediction), per element
@@ -285,22 +324,58 @@ class HarmonicProblem:
         J += np.einsum("ei,ehp->hip", g.W, G).reshape(size, size)
         dR += (np.einsum("ehk,ke->he", gf.dF_da, dYw) @ g.W).reshape(-1)
 
+    def operator(self, omega: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(L, dL/dOmega, b, db/dOmega) of the linear part on the unknowns (cached per Omega)."""
+        if not self._subset:
+            return self.linear.operator(omega)
+        key = float(omega)
+        if self._operator_cache is not None and self._operator_cache[0] == key:
+            return self._operator_cache[1]
+        L, dL, b, db = self.linear.operator(omega)
+        u = self._unknowns
+        out = (L[np.ix_(u, u)], dL[np.ix_(u, u)], b[u], db[u])
+        self._operator_cache = (key, out)
+        return out
+
     # -- unknowns and the full coefficients ------------------------------------------------
     def expand(self, X: np.ndarray, omega: float) -> np.ndarray:
-        """Coefficients (nc, n) of all DOFs from the unknowns ``X`` (size,)."""
-        return self.linear.expand(X, omega, self.load_factor)
+        """Coefficients (2H+1, n) of all DOFs from the unknowns ``X`` (size,) (the first H
+        harmonics: those of the result)."""
+        return self.coefficients(X, omega)[: self.nc]
+
+    def coefficients(self, X: np.ndarray, omega: float) -> np.ndarray:
+        """Coefficients (2H_c+1, n) of all DOFs at all solved harmonics (zero rows for the
+        even harmonics left out above H)."""
+        Hs = self.solver_harmonics
+        Xf = np.zeros((2 * Hs + 1, self.nv))
+        Xf[self.rows] = np.asarray(X, float).reshape(self.na, self.nv)
+        return self.linear.expand(Xf.reshape(-1), omega, self.load_factor)
+
+    def embed(self, other: HarmonicProblem, X: np.ndarray) -> np.ndarray:
+        """Unknowns (size,) of this problem from those of ``other``, a problem of the same
+        system and unknown DOFs at other contact harmonics (harmonics missing in ``other`` are
+        zero, those beyond this problem's are dropped)."""
+        top = 2 * max(self.solver_harmonics, other.solver_harmonics) + 1
+        table = np.zeros((top, self.nv))
+        table[other.rows] = np.asarray(X, float).reshape(other.na, other.nv)
+        return table[self.rows].reshape(-1)
 
     def restrict(self, Q: np.ndarray) -> np.ndarray:
-        """Unknowns (size,) from coefficients (nc, n) of all DOFs."""
-        return self.linear.restrict(np.asarray(Q, float).reshape(self.nc, self.n))
+        """Unknowns (size,) from coefficients (2H'+1, n) of all DOFs (any H'; harmonics
+        above H_c are dropped, missing ones are zero)."""
+        Q = np.asarray(Q, float).reshape(-1, self.n)
+        nf = 2 * self.solver_harmonics + 1
+        Qf = np.zeros((nf, self.n))
+        Qf[: min(nf, len(Q))] = Q[:nf]
+        return self.linear.restrict(Qf).reshape(nf, self.nv)[self.rows].reshape(-1)
 
     def full_problem(self) -> HarmonicProblem:
-        """The same problem on all DOFs (for Hill's stability method)."""
-        if not self.linear.condensed:
+        """The same problem on all DOFs at the result's H (for Hill's stability method)."""
+        if not self.linear.condensed and self.solver_harmonics == self.H:
             return self
-        p = HarmonicProblem(self.system, self.H, self.basis.samples,
+        p = HarmonicProblem(self.system, self.H, self._samples,
                             exact_describing_function=self.closed_form or self.H != 1,
-                            condensation=False)
+                            condensation=False, contact_harmonics=self.H)
         p.load_factor = self.load_factor
         return p
 

@@ -10,7 +10,7 @@ from .branch import Solution
 from .residual import HarmonicProblem
 from .system import System
 
-__all__ = ["solve", "newton", "NewtonResult", "DEFAULT_TOLERANCE"]
+__all__ = ["solve", "newton", "refined_newton", "NewtonResult", "DEFAULT_TOLERANCE"]
 
 #: Default tolerance on ||R|| / ||F_ex|| (relative residual).
 DEFAULT_TOLERANCE = 1e-9
@@ -63,10 +63,36 @@ def newton(problem: HarmonicProblem, omega: float, x0: np.ndarray, *, tol: float
     return NewtonResult(x, r <= tol, r, max_iter)
 
 
+def refined_newton(problem: HarmonicProblem, omega: float, x0: np.ndarray, *,
+                   tol: float = DEFAULT_TOLERANCE, max_iter: int = 40) -> NewtonResult:
+    """:func:`newton`, started through a ladder of contact harmonics when H_c > H.
+
+    The exact friction law's residual is only piecewise smooth, with more pieces the more
+    harmonics are sampled, so a cold start at H_c ~ 100 rarely converges.  The ladder solves
+    at H, 2H+1, 4H+3, ... < H_c (each started from the one before, the new harmonics zero) and
+    then at H_c; every rung is a few iterations.  Without refinement it is :func:`newton`.
+    """
+    Hs, H = problem.solver_harmonics, problem.H
+    if Hs <= H:
+        return newton(problem, omega, x0, tol=tol, max_iter=max_iter)
+    x, prev = x0, problem
+    level = H
+    while level < Hs:
+        rung = HarmonicProblem(problem.system, H, None,
+                               exact_describing_function=True,
+                               condensation=problem.linear.condensed, contact_harmonics=level)
+        rung.load_factor = problem.load_factor
+        res = newton(rung, omega, rung.embed(prev, x), tol=tol, max_iter=max_iter)
+        if res.converged:
+            x, prev = res.x, rung
+        level = 2 * level + 1
+    return newton(problem, omega, problem.embed(prev, x), tol=tol, max_iter=max_iter)
+
+
 def solve(system: System, omega: float, harmonics: int = 1, *, initial: np.ndarray | None = None,
           samples: int | None = None, tol: float = DEFAULT_TOLERANCE, max_iter: int = 40,
           stability: bool = False, exact_describing_function: bool = True,
-          condensation: bool | None = None) -> Solution:
+          condensation: bool | None = None, contact_harmonics: int | None = None) -> Solution:
     """Periodic forced response at one frequency by harmonic balance.
 
     Parameters
@@ -91,6 +117,11 @@ def solve(system: System, omega: float, harmonics: int = 1, *, initial: np.ndarr
         the AFT (see :class:`HarmonicProblem`).
     condensation : bool or None
         Solve on the nonlinear DOFs only; ``None`` chooses automatically.
+    contact_harmonics : int or None
+        Harmonics H_c >= H solved for (on the nonlinear DOFs when condensed; odd ones only
+        above H for an odd-symmetric system); ``None`` = H.  The result has H harmonics.
+        Exact Coulomb friction in a mostly sticking contact needs many
+        (:data:`sbcore.hbm.coulomb.CONVERGED_CONTACT_HARMONICS`, see docs/hbm.md).
 
     Returns
     -------
@@ -99,9 +130,9 @@ def solve(system: System, omega: float, harmonics: int = 1, *, initial: np.ndarr
     """
     problem = HarmonicProblem(system, harmonics, samples,
                               exact_describing_function=exact_describing_function,
-                              condensation=condensation)
+                              condensation=condensation, contact_harmonics=contact_harmonics)
     x0 = problem.linear_guess(omega) if initial is None else problem.restrict(initial)
-    res = newton(problem, omega, x0, tol=tol, max_iter=max_iter)
+    res = refined_newton(problem, omega, x0, tol=tol, max_iter=max_iter)
     Q = problem.expand(res.x, omega)
     stable = None
     if stability:

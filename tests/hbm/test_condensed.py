@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from sbcore import hbm
+from sbcore.hbm.coulomb import CONVERGED_CONTACT_HARMONICS
 from sbcore.hbm.linear import choose_condensation
 from sbcore.hbm.residual import HarmonicProblem
 from sbcore.hbm.timeint import periodic_steady_state, stuck_linear_response
@@ -32,7 +33,13 @@ def _chain(n=6):
 
 def test_condensation_is_chosen_for_few_nonlinear_dofs():
     assert HarmonicProblem(_chain(), 3).linear.condensed
-    assert HarmonicProblem(_chain(), 3).size == 7 * 3
+    assert HarmonicProblem(_chain(), 3, contact_harmonics=0).size == 7 * 3
+    # exact friction: the contact harmonics default to CONVERGED_CONTACT_HARMONICS, odd above H
+    p = HarmonicProblem(_chain(), 3)
+    assert p.solver_harmonics == CONVERGED_CONTACT_HARMONICS
+    assert p.output_size == 7 * 3
+    assert p.size == (7 + 2 * len(range(5, CONVERGED_CONTACT_HARMONICS + 1, 2))) * 3
+    assert HarmonicProblem(_chain(), 3, condensation=False).solver_harmonics == 3
     assert not HarmonicProblem(_chain(), 3, condensation=False).linear.condensed
     assert choose_condensation(16, 8) and not choose_condensation(16, 9)
     assert not choose_condensation(5, 0)
@@ -42,7 +49,7 @@ def test_condensation_is_chosen_for_few_nonlinear_dofs():
 def test_condensed_and_full_forms_give_the_same_solution(omega):
     s = _chain()
     full = hbm.solve(s, omega, harmonics=3, condensation=False)
-    cond = hbm.solve(s, omega, harmonics=3, condensation=True)
+    cond = hbm.solve(s, omega, harmonics=3, condensation=True, contact_harmonics=0)
     assert full.converged and cond.converged
     assert np.allclose(cond.coefficients, full.coefficients, rtol=1e-7,
                        atol=1e-9 * np.abs(full.coefficients).max())
@@ -52,10 +59,14 @@ def test_condensed_and_full_forms_give_the_same_solution(omega):
     assert np.linalg.norm(R) < 1e-8 * np.linalg.norm(p.fex)
 
 
-def test_condensed_jacobian_with_exact_friction_matches_finite_differences():
+@pytest.mark.parametrize(("contact", "samples"), [(0, 64), (51, 256)])
+def test_condensed_jacobian_with_exact_friction_matches_finite_differences(contact, samples):
+    """Also with contact harmonics (odd ones above H, enough of them for the stick-mask FFT
+    assembly of the friction Jacobian)."""
     s = _chain()
-    p = HarmonicProblem(s, 2, 64)
+    p = HarmonicProblem(s, 2, samples, contact_harmonics=contact)
     assert p.linear.condensed and p.coulomb is not None
+    assert p.solver_harmonics == max(2, contact)
     rng = np.random.default_rng(5)
     x = p.linear_guess(0.8) + 0.05 * rng.normal(size=p.size)
     R, J, dw = p.evaluate(x, 0.8)
@@ -128,21 +139,54 @@ def test_curvature_step_control_resolves_peak_and_folds():
     assert np.allclose(np.sort(tp), np.sort(tpd), rtol=1e-3)
 
 
-def test_beam_exact_friction_at_02N_converges_in_harmonics_to_time_integration():
-    """Mostly sticking contact (0.2 N): the dynamic Lagrangian converges to exact-Coulomb
-    time integration as H grows (the stick plateaus need many harmonics)."""
-    s, _, _, tip = nlvib_beam(0.2)
+def _beam_exact(fex):
+    s, _, _, tip = nlvib_beam(fex)
     sx = hbm.System(s.M, s.K, C=s.C, force=s.force,
                     elements=[replace(s.elements[0], velocity_scale=None)])
-    w = 190.0
+    return sx, tip
+
+
+def _exact_ti(sx, tip, w):
     ref = periodic_steady_state(sx, w, steps=512, harmonics=3, rtol_steady=1e-8,
                                 initial=stuck_linear_response(sx, w))
     assert ref.settled
-    a_ref = abs(ref.harmonic(1)[tip])
+    return abs(ref.harmonic(1)[tip])
+
+
+def test_default_exact_friction_at_02N_matches_exact_time_integration():
+    """Mostly sticking contact (0.2 N): the default CoulombFriction (contact harmonics
+    refined automatically) within 0.5 % of the response range of exact-Coulomb time
+    integration below, at and above the peak (196 rad/s); solving only for the asked
+    harmonics is not."""
+    sx, tip = _beam_exact(0.2)
+    ref = {w: _exact_ti(sx, tip, w) for w in (186.0, 196.0, 230.0, 350.0)}
+    span = ref[196.0] - ref[350.0]  # the response range of the 370 -> 110 rad/s sweep
+    assert span > 0.55 * ref[196.0]
+    for w in (186.0, 196.0, 230.0):
+        sol = hbm.solve(sx, w, harmonics=7)
+        assert sol.converged and sol.coefficients.shape == (15, sx.n)
+        assert abs(sol.amplitude(tip) - ref[w]) < 5e-3 * span
+    unrefined = [abs(hbm.solve(sx, w, harmonics=7, contact_harmonics=0).amplitude(tip) - ref[w])
+                 for w in (186.0, 196.0)]
+    assert max(unrefined) > 1e-2 * span
+
+
+def test_contact_harmonic_refinement_converges_to_exact_time_integration():
+    """At 186 rad/s, 0.2 N, the error falls as the contact harmonics are raised (the result
+    keeps H = 7), and odd-only harmonics above H give the all-harmonics solution."""
+    sx, tip = _beam_exact(0.2)
+    a_ref = _exact_ti(sx, tip, 186.0)
     errs = []
-    for H in (13, 51):
-        sol = hbm.solve(sx, w, harmonics=H, max_iter=80)
+    for hc in (31, 63, 127):
+        sol = hbm.solve(sx, 186.0, harmonics=7, contact_harmonics=hc)
         assert sol.converged
         errs.append(abs(sol.amplitude(tip) - a_ref) / a_ref)
-    assert errs[1] < 0.5 * errs[0]
-    assert errs[1] < 5e-3
+    assert errs[2] < 0.5 * errs[1] < 0.5 * errs[0]
+    assert errs[2] < 3e-3
+    odd = hbm.solve(sx, 196.0, harmonics=7, contact_harmonics=31, samples=512)
+    every = hbm.solve(sx, 196.0, harmonics=31, samples=512, initial=odd.coefficients,
+                      contact_harmonics=0)
+    assert every.converged
+    assert np.allclose(every.coefficients[:15], odd.coefficients, rtol=0,
+                       atol=1e-10 * np.abs(odd.coefficients).max())
+    assert np.abs(every.coefficients[3::4]).max() < 1e-12 * np.abs(odd.coefficients).max()
