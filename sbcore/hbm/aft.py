@@ -282,10 +282,11 @@ def _stick_jacobian(basis: FourierBasis, idx: np.ndarray, k: np.ndarray) -> np.n
         G = _masked_gram(basis, stuck)
         r = idx[stuck, e]
         if r.size:
-            groups, inv = np.unique(r, return_inverse=True)
-            onehot = (inv[:, None] == np.arange(len(groups))[None, :]).astype(float)
-            Pg = P[:, stuck] @ onehot  # (nc, groups)
-            Eg = np.where(groups[:, None] < 0, e0[None, :], E[np.maximum(groups, 0)])
+            # stuck samples come in runs sharing the sample r they are stuck at
+            starts = np.r_[0, np.nonzero(np.diff(r))[0] + 1]
+            Pg = np.add.reduceat(P[:, stuck], starts, axis=1)  # (nc, runs)
+            g = r[starts]
+            Eg = np.where(g[:, None] < 0, e0[None, :], E[np.maximum(g, 0)])
             G -= Pg @ Eg
         out[e] = k[e] * G
     return out

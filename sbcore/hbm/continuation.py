@@ -35,7 +35,7 @@ _BACKTRACK = 4
 #: Contact harmonics of the path when more are asked for (each point is then refined at its
 #: frequency): the exact friction law's residual is smoother at fewer harmonics, so the
 #: arc-length steps are longer and cheaper.
-PATH_CONTACT_HARMONICS = 31
+PATH_CONTACT_HARMONICS = 15
 
 #: Default target turn of the tangent per continuation step [deg].
 TARGET_TURN_DEG = 8.0
@@ -131,12 +131,25 @@ def iter_continuation(system: System, omega_start: float, omega_end: float, harm
         a, b = seen(a), seen(b)
         return float(np.clip(a @ b / max(np.linalg.norm(a) * np.linalg.norm(b), 1e-300), -1.0, 1.0))
 
+    # refinement of a path point: through one intermediate rung (2 path_h + 1 harmonics),
+    # which halves the iterations at H_c against a direct start
+    rungs = [target]
+    if target is not problem and 2 * path_h + 1 < target.solver_harmonics:
+        rung = HarmonicProblem(system, harmonics, None, condensation=target.linear.condensed,
+                               contact_harmonics=2 * path_h + 1)
+        rungs.insert(0, rung)
+
     def point(x: np.ndarray, w: float, ok: bool, r: float, it: int) -> Solution:
         if target is not problem and ok:
-            res = newton(target, w, target.embed(problem, x), tol=tol)
-            if not res.converged:
+            prev, xr, count = problem, x, 0
+            for p in rungs:
+                res = newton(p, w, p.embed(prev, xr), tol=tol)
+                count += res.iterations
+                if res.converged:
+                    prev, xr = p, res.x
+            if prev is not target:
                 res = refined_newton(target, w, target.embed(problem, x), tol=tol)
-            Q, ok, r, it = target.expand(res.x, w), res.converged, res.residual, it + res.iterations
+            Q, ok, r, it = target.expand(res.x, w), res.converged, res.residual, it + count
         else:
             Q = problem.expand(x, w)
         st = hill_stable(full, full.restrict(Q), w) if (stability and ok) else (False if stability else None)
