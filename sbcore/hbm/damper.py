@@ -330,7 +330,8 @@ def nonlinear_frequency_responses(
     groups: dict[tuple[object, ...], list[tuple[int, HarmonicProblem, Assembly]]] = {}
     for p, (d, nls) in enumerate(zip(dampers, nonlinearities, strict=True)):
         system, asm = damper_system(d, tuple(nls))
-        problem = HarmonicProblem(system, harmonics, samples)
+        # the H asked for only (as nonlinear_frequency_response's default, contact_harmonics=0)
+        problem = HarmonicProblem(system, harmonics, samples, contact_harmonics=0)
         if not problem.has_nonlinear:
             if cancel is not None and cancel():
                 raise SweepCancelled
