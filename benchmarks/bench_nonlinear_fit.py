@@ -36,6 +36,12 @@ Run (about 4 minutes on an idle 2-core machine):
 It needs ``git`` and the repository's history for the "before" tree (``--before-tree DIR``
 gives an extracted tree instead; ``--no-before`` skips it).  Wall-clock times; the load
 average is printed with every figure (other processes share the cores).
+
+``--case gui`` times the GUI's kind of harmonic-balance fit instead: the demo project
+(``sample.sbproj``: the half model, five cam recordings and the shaker recording) with the
+strand friction the screenshots put on the model (``StrandFriction("large", 0.25,
+(0.08, 0.16, 0.32))``, EI = 2.05, eta_i = 3.5), the project's free set EI, eta_i and a
+population of 40.
 """
 
 from __future__ import annotations
@@ -56,6 +62,7 @@ _CHILD = r'''
 import glob, json, os, sys, time
 from pathlib import Path
 mode, generations, population, workers, data = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4]), Path(sys.argv[5])
+case = sys.argv[6]
 import numpy as np
 from sbcore.fitting import FitOptions, FitParameter, Fitter
 from sbcore.fitting.nonlinear import default_nonlinear_free
@@ -86,8 +93,23 @@ if mode != "before":
 else:
     kw["model"] = "harmonic_balance"
 damper = load_damper(data / "sample_half_model.json")
-recs = [load_recording(Path(p)) for p in sorted(glob.glob(str(data / "cam_*.csv")))]
-free = [FitParameter(n) for n in default_free_parameters(damper)] + default_nonlinear_free(damper)
+if case == "cli":
+    recs = [load_recording(Path(p)) for p in sorted(glob.glob(str(data / "cam_*.csv")))]
+    free = [FitParameter(n) for n in default_free_parameters(damper)] + default_nonlinear_free(damper)
+else:  # the GUI demo project with the screenshots' strand friction (sbgui.screenshots)
+    from dataclasses import replace
+    from sbcore.nonlinear import StrandFriction
+    from sbcore.parameters import with_parameters
+    damper = replace(with_parameters(damper, {"large.bending_stiffness_Nm2": 2.05,
+                                              "large.eta_i_rad_s": 3.5}),
+                     nonlinear=(StrandFriction("large", 0.25, (0.08, 0.16, 0.32)),))
+    recs = [load_recording(Path(p)) for p in sorted(glob.glob(str(data / "*.csv")))]
+    free = ["large.bending_stiffness_Nm2", "large.eta_i_rad_s"]
+    if mode == "before":
+        kw = {}
+    else:
+        kw["model"] = HarmonicBalance(workers=workers)
+    population = population or 40
 opts = FitOptions(population=population or None, generations=generations, reweight=False,
                   max_polish_evaluations=int(os.environ.get("BENCH_POLISH", "40")))
 job = Fitter(damper, recs, free, seed=1, options=opts, noise=NoiseModel(0.02, 1.0), **kw)
@@ -124,7 +146,8 @@ def _run(tree: Path, mode: str, args: argparse.Namespace, workers: int) -> dict:
     load = _load()
     t = time.perf_counter()
     out = subprocess.run([sys.executable, "-c", _CHILD, mode, str(args.generations),
-                          str(args.population), str(workers), str(ROOT / "sample_data")],
+                          str(args.population), str(workers), str(ROOT / "sample_data"),
+                          args.case],
                          env=env, check=True, capture_output=True, text=True, cwd=tree)
     res = json.loads(out.stdout.strip().splitlines()[-1])
     res["wall"] = time.perf_counter() - t
@@ -148,10 +171,17 @@ def main() -> None:
     ap.add_argument("--before-tree", type=Path, default=None,
                     help="an extracted sbcore tree of the 'before' commit")
     ap.add_argument("--no-before", action="store_true", help="skip the 'before' run")
+    ap.add_argument("--case", choices=("cli", "gui"), default="cli",
+                    help="cli: the demo's sbcore fit --nonlinear (default); gui: the GUI demo "
+                         "project with strand friction on the model, EI and eta_i free, "
+                         "six recordings, population 40")
     args = ap.parse_args()
     print(f"cpus: {os.cpu_count()}, python {sys.version.split()[0]}, "
           f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}, {_load()}")
-    print(f"fit: sample_half_model.json + cam_*.csv, EI, eta_i, k3, F_s, H = 1, seed 1, "
+    what = ("sample_half_model.json + cam_*.csv, EI, eta_i, k3, F_s" if args.case == "cli" else
+            "GUI demo project + StrandFriction(large, 0.25, (0.08, 0.16, 0.32)), 6 recordings, "
+            "EI, eta_i, population 40")
+    print(f"fit: {what}, H = 1, seed 1, "
           f"{args.generations} generations after the initial population, polish of at most "
           f"{args.polish} evaluations, fixed weights 2 % / 1 deg")
     runs: dict[str, dict] = {}
