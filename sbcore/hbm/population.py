@@ -85,11 +85,13 @@ class _Stack:
         self.problems = tuple(problems)
         self.nc, self.nv, self.size = p0.nc, p0.nv, p0.size
         self.closed_form, self.basis = p0.closed_form, p0.basis
-        self.groups = [(g.kind,
-                        np.stack([p.groups[i].W for p in problems]),
-                        np.stack([p.groups[i].p1 for p in problems]),
-                        np.stack([p.groups[i].p2 for p in problems]))
-                       for i, g in enumerate(p0.groups)]
+        self.groups = []
+        for i, g in enumerate(p0.groups):
+            W = np.stack([p.groups[i].W for p in problems])  # (P, m, nv)
+            m, nv = W.shape[1], W.shape[2]
+            WW = (W[:, :, :, None] * W[:, :, None, :]).reshape(len(problems), m, nv * nv)
+            self.groups.append((g.kind, W, WW, np.stack([p.groups[i].p1 for p in problems]),
+                                np.stack([p.groups[i].p2 for p in problems])))
         if p0.coulomb is not None:
             self.cW = np.stack([p.coulomb.W for p in problems])  # type: ignore[union-attr]
             self.cF = np.stack([p.coulomb.p1 for p in problems])  # type: ignore[union-attr]
@@ -193,21 +195,21 @@ class _Stack:
         The same terms, in the same order, as :meth:`HarmonicProblem.evaluate`.
         """
         k, nc, nv, size = len(idx), self.nc, self.nv, self.size
-        Lk = L[idx]
+        whole = k == len(self.problems)  # idx is every member, in order
+        Lk = L if whole else L[idx]
         R = (Lk @ X[:, :, None])[:, :, 0] - load_factor * b[idx]
         J = Lk.copy()
         Q = X.reshape(k, nc, nv)
         if self.groups:
             F = np.zeros((k, nc, nv))
             Jn = np.zeros((k, size, size))
-            for kind, W, p1, p2 in self.groups:
-                Wk = W[idx]  # (k, m, nv)
+            for kind, W, WW, p1, p2 in self.groups:
+                Wk = W if whole else W[idx]  # (k, m, nv)
                 m = Wk.shape[1]
                 a = (Q @ Wk.transpose(0, 2, 1)).transpose(1, 0, 2).reshape(nc, k * m)
                 Fg, dF = self._forces(kind, a, omega, p1[idx].reshape(-1), p2[idx].reshape(-1))
                 F += Fg.reshape(nc, k, m).transpose(1, 0, 2) @ Wk
-                WW = (Wk[:, :, :, None] * Wk[:, :, None, :]).reshape(k, m, nv * nv)
-                Jg = dF.reshape(k, m, nc * nc).transpose(0, 2, 1) @ WW
+                Jg = dF.reshape(k, m, nc * nc).transpose(0, 2, 1) @ (WW if whole else WW[idx])
                 Jn += Jg.reshape(k, nc, nc, nv, nv).transpose(0, 1, 3, 2, 4).reshape(k, size, size)
             R += F.reshape(k, size)
             J += Jn
