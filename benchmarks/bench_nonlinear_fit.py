@@ -29,9 +29,10 @@ the same objective; the friction law differs (9bd47be: tanh regularised at 1 % o
 free-sliding velocity; now: exact Coulomb), so before/now fitted values are compared with a
 tolerance, while reference / 1 worker / W workers must agree bit for bit.
 
-Run (about 4 minutes on an idle 2-core machine):
+Run (about 4 minutes on an idle 2-core machine with the defaults ``--generations 2 --polish
+30``; the figures in ``docs/hbm.md`` were taken with ``--generations 3 --polish 40``):
 
-    OPENBLAS_NUM_THREADS=1 python benchmarks/bench_nonlinear_fit.py [--generations 3] [--workers 2]
+    OPENBLAS_NUM_THREADS=1 python benchmarks/bench_nonlinear_fit.py [--generations 2] [--workers 2]
 
 It needs ``git`` and the repository's history for the "before" tree (``--before-tree DIR``
 gives an extracted tree instead; ``--no-before`` skips it).  Wall-clock times; the load
@@ -164,10 +165,10 @@ def _per_generation(res: dict) -> tuple[float, float]:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--generations", type=int, default=3)
+    ap.add_argument("--generations", type=int, default=2)
     ap.add_argument("--population", type=int, default=0, help="0: the fit's default (48)")
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--polish", type=int, default=40, help="polish evaluations (residual calls)")
+    ap.add_argument("--polish", type=int, default=30, help="polish evaluations (residual calls)")
     ap.add_argument("--before-tree", type=Path, default=None,
                     help="an extracted sbcore tree of the 'before' commit")
     ap.add_argument("--no-before", action="store_true", help="skip the 'before' run")
