@@ -459,7 +459,9 @@ def _solve_sweeps(sweeps: Sequence[tuple[Sequence[_Task], np.ndarray, np.ndarray
     global _POOL
     requested = population_workers() if workers is None else max(1, int(workers))
     biggest = max((len(t) for t, _, _ in sweeps), default=0)
-    n_workers = min(requested, biggest)
+    used = [s for s in range(len(sweeps)) if sweeps[s][0]]
+    # one member at several recordings (the polish) is worth sharing out too
+    n_workers = min(requested, max(biggest, len(used)))
     if n_workers <= 1:
         return [_sweeps(t, f, a0, settings, cancel) for t, f, a0 in sweeps]
     if cancel is not None and cancel():
@@ -471,7 +473,6 @@ def _solve_sweeps(sweeps: Sequence[tuple[Sequence[_Task], np.ndarray, np.ndarray
     # only when there are fewer recordings than workers are the members split.
     shares: list[list[tuple[list[_Task], np.ndarray, np.ndarray]]] = [[] for _ in range(n_workers)]
     where: list[list[tuple[int, int]]] = [[] for _ in sweeps]
-    used = [s for s in range(len(sweeps)) if sweeps[s][0]]
     if len(used) >= n_workers:
         load = [0] * n_workers
         for s in sorted(used, key=lambda s: -len(sweeps[s][1]) * len(sweeps[s][0]) ** 0.5):
