@@ -38,8 +38,9 @@ def test_cancel_raises_before_any_sweep(workers):
 
 
 def test_recordings_dealt_to_workers_equal_the_evaluation_in_this_process():
-    """Three recordings over two workers (whole recordings per worker) and one recording
-    over two workers (members split) give what one process gives, bit for bit."""
+    """Three recordings over two workers (whole recordings per worker, also for a single
+    member) and one recording over two workers (members split) give what one process gives,
+    bit for bit."""
     from sbcore.fitting import FitParameter, HarmonicBalance, make_problem
 
     recs = _campaign([FrictionDamping("large", 0.05)], eccentricities=(0.25, 0.75, 1.5),
@@ -53,11 +54,12 @@ def test_recordings_dealt_to_workers_equal_the_evaluation_in_this_process():
         two = make_problem(_start(), subset, free, model=HarmonicBalance(workers=2))
         if X is None:
             X = one.layout.to_physical(np.random.default_rng(4).uniform(0, 1, (5, 3)))
-        a, b = one.evaluate(X), two.evaluate(X)
-        assert np.array_equal(a.nonconverged, b.nonconverged)
-        for ca, cb in zip(a.channels, b.channels, strict=True):
-            for k in ca:
-                assert np.array_equal(ca[k], cb[k], equal_nan=True)
+        for members in (X, X[:1]):  # a population; one member (the polish) at 3 recordings
+            a, b = one.evaluate(members), two.evaluate(members)
+            assert np.array_equal(a.nonconverged, b.nonconverged)
+            for ca, cb in zip(a.channels, b.channels, strict=True):
+                for k in ca:
+                    assert np.array_equal(ca[k], cb[k], equal_nan=True)
 
 
 def test_cancel_while_workers_run_leaves_the_pool_usable():
