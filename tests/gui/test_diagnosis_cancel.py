@@ -39,7 +39,8 @@ def test_cancel_of_a_linear_diagnosis(make_window, half_model, campaign, qtbot) 
     project = Project(half_model)
     project.add_recordings(campaign)
     window = make_window(project)
-    assert _cancel_after(window, qtbot, 1500) < 5.0
+    # the linear diagnosis of this campaign takes 1.3-1.9 s in all (measured): cancel well inside
+    assert _cancel_after(window, qtbot, 500) < 5.0
 
 
 def test_cancel_inside_harmonic_balance_fits(make_window, small_model, short_campaign,
