@@ -43,7 +43,8 @@ class SweepCancelled(Exception):
 
 def structure_key(problem: HarmonicProblem) -> tuple[object, ...]:
     """Problems with equal keys can be solved together by :func:`solve_sweeps`."""
-    return (problem.n, problem.H, problem.basis.samples, problem.closed_form,
+    return (problem.n, problem.H, problem.solver_harmonics, problem.basis.samples,
+            problem.closed_form,
             problem.linear.condensed, tuple(int(d) for d in problem.linear.dofs),
             tuple((g.kind, g.W.shape[0]) for g in problem.groups),
             None if problem.coulomb is None else problem.coulomb.W.shape[0])
@@ -82,6 +83,9 @@ class _Stack:
             raise ValueError("problems of different structures cannot be solved together")
         if not p0.has_nonlinear:
             raise ValueError("the problems have no nonlinear element")
+        if p0.solver_harmonics != p0.H or p0.size != p0.nc * p0.nv:
+            raise ValueError("side-by-side sweeps solve the harmonics asked for only "
+                             "(HarmonicProblem(..., contact_harmonics=0))")
         self.problems = tuple(problems)
         self.nc, self.nv, self.size = p0.nc, p0.nv, p0.size
         self.closed_form, self.basis = p0.closed_form, p0.basis

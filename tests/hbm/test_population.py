@@ -117,3 +117,18 @@ def test_exact_coulomb_by_aft_agrees_to_round_off():
         assert np.array_equal(g.converged, r.converged) and r.converged.all()
         for k in r.acceleration:
             np.testing.assert_allclose(g.acceleration[k], r.acceleration[k], rtol=1e-10)
+
+
+def test_problems_with_contact_harmonics_are_refused():
+    """The batch mirrors the residual of the harmonics asked for only; a problem that also
+    solves contact harmonics above H is refused, not solved wrongly."""
+    from sbcore.hbm.damper import damper_system
+    from sbcore.hbm.population import solve_sweeps
+    from sbcore.hbm.residual import HarmonicProblem
+
+    _, dampers, elements = _members(2)
+    problems = [HarmonicProblem(damper_system(d, e)[0], 1, contact_harmonics=7)
+                for d, e in zip(dampers, elements, strict=True)]
+    assert problems[0].solver_harmonics > 1
+    with pytest.raises(ValueError, match="contact_harmonics"):
+        solve_sweeps(problems, np.array([40.0]), np.array([1.0]), tol=1e-8, max_iter=30)
