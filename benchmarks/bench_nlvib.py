@@ -17,18 +17,28 @@ none either).  Times are CPU times of the continuation (Octave ``cputime``, Pyth
 ``time.process_time``) -- on the shared machine wall-clock times of the same Octave run varied
 by 6x between runs -- with the wall-clock time in brackets; ratios are of CPU times.
 
-sbcore laws on the beam: ``tanh`` = NLvib's regularised law (same eps) and ``exact`` = the
-default ``CoulombFriction(1.5, dof=4)`` (dynamic Lagrangian, :mod:`sbcore.hbm.coulomb`).
+sbcore laws on the beam: ``tanh`` = NLvib's regularised law (same eps); ``exact`` = the
+default ``CoulombFriction(1.5, dof=4)`` (dynamic Lagrangian, :mod:`sbcore.hbm.coulomb`, with
+the contact harmonics refined automatically to H_c = 127, the result reporting H); ``exact H``
+= the same law solved for H harmonics only (``contact_harmonics=0``, the former default).
 
 Accuracy:
 * chain -- against a dense, converged sbcore curve (H = 15, max_step 0.01): peak amplitude and
   frequency, turning points, and the largest amplitude error at the reference's frequencies
   on the first branch (relative to the response range);
 * beam -- against exact-Coulomb time integration (:func:`sbcore.hbm.timeint.periodic_steady_state`,
-  512 steps per period, fundamental settled to 1e-8) at ``--ti-points`` frequencies including
-  the peak region: each curve is interpolated there; errors relative to the response range.
+  512 steps per period, fundamental settled to 1e-9) every 10 rad/s from 120 to 350 and every
+  5 rad/s from 185 to 205 (on NLvib's 5 rad/s grid, so NLvib's points are compared without
+  interpolation).  ``curve`` = the sbcore curve interpolated there, ``points`` = sbcore solved
+  at those frequencies (:func:`sbcore.hbm.solve`, what a point of the curve is worth without
+  the interpolation between sparse points); errors in % of the response range.  The peak is
+  found on a 1 rad/s and then a 0.1 rad/s grid at 2048 steps per period (the time
+  integration's own convergence is printed: 512 against 2048 steps).
+* ``--nlvib-eps`` also runs NLvib with eps = 6e-7, 6e-8, 6e-9 m/s at H = 13 (1 rad/s steps,
+  210 -> 182 rad/s, 0.2 N; several minutes) to show where its curve goes as eps -> 0.
 
 Run:  OPENBLAS_NUM_THREADS=1 python benchmarks/bench_nlvib.py [--repeat R] [--no-octave]
+      [--nlvib-eps]
 """
 
 from __future__ import annotations
@@ -165,7 +175,7 @@ def nlvib_beam(H: int, scale: float) -> Curve | None:
 # -- sbcore ---------------------------------------------------------------------------------------
 
 def sbcore_curve(system: hbm.System, w0: float, w1: float, H: int, dof: int, repeat: int,
-                 **options) -> tuple[Curve, hbm.Branch]:
+                 **options: object) -> tuple[Curve, hbm.Branch]:
     best, wall, branch = np.inf, np.inf, None
     for _ in range(repeat):
         t, c = time.perf_counter(), time.process_time()
@@ -226,35 +236,63 @@ def chain_benchmark(repeat: int, octave: bool) -> None:
               f" per point: {(nl.seconds / len(nl.omega)) / (sb.seconds / len(sb.omega)):.1f}x")
 
 
-def beam_benchmark(repeat: int, octave: bool, ti_points: int, harmonics: tuple[int, ...]) -> None:
+def exact_ti(bm: Beam, w: float, steps: int = 512) -> float:
+    """Tip fundamental amplitude [m] of exact-Coulomb time integration at ``w`` [rad/s]."""
+    r = periodic_steady_state(bm.system, w, steps=steps, harmonics=3,
+                              initial=stuck_linear_response(bm.system, w), rtol_steady=1e-9,
+                              max_periods=6000)
+    return float(abs(r.harmonic(1)[bm.tip]))
+
+
+def points_report(name: str, bm: Beam, H: int, ref_w: np.ndarray, ref_a: np.ndarray,
+                  span: float, **options) -> None:
+    """sbcore solved at the reference frequencies themselves (no curve interpolation)."""
+    t = time.process_time()
+    a = np.array([hbm.solve(bm.system, w, harmonics=H, **options).amplitude(bm.tip) for w in ref_w])
+    c = time.process_time() - t
+    e = np.abs(a - ref_a) / span
+    print(f"  {name:28s} {c:8.3f} s cpu for {len(ref_w)} points ({1e3 * c / len(ref_w):6.1f} ms/pt)"
+          f"   max err {100 * e.max():5.2f} % of range (at {ref_w[np.argmax(e)]:.0f} rad/s)")
+
+
+def beam_benchmark(repeat: int, octave: bool, harmonics: tuple[int, ...]) -> None:
     for fex in (0.2, 1.0):
         bm = beam_system(fex)
         print(f"\n== NLvib 08: beam with dry friction, tip force {fex} N, 370 -> 110 rad/s ==")
-        # where to integrate: spread over the band plus the peak region of the exact H = 13 curve
-        guide, _ = sbcore_curve(bm.system, 370.0, 110.0, 13, bm.tip, 1)
-        wp = peak(guide)[1]
-        ref_w = np.unique(np.round(np.concatenate([
-            np.linspace(130.0, 350.0, max(ti_points - 5, 2)), wp + np.array([-6, -3, 0, 3, 6])]), 3))
-        t = time.perf_counter()
-        ref_a = np.array([abs(periodic_steady_state(
-            bm.system, w, steps=512, harmonics=7, initial=stuck_linear_response(bm.system, w),
-            rtol_steady=1e-8, max_periods=4000).harmonic(1)[bm.tip]) for w in ref_w])
-        t_ti = time.perf_counter() - t
-        span = float(ref_a.max() - ref_a.min())
-        ref_peak = (float(ref_a.max()), float(ref_w[np.argmax(ref_a)]))
-        print(f"  reference: exact-Coulomb time integration, 512 steps/period, {len(ref_w)} frequencies"
-              f" ({t_ti:.1f} s): peak {ref_peak[0]:.5e} at {ref_peak[1]:.2f}")
+        ref_w = np.unique(np.r_[np.arange(120.0, 351.0, 10.0), np.arange(185.0, 206.0, 5.0)])
+        t = time.process_time()
+        ref_a = np.array([exact_ti(bm, w) for w in ref_w])
+        # the peak on a fine grid around the coarse maximum, converged in the steps
+        w0 = ref_w[np.argmax(ref_a)]
+        fine = np.arange(w0 - 5.0, w0 + 5.1, 1.0)
+        a512 = np.array([exact_ti(bm, w) for w in fine])
+        a2048 = np.array([exact_ti(bm, w, steps=2048) for w in fine])
+        # and on a 0.1 rad/s grid around the best of those (the 1.0 N peak is sharp)
+        finer = fine[np.argmax(a2048)] + np.arange(-1.0, 1.05, 0.1)
+        a_finer = np.array([exact_ti(bm, w, steps=2048) for w in finer])
+        t_ti = time.process_time() - t
+        span = float(a_finer.max() - ref_a.min())
+        ref_peak = (float(a_finer.max()), float(finer[np.argmax(a_finer)]))
+        print(f"  reference: exact-Coulomb time integration at {len(ref_w)} + {len(fine)} +"
+              f" {len(finer)} frequencies ({t_ti:.1f} s cpu): peak {ref_peak[0]:.5e} at"
+              f" {ref_peak[1]:.1f} rad/s (0.1 rad/s grid, 2048 steps; on the 1 rad/s grid 512 steps"
+              f" give {100 * (a512.max() / a2048.max() - 1):+.3f} % against 2048); range {span:.4e}")
         for H in harmonics:
             nl = nlvib_beam(H, fex / 0.2) if octave else None
             tanh, _ = sbcore_curve(bm.tanh, 370.0, 110.0, H, bm.tip, repeat)
+            plain, _ = sbcore_curve(bm.system, 370.0, 110.0, H, bm.tip, repeat, contact_harmonics=0)
             exact, _ = sbcore_curve(bm.system, 370.0, 110.0, H, bm.tip, repeat)
             print(f" H = {H}")
             report("NLvib (Octave, tanh)", nl, ref_w, ref_a, span, ref_peak)
             report("sbcore tanh (NLvib's law)", tanh, ref_w, ref_a, span, ref_peak)
+            report("sbcore exact H only", plain, ref_w, ref_a, span, ref_peak)
             report("sbcore exact (default)", exact, ref_w, ref_a, span, ref_peak)
+            points_report("sbcore exact (default) points", bm, H, ref_w, ref_a, span)
             if nl is not None:
                 print(f"  ratio NLvib / sbcore per curve: tanh {nl.seconds / tanh.seconds:.1f}x,"
-                      f" exact {nl.seconds / exact.seconds:.1f}x")
+                      f" exact H only {nl.seconds / plain.seconds:.1f}x,"
+                      f" exact (default) {nl.seconds / exact.seconds:.1f}x;"
+                      f" per point (default) {(nl.seconds / len(nl.omega)) / (exact.seconds / len(exact.omega)):.1f}x")
                 pa, pw = peak(nl)
                 ta = first_branch_interp(tanh, nl.omega)
                 ok = np.isfinite(ta)
@@ -262,10 +300,41 @@ def beam_benchmark(repeat: int, octave: bool, ti_points: int, harmonics: tuple[i
                       f" {100 * np.max(np.abs(ta[ok] - nl.amplitude[ok])) / pa:.2f} % of NLvib's peak")
 
 
+_BEAM_EPS_M = """
+addpath('{src}'); addpath('{src}/MechanicalSystems');
+load('{mat}','M','D','K','Fex1','W','T_tip');
+nonlinear_elements{{1}} = struct('type','tanhDryFriction','friction_limit_force',1.5,'eps',{eps},'force_direction',W);
+beam = MechanicalSystem(M,D,K,nonlinear_elements,Fex1);
+H = {H}; N = 2^9; Om_s = 210; Om_e = 182; x0 = zeros((2*H+1)*length(M),1);
+Sopt = struct('flag',0,'stepadapt',0,'Dscale',[1e-7*ones(size(x0));Om_s]);
+c0 = cputime; tic; X = solve_and_continue(x0,@(X) HB_residual(X,beam,H,N,'FRF'),Om_s,Om_e,1,Sopt); t = toc; c = cputime - c0;
+Q = X(1:end-1,:); Qtip = kron(eye(2*H+1),T_tip)*Q; a = sqrt(Qtip(2,:).^2+Qtip(3,:).^2);
+dlmwrite('{out}', [c*ones(1,size(X,2)); t*ones(1,size(X,2)); X(end,:); a]', 'precision', 12);
+"""
+
+
+def nlvib_eps_study(H: int = 13) -> None:
+    """NLvib's peak at 0.2 N as its regularisation eps shrinks, against exact time integration."""
+    bm = beam_system(0.2)
+    fine = np.arange(190.0, 201.0, 1.0)
+    ref = max(exact_ti(bm, w, steps=2048) for w in fine)
+    print(f"\n== NLvib's tanh law as eps -> 0 (beam 0.2 N, H = {H}, 210 -> 182 rad/s, 1 rad/s steps) ==")
+    print(f"  exact-Coulomb time integration peak {ref:.5e}")
+    src = NLVIB / "SRC"
+    for eps in (6e-7, 6e-8, 6e-9):
+        c = run_octave(_BEAM_EPS_M.format(src=src, mat=NLVIB / "examples" / "beam.mat", H=H,
+                                          eps=eps, out="{out}"))
+        if c is None:
+            continue
+        pa, pw = peak(c)
+        print(f"  eps {eps:.0e} m/s: peak {pa:.5e} ({100 * (pa / ref - 1):+.2f} %) at {pw:.0f} rad/s,"
+              f" {c.seconds:.1f} s cpu")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--ti-points", type=int, default=12)
+    ap.add_argument("--nlvib-eps", action="store_true", help="also NLvib's eps -> 0 study")
     ap.add_argument("--no-octave", action="store_true")
     ap.add_argument("--harmonics", type=int, nargs="+", default=[7, 13])
     args = ap.parse_args()
@@ -273,7 +342,9 @@ def main() -> None:
     print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}; NLvib: "
           f"{'octave-cli' if octave else 'not run'}")
     chain_benchmark(args.repeat, octave)
-    beam_benchmark(args.repeat, octave, args.ti_points, tuple(args.harmonics))
+    beam_benchmark(args.repeat, octave, tuple(args.harmonics))
+    if octave and args.nlvib_eps:
+        nlvib_eps_study()
 
 
 if __name__ == "__main__":

@@ -42,7 +42,9 @@ integration at 180...300 rad/s: H_c = 31 up to 2.1 %, 63 up to 0.9 %, 127 at mos
 pieces as H_c grows, so a cold Newton start at H_c = 127 rarely converges:
 :func:`sbcore.hbm.solve.refined_newton` climbs a ladder H, 2H+1, ... (a few iterations per
 rung), and :func:`sbcore.hbm.iter_continuation` follows the path at
-``PATH_CONTACT_HARMONICS`` = 31 contact harmonics and refines every point at its frequency.
+``PATH_CONTACT_HARMONICS`` = 15 contact harmonics (step control on the result's harmonics)
+and refines every point at its frequency through one rung at 31.  The AFT samples at least
+4 H_c points (512 at 127: +0.05 % against 2048; 256 gives +0.2 %).
 Two other ideas were measured and dropped: sweeping eps (1e-3...100 x default) at H = 7/13
 (+4...+33 %, erratic), and a tanh law with a velocity scale refined at fixed H (it converges
 to a different H-truncated answer, not to the exact one).
