@@ -20,6 +20,8 @@ def _cancel_after(window, qtbot, wait_ms: int) -> float:
     window.tabs.setCurrentWidget(panel)
     qtbot.mouseClick(panel.run_button, Qt.MouseButton.LeftButton)
     assert panel.running
+    # the first progress message: the diagnosis is under way (a linear one ends in 1-2 s)
+    qtbot.waitUntil(lambda: " — " in panel.status.text() or not panel.running, timeout=10_000)
     qtbot.wait(wait_ms)
     assert panel.running, "the diagnosis ended before Cancel could be clicked"
     assert panel.status.text().startswith("diagnosing")
@@ -40,7 +42,7 @@ def test_cancel_of_a_linear_diagnosis(make_window, half_model, campaign, qtbot) 
     project.add_recordings(campaign)
     window = make_window(project)
     # the linear diagnosis of this campaign takes 1.3-1.9 s in all (measured): cancel well inside
-    assert _cancel_after(window, qtbot, 500) < 5.0
+    assert _cancel_after(window, qtbot, 0) < 5.0
 
 
 def test_cancel_inside_harmonic_balance_fits(make_window, small_model, short_campaign,
