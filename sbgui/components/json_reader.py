@@ -15,7 +15,8 @@ from typing import Any
 
 from sbcore.errors import InputError
 
-__all__ = ["JsonReader", "parse_json_text", "MAX_PROJECT_BYTES", "MAX_JSON_DEPTH"]
+__all__ = ["JsonReader", "parse_json_text", "read_json_object", "MAX_PROJECT_BYTES",
+           "MAX_JSON_DEPTH"]
 
 #: largest project or recovery file read [bytes]; a project holds paths, not data
 MAX_PROJECT_BYTES = 64 * 1024 * 1024
@@ -179,3 +180,20 @@ def _kind(value: Any) -> str:
         return "null"
     return {bool: "true/false", int: "a number", float: "a number", str: "a string",
             list: "an array", dict: "an object"}.get(type(value), type(value).__name__)
+
+
+def read_json_object(path: str, error: type[InputError] = InputError) -> dict[str, Any]:
+    """The JSON object in the file ``path`` (a report or result the GUI opens).
+
+    Raises
+    ------
+    InputError (or ``error``)
+        Not a regular file, too large, not UTF-8, not JSON, nested too deeply, or not an
+        object -- naming the file and, where known, the line.
+    """
+    from sbcore.jsonfile import read_json_file
+
+    data = read_json_file(path, error=error)
+    if not isinstance(data, dict):
+        raise error(f"must hold a JSON object, not {_kind(data)}", file=path)
+    return data

@@ -50,6 +50,7 @@ from sbcore.batch.manifest import expand_recordings
 from sbcore.batch.progress import format_duration
 from sbcore.errors import InputError
 
+from ..components.json_reader import read_json_object
 from ..project import Project
 from .dialogs import input_error_dialog
 
@@ -130,13 +131,13 @@ def project_for_job(manifest: Manifest, job: str, out_dir: str | os.PathLike[str
     if spec.kind == "fit":
         from ..components.results import FitRecord
 
-        data = json.loads((folder / "RESULT.json").read_text(encoding="utf-8"))
+        data = read_json_object(str(folder / "RESULT.json"))
         project.add_fit(FitRecord.from_dict(data, source=str(folder / "RESULT.json")))
         tab = "Fit"
     elif spec.kind == "diagnose":
         from ..components.results import DiagnosisView
 
-        report = json.loads((folder / "REPORT.json").read_text(encoding="utf-8"))
+        report = read_json_object(str(folder / "REPORT.json"))
         project.set_diagnosis(DiagnosisView.from_report(report, source=str(folder)))
         tab = "Diagnosis"
     return project, tab, problems

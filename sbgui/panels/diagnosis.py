@@ -14,7 +14,6 @@ result (``sbcore.diagnosis``) or from a saved ``sbcore-diagnosis/1`` or ``/2`` r
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from collections.abc import Sequence
@@ -47,6 +46,7 @@ from sbcore.fitting.problem import FORCE
 
 from ..components.curves import frequency_grid, model_curves
 from ..components.eta import progress_text
+from ..components.json_reader import read_json_object
 from ..components.results import DIAGNOSIS_FORMATS, DiagnosisView
 from ..project import Project, ProjectError
 from ..workers import DiagnosisJob, DiagnosisUpdate, PredictionRunner, start
@@ -560,19 +560,23 @@ class DiagnosisPanel(QWidget):
     def load_report(self, path: str) -> None:
         """Show a ``sbcore-diagnosis/1`` or ``/2`` report file (e.g. from ``sbcore diagnose``)."""
         try:
-            with open(path, encoding="utf-8") as fh:
-                data = json.load(fh)
+            # the one safe reader: special files, size, encoding, nesting, huge integers
+            data = read_json_object(path, error=ProjectError)
             if data.get("format") not in DIAGNOSIS_FORMATS:
                 raise ProjectError(f"unknown format {data.get('format')!r}", file=path,
                                    field="format")
             view = DiagnosisView.from_report(data, source=path)
-        except json.JSONDecodeError as err:
-            self.status.setText(str(ProjectError(err.msg, file=path, line=err.lineno)))
-            return
         except (KeyError, TypeError) as err:
-            self.status.setText(str(ProjectError(f"missing or bad entry {err}", file=path)))
+            self._report_refused(ProjectError(f"missing or bad entry {err}", file=path))
             return
         except InputError as err:
-            self.status.setText(str(err))
+            self._report_refused(err)
             return
         self._project.set_diagnosis(view)
+
+    def _report_refused(self, err: InputError) -> None:
+        """Say why a report cannot be shown, on the page and in a dialog; nothing changes."""
+        self.status.setText(str(err))
+        window = self.window()
+        if hasattr(window, "show_errors"):
+            window.show_errors("Cannot load the diagnosis report", [err])
