@@ -26,11 +26,13 @@ from PySide6.QtGui import QBrush, QColor, QFont
 from PySide6.QtWidgets import (
     QAbstractItemView,
     QFileDialog,
+    QFrame,
     QHBoxLayout,
     QHeaderView,
     QLabel,
     QProgressBar,
     QPushButton,
+    QScrollArea,
     QSizePolicy,
     QSplitter,
     QTableWidget,
@@ -94,6 +96,13 @@ def _value(v: object, se: float | None = None) -> str:
     return str(v)
 
 
+def _caption(text: str) -> QLabel:
+    """A section caption that wraps (the column is only as wide as the splitter gives)."""
+    label = QLabel(text)
+    label.setWordWrap(True)
+    return label
+
+
 class DiagnosisPanel(QWidget):
     """Verdict, candidates, explanation and before/after curves."""
 
@@ -128,6 +137,7 @@ class DiagnosisPanel(QWidget):
         self.verdict = QLabel()
         self.verdict.setObjectName("diagnosis_verdict")
         self.verdict.setStyleSheet("font-size: 15pt; font-weight: bold;")
+        self.verdict.setWordWrap(True)  # three effects' names do not fit on one line
         self.headline = QLabel()
         self.headline.setObjectName("diagnosis_headline")
         self.headline.setWordWrap(True)
@@ -196,16 +206,29 @@ class DiagnosisPanel(QWidget):
         lv.addWidget(self.status)
         lv.addWidget(self.verdict)
         lv.addWidget(self.headline)
-        lv.addWidget(QLabel("Model building, step by step (tick the steps to apply)"))
+        lv.addWidget(_caption("Model building, step by step (tick the steps to apply)"))
         lv.addWidget(self.ladder, 1)
         lv.addWidget(self.unexplained)
-        lv.addWidget(QLabel("Candidates per step, by ΔBIC (< 0: better than the model "
-                            "before that step; the adopted one highlighted)"))
+        lv.addWidget(_caption("Candidates per step, by ΔBIC (< 0: better than the model "
+                              "before that step; the adopted one highlighted)"))
         lv.addWidget(self.candidates, 2)
-        lv.addWidget(QLabel("Details: statistics and reasoning"))
+        lv.addWidget(_caption("Details: statistics and reasoning"))
         lv.addWidget(self.explanation, 1)
+        # the wrapped headline and unexplained texts keep their full height: the column
+        # scrolls instead of squeezing them under the tables (a 3-step demo overlapped)
+        for table, rows in ((self.ladder, 4), (self.candidates, 6)):
+            table.setMinimumHeight(table.horizontalHeader().sizeHint().height()
+                                   + rows * table.verticalHeader().defaultSectionSize() + 6)
+        self.explanation.setMinimumHeight(110)
+        column = QScrollArea()
+        column.setObjectName("diagnosis_column")
+        column.setWidget(left)
+        column.setWidgetResizable(True)
+        column.setFrameShape(QFrame.Shape.NoFrame)
+        # as wide as the splitter gives it: the texts wrap, the tables scroll sideways
+        column.setHorizontalScrollBarPolicy(Qt.ScrollBarPolicy.ScrollBarAlwaysOff)
         split = QSplitter(Qt.Orientation.Horizontal)
-        split.addWidget(left)
+        split.addWidget(column)
         right = QWidget()
         rv = QVBoxLayout(right)
         rv.setContentsMargins(0, 0, 0, 0)
