@@ -64,6 +64,13 @@ def test_recordings_dealt_to_workers_equal_the_evaluation_in_this_process():
 
 def test_cancel_while_workers_run_leaves_the_pool_usable():
     dampers, members, rec = _population()
+    population_nonlinear_response(dampers, members, rec, workers=2)  # the pool is warm
+    # a population that keeps two warm workers busy for about 1.3 s (quiet machine), 26
+    # poll intervals: the small one above ends in 20 ms, before the first poll
+    long_rec = _campaign([FrictionDamping("large", 0.05)], eccentricities=(0.75,),
+                         f_stop=40.0)[0]
+    long_members = [(CubicStiffness("large", k3), FrictionDamping("large", fs))
+                    for k3 in (-1e7, 0.0, 2e7, 5e6) for fs in (0.02, 0.1, 0.05, 0.2)]
     polls = []
 
     def cancel() -> bool:
@@ -71,7 +78,8 @@ def test_cancel_while_workers_run_leaves_the_pool_usable():
         return len(polls) >= 2  # the first poll passes, the next one (workers busy) cancels
 
     with pytest.raises(EvaluationCancelled):
-        population_nonlinear_response(dampers, members, rec, workers=2, cancel=cancel)
+        population_nonlinear_response([_start()] * len(long_members), long_members, long_rec,
+                                      harmonics=3, workers=2, cancel=cancel)
     serial = population_nonlinear_response(dampers, members, rec, workers=1)[0]
     again = population_nonlinear_response(dampers, members, rec, workers=2)[0]
     for k in serial:
