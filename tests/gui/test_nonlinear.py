@@ -255,12 +255,10 @@ def test_fit_of_a_nonlinear_model_runs_on_harmonic_balance(make_window, small_mo
     assert panel.progress.value() == panel.progress.maximum()
     record = project.latest_fit
     assert record.model.nonlinear == (FRICTION,)
-    panel.live.preview_runner.wait()
-    panel.live.runner.wait()
-    qtbot.wait(50)
-    _, y = _data(panel.live._items["acc2.magnitude/pnl0"])
-    # the fitted curve stays drawn when the fit ends, named as not applied (issue 12)
-    assert len(y) > 0
+    # the fitted curve stays drawn when the fit ends, named as not applied (issue 12); the
+    # fit's last best model may still be queued behind the preview being solved
+    qtbot.waitUntil(lambda: len(_data(panel.live._items["acc2.magnitude/pnl0"])[1]) > 0,
+                    timeout=20_000)
     assert project.preview == record.model
     assert project.preview_label == "fit result (not applied)"
     qtbot.mouseClick(panel.apply_button, Qt.MouseButton.LeftButton)
