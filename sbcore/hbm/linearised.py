@@ -75,13 +75,11 @@ def element_describing(element: Element, amplitude: np.ndarray, omega_rad_s: np.
         Xp = np.where(X > 0, X, np.inf)
         if element.velocity_scale is None:
             return 1j * 4.0 * element.slip_force / (np.pi * Xp)
-        out = np.empty(X.shape, dtype=complex)
-        for j, (x, w) in enumerate(zip(X, np.asarray(omega_rad_s, float), strict=True)):
-            nu, _, _ = tanh_friction_describing(np.array([x]), float(w),
-                                                np.array([element.slip_force]),
-                                                np.array([element.velocity_scale]))
-            out[j] = nu[0]
-        return out
+        # elementwise in X and Omega (only Omega / v_eps enters): one call for every step
+        nu, _, _ = tanh_friction_describing(X, np.asarray(omega_rad_s, float),  # type: ignore[arg-type]
+                                            np.full(X.shape, element.slip_force),
+                                            np.full(X.shape, element.velocity_scale))
+        return nu
     raise TypeError(f"unknown element {element!r}")
 
 
