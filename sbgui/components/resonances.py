@@ -11,7 +11,8 @@ from sbcore.model import Damper
 
 from .curves import frequency_grid, model_curves
 
-__all__ = ["ResonanceRow", "resonance_rows", "RESONANCE_COLUMNS"]
+__all__ = ["ResonanceRow", "model_rows", "recording_rows", "resonance_rows",
+           "RESONANCE_COLUMNS"]
 
 RESONANCE_COLUMNS = ("source", "channel", "f [Hz]", "damping ratio ζ", "peak |T|",
                      "half-power band [Hz]")
@@ -42,14 +43,24 @@ def _rows(source: str, rec: object) -> list[ResonanceRow]:
 
 def resonance_rows(damper: Damper, recordings: list[tuple[str, object]]) -> list[ResonanceRow]:
     """Rows for each ``(label, SteppedSine)`` and for the linear model on a fine grid."""
-    from sbcore.recordings import SteppedSine
+    return recording_rows(recordings) + model_rows(damper, recordings)
 
+
+def recording_rows(recordings: list[tuple[str, object]]) -> list[ResonanceRow]:
+    """Rows for each ``(label, SteppedSine)`` (they do not depend on the model)."""
     rows: list[ResonanceRow] = []
     for label, rec in recordings:
         rows += _rows(label, rec)
+    return rows
+
+
+def model_rows(damper: Damper, recordings: list[tuple[str, object]]) -> list[ResonanceRow]:
+    """Rows of the linear model on a fine grid over the recordings' frequency ranges."""
+    from sbcore.recordings import SteppedSine
+
     grid = frequency_grid(damper, [(float(np.min(r.frequency_hz)), float(np.max(r.frequency_hz)))
                                    for _, r in recordings])
     c = model_curves(damper, grid)
     model = SteppedSine(frequency_hz=c.frequency_hz, base_acc_amp_m_s2=np.ones_like(grid),
                         channels=dict(c.transmissibility), force=c.force_per_base_acc)
-    return rows + _rows("model", model)
+    return _rows("model", model)

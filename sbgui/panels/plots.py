@@ -251,6 +251,8 @@ class ResponsePlots(QWidget):
         self._resonance_timer.setSingleShot(True)
         self._resonance_timer.setInterval(300)
         self._resonance_timer.timeout.connect(self._fill_resonances)
+        #: the recordings' resonance rows and the (label, recording) key they are for
+        self._recording_rows: tuple[tuple[tuple[str, int], ...], list] = ((), [])
         self.visibility = RecordingVisibility(project)
         self.cursor = SnapCursor(self.readout, self._curve_name, self._unit)
 
@@ -732,12 +734,17 @@ class ResponsePlots(QWidget):
     def _fill_resonances(self) -> None:
         from PySide6.QtWidgets import QTableWidgetItem
 
-        from ..components.resonances import resonance_rows
+        from ..components.resonances import model_rows, recording_rows
 
         p = self._project
-        rows = resonance_rows(p.damper, list(zip(p.recording_labels,
-                                                 [e.recording for e in p.recordings],
-                                                 strict=True)))
+        recordings = list(zip(p.recording_labels, [e.recording for e in p.recordings],
+                              strict=True))
+        # the recordings' rows change only with the recordings: a parameter edit (the
+        # debounced refresh) re-estimates the model's rows alone
+        key = tuple((label, id(rec)) for label, rec in recordings)
+        if self._recording_rows[0] != key:
+            self._recording_rows = (key, recording_rows(recordings))
+        rows = self._recording_rows[1] + model_rows(p.damper, recordings)
         table = self.resonance_table
         table.setRowCount(len(rows))
         for i, r in enumerate(rows):
