@@ -28,6 +28,8 @@ __all__ = [
     "cubic_forces",
     "tanh_friction_forces",
     "jenkins_forces",
+    "jenkins_play",
+    "jenkins_jacobian",
     "jenkins_forces_sequential",
     "to_complex",
     "from_complex",
@@ -210,24 +212,37 @@ def jenkins_forces(
     start).  Identical to the sequential march (:func:`jenkins_forces_sequential`) to
     round-off.
     """
-    E = basis.E
-    N, nc = E.shape
+    F, idx = jenkins_play(basis, a, stiffness, slip)
+    return GroupForces(F, jenkins_jacobian(basis, idx, stiffness), None, None)
+
+
+def jenkins_play(basis: FourierBasis, a: np.ndarray, stiffness: np.ndarray, slip: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """The force half of :func:`jenkins_forces`: force coefficients F (2H+1, m) and the
+    last-bound sample indices (N, m) (-1: stuck at the mean since the start) from which
+    :func:`jenkins_jacobian` assembles dF/da.  A residual-only evaluation needs only F."""
     m = a.shape[1]
     k = np.asarray(stiffness, float)
     Xs = np.asarray(slip, float) / k
-    x = E @ a  # (N, m)
+    x = basis.E @ a  # (N, m)
     if m <= _SEQUENTIAL_ELEMENTS:
         z, idx = _play_sequential(x, a[0], Xs)
     else:
         z, idx = _play_scan(x, a[0], Xs)
-    fs = k * (x - z)
-    F = basis.P @ fs
+    return basis.P @ (k * (x - z)), idx
+
+
+def jenkins_jacobian(basis: FourierBasis, idx: np.ndarray, stiffness: np.ndarray) -> np.ndarray:
+    """dF/da (m, 2H+1, 2H+1) of Jenkins elements, P [k (E_j - E_r(j))], from the last-bound
+    sample indices ``idx`` (N, m) of :func:`jenkins_play`."""
+    E = basis.E
+    nc = E.shape[1]
+    k = np.asarray(stiffness, float)
     if nc >= _GRAM_COLUMNS:
-        return GroupForces(F, _stick_jacobian(basis, idx, k), None, None)
+        return _stick_jacobian(basis, idx, k)
     Eext = np.vstack([E, np.eye(nc)[:1]])  # row -1: the mean (slider still at a0)
     gs = k[None, :, None] * (E[:, None, :] - Eext[idx])  # (N, m, nc)
-    dF = np.tensordot(basis.P, gs, axes=(1, 0)).transpose(1, 0, 2)
-    return GroupForces(F, dF, None, None)
+    return np.tensordot(basis.P, gs, axes=(1, 0)).transpose(1, 0, 2)
 
 
 #: From this many coefficients on, the Jenkins Jacobian is assembled from the stick mask's
@@ -306,6 +321,26 @@ def _play_sequential(x: np.ndarray, start: np.ndarray, Xs: np.ndarray
     for e in range(m):
         xs = x[:, e].tolist()
         w = float(Xs[e])
+        top = int(np.argmax(x[:, e]))
+        if xs[top] - min(xs) > 2.0 * w:
+            # it slips: once x has passed its minimum and then its maximum, the slider sits
+            # on its lower bound at the maximum whatever it started from, so one period
+            # marched from there is the periodic state (the second period of the march below)
+            z, r = xs[top] - w, top
+            zs, rs = [0.0] * N, [0] * N
+            zs[top], rs[top] = z, r
+            for j in list(range(top + 1, N)) + list(range(top)):
+                lo = xs[j] - w
+                if z <= lo:
+                    z, r = lo, j
+                else:
+                    hi = xs[j] + w
+                    if z >= hi:
+                        z, r = hi, j
+                zs[j], rs[j] = z, r
+            z_out[:, e] = zs
+            i_out[:, e] = rs
+            continue
         z, r = float(start[e]), -1
         for j in range(N):  # first period: settle
             lo = xs[j] - w

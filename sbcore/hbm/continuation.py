@@ -175,14 +175,17 @@ def iter_continuation(system: System, omega_start: float, omega_end: float, harm
 
     def corrector(yp: np.ndarray, t: np.ndarray, max_iter: int = 10):
         """Newton on R = 0, t.(y - yp) = 0 with backtracking on the residual norm (the exact
-        friction law's residual is only piecewise smooth); returns
+        friction law's residual is only piecewise smooth; the trials are residuals only, the
+        Jacobian is evaluated at the accepted iterates); returns
         (y, ok, r, iterations, J, dR/dOmega)."""
         y = yp.copy()
         x, w = y[:-1] * xs, y[-1] * ws
-        R, J, dw = problem.evaluate(x, w)
+        R = problem.residual(x, w)
         r = float(np.linalg.norm(R)) / fnorm
         g = t @ (y - yp)
         for it in range(1, max_iter + 1):
+            # the Jacobian only at accepted iterates (residual() kept the friction state)
+            _, J, dw = problem.evaluate(y[:-1] * xs, y[-1] * ws)
             if r <= tol and abs(g) < 1e-10:
                 return y, True, r, it - 1, J, dw
             try:
@@ -191,18 +194,21 @@ def iter_continuation(system: System, omega_start: float, omega_end: float, harm
                 return y, False, r, it, J, dw
             merit = np.hypot(r, abs(g))
             lam = 1.0
-            for _ in range(_BACKTRACK):
+            for _ in range(_BACKTRACK):  # residuals only
                 yn = y + lam * dy
                 if not np.all(np.isfinite(yn)):
                     return yp, False, np.inf, it, None, None
-                Rn, Jn, dwn = problem.evaluate(yn[:-1] * xs, yn[-1] * ws)
+                Rn = problem.residual(yn[:-1] * xs, yn[-1] * ws)
                 rn = float(np.linalg.norm(Rn)) / fnorm
                 gn = t @ (yn - yp)
                 if np.hypot(rn, abs(gn)) < merit or lam < 0.1:
                     break
                 lam *= 0.5
-            y, R, J, dw, r, g = yn, Rn, Jn, dwn, rn, gn
-        return y, r <= tol and abs(g) < 1e-10, r, max_iter, J, dw
+            y, R, r, g = yn, Rn, rn, gn
+        if r <= tol and abs(g) < 1e-10:
+            _, J, dw = problem.evaluate(y[:-1] * xs, y[-1] * ws)
+            return y, True, r, max_iter, J, dw
+        return y, False, r, max_iter, None, None
 
     # starting point
     x0 = problem.linear_guess(omega_start) if initial is None else problem.restrict(initial)

@@ -30,7 +30,7 @@ import numpy as np
 from .system import System
 
 __all__ = ["FullLinear", "CondensedLinear", "nonlinear_dofs", "choose_condensation",
-           "dynamic_stiffnesses"]
+           "dynamic_stiffnesses", "modal_condensation"]
 
 
 def nonlinear_dofs(system: System) -> np.ndarray:
@@ -116,6 +116,76 @@ def _load_vector(b1: np.ndarray, nc: int) -> np.ndarray:
     return out.reshape(-1)
 
 
+class _Modal:
+    """Mass-normalised modes of a proportionally damped system (see :func:`modal_condensation`)."""
+
+    def __init__(self, lam: np.ndarray, c: np.ndarray, d: np.ndarray, phi: np.ndarray,
+                 dofs: np.ndarray) -> None:
+        self.lam, self.c, self.d = lam, c, d
+        self.phiN = phi[dofs]  # (n_nl, n)
+        self.phi = phi
+
+    def blocks(self, orders: np.ndarray, omega: float, force: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Z_k, dZ_k/dOmega (K, n_nl, n_nl) at ``orders`` and b_1, db_1/dOmega (n_nl,)."""
+        k = np.asarray(orders, float)
+        w = k * omega
+        d = self.lam[None, :] - (w * w)[:, None] + 1j * (w[:, None] * self.c[None, :]
+                                                        + np.sign(w)[:, None] * self.d[None, :])
+        dd = -2.0 * omega * (k * k)[:, None] + 1j * (k[:, None] * self.c[None, :])
+        inv = 1.0 / d
+        dinv = -dd * inv * inv
+        pN = self.phiN
+        rec = (pN[None, :, :] * inv[:, None, :]) @ pN.T  # receptance at the nonlinear DOFs
+        drec = (pN[None, :, :] * dinv[:, None, :]) @ pN.T
+        Z = np.linalg.inv(rec)
+        dZ = -Z @ drec @ Z
+        dZ[k == 0] = 0.0
+        pf = self.phi.T @ np.asarray(force, complex)  # modal load
+        one = int(np.nonzero(k == 1)[0][0])
+        u = pN @ (inv[one] * pf)  # linear response at the nonlinear DOFs
+        du = pN @ (dinv[one] * pf)
+        return Z, dZ, Z[one] @ u, dZ[one] @ u + Z[one] @ du
+
+
+def modal_condensation(system: System, dofs: np.ndarray) -> _Modal | None:
+    """Modal form of the condensed blocks, or None where it does not apply.
+
+    With M, K symmetric, M positive definite and C and a constant D diagonal in the
+    mass-normalised modes Phi of (K, M) (proportional damping, e.g. Rayleigh), the receptance
+    at the nonlinear DOFs is the modal sum R_k = Phi_N diag(1 / (lambda_j - (k Omega)^2 +
+    i (k Omega c_j + sign(k Omega) d_j))) Phi_N^T, Z_k = R_k^-1 and b_1 = Z_1 Phi_N diag(...)
+    Phi^T F -- the same blocks as the solve of the linear DOFs (tests: to 1e-10), at
+    O(n n_nl^2) per harmonic.  A callable D, non-symmetric matrices or modal coupling
+    (off-diagonal modal damping above 1e-12 of its largest diagonal term, i.e. beyond
+    round-off) give None.
+    """
+    import scipy.linalg as sla
+
+    M, K, C, D = system.M, system.K, system.C, system.D
+    if callable(D):
+        return None
+    mats = [M, K, C] + ([] if D is None else [np.asarray(D, float)])
+    if not all(np.allclose(A, A.T, rtol=1e-13, atol=0.0) for A in mats):
+        return None
+    try:
+        lam, phi = sla.eigh(K, M)
+    except (np.linalg.LinAlgError, ValueError):
+        return None
+
+    def diagonal(A: np.ndarray) -> np.ndarray | None:
+        m = phi.T @ A @ phi
+        dg = np.diag(m).copy()
+        off = np.abs(m - np.diag(dg))
+        return dg if np.all(off <= 1e-12 * np.max(np.abs(dg), initial=0.0)) else None
+
+    c = diagonal(C)
+    d = np.zeros_like(lam) if D is None else diagonal(np.asarray(D, float))
+    if c is None or d is None:
+        return None
+    return _Modal(lam, c, d, phi, np.asarray(dofs, int))
+
+
 class FullLinear:
     """The linear part on all DOFs (unknowns: every DOF's coefficients)."""
 
@@ -174,6 +244,8 @@ class CondensedLinear:
             np.allclose(A, A.T, rtol=1e-13, atol=0.0) for A in (system.M, system.K, system.C)
         ) and (system.D is None or callable(system.D) or np.allclose(system.D, system.D.T))
         self._cache: tuple[float, tuple] | None = None
+        self._orders_cache: tuple[float, tuple] | None = None
+        self._modal: _Modal | None | bool = False  # False: not looked at yet
 
     def _parts(self, omega: float) -> tuple:
         key = float(omega)
@@ -224,6 +296,38 @@ class CondensedLinear:
         """(L, dL/dOmega, b, db/dOmega) of the condensed residual L x - b."""
         Lr, dLr, b, db, _, _ = self._parts(omega)
         return Lr, dLr, b, db
+
+    def operator_on_orders(self, omega: float
+                           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(L, dL/dOmega, b, db/dOmega) on the coefficient rows of ``orders`` only (the mean,
+        then the cos/sin pair of every order after 0; ``orders`` must start 0, 1), the rows
+        and columns of :meth:`operator` that belong to them.
+
+        With proportional damping (see :func:`modal_condensation`) the blocks are modal sums,
+        O(n n_nl^2) per harmonic instead of a solve of the linear DOFs; otherwise they are
+        those of :meth:`operator`.  Cached for the last frequency.
+        """
+        key = float(omega)
+        if self._orders_cache is not None and self._orders_cache[0] == key:
+            return self._orders_cache[1]
+        if self._modal is False:
+            self._modal = modal_condensation(self.system, self.dofs)
+        ks = self.orders
+        if ks[0] != 0 or len(ks) < 2 or ks[1] != 1:
+            raise ValueError("operator_on_orders needs orders 0, 1, ...")
+        if isinstance(self._modal, _Modal):
+            Z, dZ, b1, db1 = self._modal.blocks(ks, omega, self.system.force)
+        else:
+            Lr, dLr, b, db, _, _ = self._parts(omega)
+            rows = np.r_[0, np.stack([2 * ks[1:] - 1, 2 * ks[1:]], axis=1).reshape(-1)]
+            u = (rows[:, None] * self.nv + np.arange(self.nv)).reshape(-1)
+            out = (Lr[np.ix_(u, u)], dLr[np.ix_(u, u)], b[u], db[u])
+            self._orders_cache = (key, out)
+            return out
+        nc = 2 * len(ks) - 1
+        out = (_real_blocks(Z), _real_blocks(dZ), _load_vector(b1, nc), _load_vector(db1, nc))
+        self._orders_cache = (key, out)
+        return out
 
     def static_stiffness(self) -> np.ndarray:
         """The condensed static stiffness Z_0 (n_nl, n_nl) [N/m]."""

@@ -26,6 +26,8 @@ from .aft import (
     cubic_forces,
     default_time_samples,
     jenkins_forces,
+    jenkins_jacobian,
+    jenkins_play,
     tanh_friction_forces,
 )
 from .coulomb import default_penalties, odd_symmetric, resolve_contact_harmonics, solver_rows
@@ -122,6 +124,18 @@ def _groups(system: System, dofs: np.ndarray
     return tuple(out), coulomb
 
 
+@dataclass(frozen=True)
+class _CoulombState:
+    """The exact friction force at one point (see :meth:`HarmonicProblem.residual`)."""
+
+    omega: float
+    load_factor: float
+    X: np.ndarray  # the unknowns it was evaluated at
+    force: np.ndarray  # (size,) contact force coefficients on the unknowns
+    idx: np.ndarray | None  # (N, m) last-bound samples of the play operator (AFT)
+    dF_da: np.ndarray | None  # (m, na, na) closed form (H = 1) Jacobian
+
+
 class HarmonicProblem:
     """Residual, Jacobian and frequency derivative of the HB equations of one system.
 
@@ -202,6 +216,8 @@ class HarmonicProblem:
         self._unknowns = (self.rows[:, None] * self.nv + np.arange(self.nv)).reshape(-1)
         self._subset = self.na != 2 * Hs + 1
         self._operator_cache: tuple[float, tuple] | None = None
+        self._blocks_cache: tuple[float, tuple] | None = None
+        self._coulomb_last: _CoulombState | None = None
         self.groups, self.coulomb = _groups(system, self.linear.dofs)
 
         if self.coulomb is not None:
@@ -279,12 +295,6 @@ class HarmonicProblem:
                 J += self._scatter(g.W, gf.dF_dv)
         return J
 
-    def _coulomb_forces(self, Y: np.ndarray, omega: float) -> GroupForces:
-        g = self.coulomb
-        if self.closed_form:
-            return describing_group_forces("jenkins", Y, omega, g.p2, g.p1)
-        return jenkins_forces(self.basis, Y, g.p2, g.p1)
-
     def evaluate(self, X: np.ndarray, omega: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Residual R (size,), dR/dX (size, size) and dR/dOmega (size,)."""
         L, dL, b, db = self.operator(omega)
@@ -301,28 +311,126 @@ class HarmonicProblem:
             self._add_coulomb(X, omega, R, J, dR)
         return R, J, dR
 
+    def residual(self, X: np.ndarray, omega: float) -> np.ndarray:
+        """Residual R (size,) alone: ``evaluate(X, omega)[0]`` without the Jacobian and the
+        frequency derivative (the trials of a line search, the convergence test).
+
+        The exact friction state (the play operator's stick pattern) is kept, so that an
+        :meth:`evaluate` at the same ``X`` and ``omega`` right after it does not repeat the
+        time-domain march.
+        """
+        L, _, b, _ = self.operator(omega)
+        X = np.asarray(X, float)
+        R = L @ X - self.load_factor * b
+        if self.groups:
+            R += self._nonlinear_forces(X, omega)
+        if self.coulomb is not None:
+            R += self._coulomb_state(X, omega, R).force
+        return R
+
+    def _nonlinear_forces(self, X: np.ndarray, omega: float) -> np.ndarray:
+        """F_nl (size,) of the smooth/AFT element groups without derivatives."""
+        Q = X.reshape(self.na, self.nv)
+        F = np.zeros((self.na, self.nv))
+        b = self.basis
+        for g in self.groups:
+            a = Q @ g.W.T
+            if self.closed_form:
+                f = describing_group_forces(g.kind, a, omega, g.p1, g.p2).F
+            elif g.kind == "cubic":
+                f = b.P @ (g.p1 * (b.E @ a) ** 3)
+            elif g.kind == "friction":
+                f = b.P @ (g.p1 * np.tanh(omega * (b.Ed @ a) / g.p2))
+            else:
+                f = jenkins_play(b, a, g.p1, g.p2)[0]
+            F += f @ g.W
+        return F.reshape(-1)
+
+    def _coulomb_state(self, X: np.ndarray, omega: float, R_rest: np.ndarray) -> _CoulombState:
+        """The dynamic Lagrangian's contact force at ``X`` (``R_rest``: the residual without
+        it), with what its Jacobian needs; the last one is kept (see :meth:`residual`)."""
+        st = self._coulomb_last
+        if (st is not None and st.omega == omega and st.load_factor == self.load_factor
+                and np.array_equal(st.X, X)):
+            return st
+        g, B = self.coulomb, self._coulomb_projection
+        # the force the rest of the equation demands (the linear prediction), per element
+        lam_u = -(R_rest.reshape(self.na, self.nv) @ B.T)  # (na, m)
+        Y = X.reshape(self.na, self.nv) @ g.W.T + lam_u / g.p2
+        if self.closed_form:
+            gf = describing_group_forces("jenkins", Y, omega, g.p2, g.p1)
+            F, idx, dF = gf.F, None, gf.dF_da
+        else:
+            F, idx = jenkins_play(self.basis, Y, g.p2, g.p1)
+            dF = None
+        st = _CoulombState(float(omega), self.load_factor, X.copy(), (F @ g.W).reshape(-1), idx, dF)
+        self._coulomb_last = st
+        return st
+
     def _add_coulomb(self, X: np.ndarray, omega: float, R: np.ndarray, J: np.ndarray,
                      dR: np.ndarray) -> None:
-        """Dynamic Lagrangian friction forces added in place (see :mod:`sbcore.hbm.coulomb`)."""
+        """Dynamic Lagrangian friction forces added in place (see :mod:`sbcore.hbm.coulomb`).
+
+        dY/dX = W (x) I - (B (x) I) J_rest / eps, so dF/dX = G (W (x) I) - G (B (x) I) J_rest / eps
+        with G = dF/dY; without other nonlinear elements J_rest is the linear operator, block
+        diagonal per harmonic, and the second product is one batched product of the blocks
+        (O(size^2) instead of a dense O(size^3) product).  That form is used for problems
+        with contact harmonics above H (odd rows only); the others keep the dense products
+        that :mod:`sbcore.hbm.population` reproduces bit for bit.
+        """
         g, B = self.coulomb, self._coulomb_projection
         nc, nv, size = self.na, self.nv, self.size
         eps = g.p2
-        Q = X.reshape(nc, nv)
-        # the force the rest of the equation demands (the linear prediction), per element
-        lam_u = -(R.reshape(nc, nv) @ B.T)  # (nc, m)
-        Y = Q @ g.W.T + lam_u / eps
-        gf = self._coulomb_forces(Y, omega)
-        R += (gf.F @ g.W).reshape(-1)
         m = len(eps)
-        # dY/dX = W (x) I - B J_rest / eps;  dY/dOmega = -B dR_rest / eps
-        BJ = np.einsum("ei,hip->ehp", B, J.reshape(nc, nv, size))  # (m, nc, size)
-        dY = -BJ / eps[:, None, None]
-        eye = np.eye(nc)
-        dY += (eye[None, :, :, None] * g.W[:, None, None, :]).reshape(m, nc, size)
-        dYw = -(dR.reshape(nc, nv) @ B.T) / eps  # (nc, m)
-        G = gf.dF_da @ dY  # (m, nc, size)
-        J += np.einsum("ei,ehp->hip", g.W, G).reshape(size, size)
-        dR += (np.einsum("ehk,ke->he", gf.dF_da, dYw) @ g.W).reshape(-1)
+        st = self._coulomb_state(X, omega, R)
+        R += st.force
+        dF = st.dF_da if st.dF_da is not None else jenkins_jacobian(self.basis, st.idx, eps)
+        if self.solver_harmonics > self.H:
+            GB = (dF[:, :, :, None] * B[:, None, None, :]).reshape(m, nc, size)
+            if self.groups:
+                GJ = GB @ J  # J is still J_rest: dense (other elements couple the harmonics)
+            else:
+                GJ = self._times_linear(GB.reshape(m * nc, size), omega).reshape(m, nc, size)
+            G = (dF[:, :, :, None] * g.W[:, None, None, :]).reshape(m, nc, size)
+            G -= GJ / eps[:, None, None]
+            if m == 1 and nv == 1:
+                J += g.W[0, 0] * G[0]
+            else:
+                J += np.einsum("ei,ehp->hip", g.W, G).reshape(size, size)
+        else:
+            # the dense products, term by term as sbcore.hbm.population mirrors them
+            BJ = np.einsum("ei,hip->ehp", B, J.reshape(nc, nv, size))  # (m, nc, size)
+            dY = -BJ / eps[:, None, None]
+            dY += (np.eye(nc)[None, :, :, None] * g.W[:, None, None, :]).reshape(m, nc, size)
+            J += np.einsum("ei,ehp->hip", g.W, dF @ dY).reshape(size, size)
+        dYw = -(dR.reshape(nc, nv) @ B.T) / eps  # (nc, m): dY/dOmega = -B dR_rest / eps
+        dR += (np.einsum("ehk,ke->he", dF, dYw) @ g.W).reshape(-1)
+
+    def _times_linear(self, A: np.ndarray, omega: float) -> np.ndarray:
+        """A @ L (r, size) for A (r, size), using that L is block diagonal per harmonic
+        (the mean block n_v x n_v, then one 2 n_v x 2 n_v block per cos/sin pair)."""
+        L0, Lb = self._linear_blocks(omega)
+        nv = self.nv
+        out = np.empty_like(A)
+        out[:, :nv] = A[:, :nv] @ L0
+        q = 2 * nv
+        A3 = A[:, nv:].reshape(A.shape[0], -1, q).transpose(1, 0, 2)  # (pairs, r, 2 n_v)
+        out[:, nv:] = np.matmul(A3, Lb).transpose(1, 0, 2).reshape(A.shape[0], -1)
+        return out
+
+    def _linear_blocks(self, omega: float) -> tuple[np.ndarray, np.ndarray]:
+        """Diagonal blocks of the linear operator L(omega) (see :meth:`_times_linear`)."""
+        key = float(omega)
+        if self._blocks_cache is not None and self._blocks_cache[0] == key:
+            return self._blocks_cache[1]
+        L = self.operator(omega)[0]
+        nv, q = self.nv, 2 * self.nv
+        pairs = (self.na - 1) // 2
+        Lp = L[nv:, nv:].reshape(pairs, q, pairs, q)
+        i = np.arange(pairs)
+        out = (L[:nv, :nv], Lp[i, :, i, :])
+        self._blocks_cache = (key, out)
+        return out
 
     def operator(self, omega: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(L, dL/dOmega, b, db/dOmega) of the linear part on the unknowns (cached per Omega)."""
@@ -331,9 +439,12 @@ class HarmonicProblem:
         key = float(omega)
         if self._operator_cache is not None and self._operator_cache[0] == key:
             return self._operator_cache[1]
-        L, dL, b, db = self.linear.operator(omega)
-        u = self._unknowns
-        out = (L[np.ix_(u, u)], dL[np.ix_(u, u)], b[u], db[u])
+        if self.linear.condensed:
+            out = self.linear.operator_on_orders(omega)  # modal sums where they apply
+        else:
+            L, dL, b, db = self.linear.operator(omega)
+            u = self._unknowns
+            out = (L[np.ix_(u, u)], dL[np.ix_(u, u)], b[u], db[u])
         self._operator_cache = (key, out)
         return out
 

@@ -28,6 +28,10 @@ def newton(problem: HarmonicProblem, omega: float, x0: np.ndarray, *, tol: float
            max_iter: int = 40) -> NewtonResult:
     """Damped Newton iteration on R(X, omega) = 0 with the analytic Jacobian.
 
+    The Jacobian is evaluated only at the accepted iterates; the line search's trials and the
+    convergence test need the residual alone (:meth:`HarmonicProblem.residual`).  The
+    iterates are those of evaluating both everywhere.
+
     Parameters
     ----------
     problem : HarmonicProblem
@@ -42,24 +46,26 @@ def newton(problem: HarmonicProblem, omega: float, x0: np.ndarray, *, tol: float
     """
     scale = max(float(np.linalg.norm(problem.fex)), 1e-300)
     x = np.array(x0, dtype=float)
-    R, J, _ = problem.evaluate(x, omega)
+    R = problem.residual(x, omega)
     r = float(np.linalg.norm(R)) / scale
     for it in range(1, max_iter + 1):
         if r <= tol:
             return NewtonResult(x, True, r, it - 1)
+        # the Jacobian only at the accepted iterates (residual() kept the friction state)
+        _, J, _ = problem.evaluate(x, omega)
         try:
             dx = np.linalg.solve(J, -R)
         except np.linalg.LinAlgError:
             dx = np.linalg.lstsq(J, -R, rcond=None)[0]
         step = 1.0
-        for _ in range(8):  # backtracking on the residual norm
+        for _ in range(8):  # backtracking on the residual norm: residuals only
             xn = x + step * dx
-            Rn, Jn, _ = problem.evaluate(xn, omega)
+            Rn = problem.residual(xn, omega)
             rn = float(np.linalg.norm(Rn)) / scale
             if rn < r or step < 0.02:
                 break
             step *= 0.5
-        x, R, J, r = xn, Rn, Jn, rn
+        x, R, r = xn, Rn, rn
     return NewtonResult(x, r <= tol, r, max_iter)
 
 
