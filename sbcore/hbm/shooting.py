@@ -1,0 +1,727 @@
+"""Exact periodic response of a linear structure with one dry-friction contact (shooting).
+
+For a linear structure M q'' + C q' + K q + w f = Re(F e^{i Omega t}) with a single exact
+Coulomb contact on the coordinate x = w @ q (f = F_s sign(x') while slipping, |f| <= F_s
+while stuck), both phases are linear:
+
+* **slip** (sign s): the free structure under the constant force -w s F_s;
+* **stick**: the structure constrained to x = x_s (q = N r + u x_s with N an orthonormal
+  basis of w's complement and u = w / |w|^2), whose contact force f(t) is a linear function of
+  the constrained state and the load.
+
+Each phase is therefore integrated in closed form from the eigen-decomposition of its state
+matrix (computed once per system), and the phase ends at an event found on the closed form:
+the contact velocity returning to zero (slip -> stick when the force then needed to hold the
+contact is within F_s, otherwise the slip reverses) or the holding force reaching +-F_s
+(stick -> slip).  The periodic orbit is odd (x(t + T/2) = -x(t)) for a pure harmonic load, so
+it is found by Newton's method on the half-period map, xi(t_0 + T/2) = -xi(t_0), at a section
+t_0 placed in the middle of a phase; the Jacobian is propagated through the events exactly
+(event-time sensitivities).  There is no harmonic truncation and no regularisation: the
+orbit is the exact dry-friction steady state, and its Fourier coefficients are integrated in
+closed form over every phase.  Stability comes with it: the orbit is stable when the
+half-period map's Jacobian has spectral radius < 1.
+
+This is how :func:`sbcore.hbm.continuation` and :func:`sbcore.hbm.solve` treat a system with
+one exact :class:`~sbcore.hbm.system.CoulombFriction` and no other nonlinear element
+(:func:`applicable`); anything else goes to the harmonic balance.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+
+from .aft import from_complex
+from .branch import Solution
+from .system import CoulombFriction, System, direction_vector
+
+__all__ = ["ContactModel", "Orbit", "applicable", "contact_model", "periodic_orbit", "solve_orbit", "state_at",
+           "orbit_harmonics", "iter_shooting_continuation"]
+
+#: Samples per phase on which an event is first located (quadratic spacing: dense at the
+#: phase's start, where a slip that began at zero velocity and acceleration is slowest).
+_EVENT_SAMPLES = 96
+_GRID = np.linspace(0.0, 1.0, _EVENT_SAMPLES + 1)[1:] ** 2
+_STICK, _SLIP = 0, 1
+
+
+@dataclass(frozen=True)
+class _Mode:
+    """Closed-form flow of one phase: xi(t) = Re(V e^{Lam tau} Vi) (xi_a - p(t_a)) + p(t)."""
+
+    V: np.ndarray  # (d, d) complex eigenvectors
+    Vi: np.ndarray  # (d, d) complex inverse
+    lam: np.ndarray  # (d,) complex eigenvalues
+    A: np.ndarray  # (d, d) real state matrix (with the fixed x_s row for stick)
+
+
+@dataclass(frozen=True)
+class ContactModel:
+    """Precomputed matrices of :mod:`sbcore.hbm.shooting` for one system (see :func:`contact_model`).
+
+    Attributes
+    ----------
+    n : int
+        Degrees of freedom.
+    slip_force : float
+        F_s [N].
+    free, stuck : _Mode
+        Closed-form flows of the slipping (state z = (q, q'), 2n) and the stuck structure
+        (state xi = (r, r', x_s), 2n - 1).
+    w, u, N : ndarray
+        Contact direction, u = w / |w|^2, orthonormal basis (n, n-1) of w's complement.
+    static_slip : ndarray (2n,)
+        Static state under the friction force -w F_s (slip sign +1).
+    static_stick : ndarray (2n-1,)
+        Static constrained state per unit x_s (r = -K_r^-1 N^T K u, with x_s = 1).
+    force_row : ndarray (2n-1,)
+        The holding force is f = Re(phi e^{i Omega t}) + force_row @ xi.
+    """
+
+    n: int
+    slip_force: float
+    free: _Mode
+    stuck: _Mode
+    w: np.ndarray
+    u: np.ndarray
+    N: np.ndarray
+    M: np.ndarray
+    C: np.ndarray
+    K: np.ndarray
+    F: np.ndarray
+    static_slip: np.ndarray
+    static_stick: np.ndarray
+    force_row: np.ndarray
+    Mr: np.ndarray
+    Cr: np.ndarray
+    Kr: np.ndarray
+    load_row: np.ndarray  # (n,) : phi = load_row @ F
+    to_stick: np.ndarray  # (2n-1, 2n)
+    to_slip: np.ndarray  # (2n, 2n-1)
+    velocity_row: np.ndarray  # (2n,): x' = velocity_row @ z
+    velocity_V: np.ndarray  # velocity_row @ free.V
+    force_V: np.ndarray  # force_row @ stuck.V
+
+
+def applicable(system: System) -> bool:
+    """Whether the system is one this module solves exactly: a single exact Coulomb contact,
+    no other nonlinear element, viscous damping only, a pure harmonic load, and a structure
+    that is statically determinate both slipping and stuck (K and N^T K N invertible)."""
+    if len(system.elements) != 1 or system.D is not None:
+        return False
+    e = system.elements[0]
+    if not (isinstance(e, CoulombFriction) and e.exact):
+        return False
+    if not (np.all(np.isfinite(system.M)) and np.all(np.isfinite(system.K))
+            and np.all(np.isfinite(system.C)) and np.all(np.isfinite(system.force))):
+        return False
+    if system.n < 2:
+        return True
+    try:
+        contact_model(system)
+    except (np.linalg.LinAlgError, ValueError):
+        return False
+    return True
+
+
+def _mode(A: np.ndarray) -> _Mode:
+    lam, V = sla.eig(A)
+    if not np.all(np.isfinite(lam)):
+        raise ValueError("state matrix has non-finite eigenvalues")
+    cond = np.linalg.cond(V)
+    if not np.isfinite(cond) or cond > 1e12:
+        raise ValueError("state matrix is not diagonalisable to working precision")
+    return _Mode(V, np.linalg.inv(V), lam, A)
+
+
+def contact_model(system: System) -> ContactModel:
+    """Precompute the slip and stick flows of a system with one exact Coulomb contact."""
+    e = system.elements[0]
+    n = system.n
+    M, C, K = system.M, system.C, system.K
+    F = np.asarray(system.force, complex)
+    w = direction_vector(e, n)
+    u = w / (w @ w)
+    # orthonormal complement of w
+    Qf, _ = np.linalg.qr(np.column_stack([w, np.eye(n)]))
+    N = Qf[:, 1:n]
+    Mi = np.linalg.inv(M)
+    Z, eye = np.zeros((n, n)), np.eye(n)
+    free = _mode(np.block([[Z, eye], [-Mi @ K, -Mi @ C]]))
+    static_slip = np.r_[-np.linalg.solve(K, w) * e.slip_force, np.zeros(n)]
+    Mr, Cr, Kr = N.T @ M @ N, N.T @ C @ N, N.T @ K @ N
+    kx = N.T @ K @ u
+    m = n - 1
+    Mri = np.linalg.inv(Mr)
+    Ar = np.zeros((2 * m + 1, 2 * m + 1))
+    Ar[:m, m:2 * m] = np.eye(m)
+    Ar[m:2 * m, :m] = -Mri @ Kr
+    Ar[m:2 * m, m:2 * m] = -Mri @ Cr
+    Ar[m:2 * m, 2 * m] = -Mri @ kx
+    # the x_s row is zero: its eigenvalue 0 is the static deflection mode of x_s
+    stuck = _mode(Ar)
+    static_stick = np.r_[-np.linalg.solve(Kr, kx), np.zeros(m), 1.0]
+    uMN = u @ M @ N @ Mri
+    force_row = np.r_[uMN @ Kr - u @ K @ N, uMN @ Cr - u @ C @ N, uMN @ kx - u @ K @ u]
+    load_row = u - uMN @ N.T
+    to_stick = np.zeros((2 * m + 1, 2 * n))
+    to_stick[:m, :n] = N.T
+    to_stick[m:2 * m, n:] = N.T
+    to_stick[2 * m, :n] = w
+    to_slip = np.zeros((2 * n, 2 * m + 1))
+    to_slip[:n, :m] = N
+    to_slip[:n, 2 * m] = u
+    to_slip[n:, m:2 * m] = N
+    velocity_row = np.r_[np.zeros(n), w]
+    return ContactModel(n, float(e.slip_force), free, stuck, w, u, N, M, C, K, F, static_slip,
+                        static_stick, force_row, Mr, Cr, Kr, load_row, to_stick, to_slip,
+                        velocity_row, velocity_row @ free.V, force_row @ stuck.V)
+
+
+@dataclass(frozen=True)
+class _Loads:
+    """Particular solutions at one frequency: p(t) = Re(P e^{i Omega t}) + static part."""
+
+    omega: float
+    P_free: np.ndarray  # (2n,) complex
+    P_stick: np.ndarray  # (2n-1,) complex (x_s row zero)
+    phi: complex  # holding force's load part: Re(phi e^{i Omega t})
+
+
+def _loads(cm: ContactModel, omega: float) -> _Loads:
+    w = float(omega)
+    Q = np.linalg.solve(cm.K - w * w * cm.M + 1j * w * cm.C, cm.F)
+    R = np.linalg.solve(cm.Kr - w * w * cm.Mr + 1j * w * cm.Cr, cm.N.T @ cm.F)
+    m = cm.n - 1
+    Ps = np.zeros(2 * m + 1, complex)
+    Ps[:m], Ps[m:2 * m] = R, 1j * w * R
+    return _Loads(w, np.r_[Q, 1j * w * Q], Ps, complex(cm.load_row @ cm.F))
+
+
+@dataclass
+class _Phase:
+    """One phase of an orbit: mode, slip sign, start time and start state, duration."""
+
+    mode: int
+    sign: float
+    t0: float
+    xi0: np.ndarray
+    duration: float
+
+
+@dataclass(frozen=True)
+class Orbit:
+    """A periodic orbit over half a period from the section time ``t0`` (the other half is
+    its negative).
+
+    Attributes
+    ----------
+    omega : float
+        Excitation frequency [rad/s].
+    phases : tuple of _Phase
+        Phases in time order.
+    converged : bool
+    residual : float
+        Relative mismatch of the half-period map.
+    iterations : int
+    map_jacobian : ndarray
+        Jacobian of the half-period map at the section.
+    """
+
+    omega: float
+    phases: tuple
+    converged: bool
+    residual: float
+    iterations: int
+    map_jacobian: np.ndarray
+
+    @property
+    def spectral_radius(self) -> float:
+        """Of the half-period map's Jacobian: its square is the monodromy's (the orbit is odd)."""
+        J = self.map_jacobian
+        return float(np.max(np.abs(np.linalg.eigvals(J)))) if J.size else 0.0
+
+    @property
+    def stable(self) -> bool:
+        """Floquet multipliers within the unit circle (a fully stuck orbit's neutral offset
+        mode, multiplier 1, counts as stable)."""
+        return bool(self.spectral_radius <= 1.0 + 1e-9)
+
+    @property
+    def section(self) -> tuple[int, float, float, np.ndarray]:
+        p = self.phases[0]
+        return p.mode, p.sign, p.t0, p.xi0
+
+    def slip_fraction(self) -> float:
+        T2 = np.pi / self.omega
+        return float(sum(p.duration for p in self.phases if p.mode == _SLIP) / T2)
+
+
+def _flow(mode: _Mode, d: np.ndarray, tau: np.ndarray) -> np.ndarray:
+    """Re(V e^{Lam tau} Vi d) for an array of tau: (len(tau), dim)."""
+    c = mode.Vi @ d
+    E = np.exp(np.outer(tau, mode.lam)) * c[None, :]
+    return (E @ mode.V.T).real
+
+
+def _phi(mode: _Mode, tau: float) -> np.ndarray:
+    return ((mode.V * np.exp(mode.lam * tau)[None, :]) @ mode.Vi).real
+
+
+class _Map:
+    """The half-period map at one frequency, with its Jacobian."""
+
+    def __init__(self, cm: ContactModel, omega: float) -> None:
+        self.cm, self.L = cm, _loads(cm, omega)
+        self.omega = float(omega)
+        self.T2 = np.pi / self.omega
+        self.Fs = cm.slip_force
+
+    # particular parts and rates
+    def p(self, mode: int, sign: float, t: np.ndarray | float) -> np.ndarray:
+        if np.ndim(t) == 0:
+            e0 = np.exp(1j * self.omega * float(t))
+            if mode == _SLIP:
+                return (e0 * self.L.P_free).real + sign * self.cm.static_slip
+            return (e0 * self.L.P_stick).real
+        e = np.exp(1j * self.omega * np.asarray(t, float))
+        if mode == _SLIP:
+            return (np.multiply.outer(e, self.L.P_free)).real + sign * self.cm.static_slip
+        return (np.multiply.outer(e, self.L.P_stick)).real
+
+    def pdot(self, mode: int, t: float) -> np.ndarray:
+        e = 1j * self.omega * np.exp(1j * self.omega * t)
+        return (e * (self.L.P_free if mode == _SLIP else self.L.P_stick)).real
+
+    def rate(self, mode: int, sign: float, t: float, xi: np.ndarray) -> np.ndarray:
+        m = self.cm.free if mode == _SLIP else self.cm.stuck
+        return m.A @ (xi - self.p(mode, sign, t)) + self.pdot(mode, t)
+
+    def holding_force(self, t: np.ndarray | float, xi: np.ndarray) -> np.ndarray:
+        t = np.asarray(t, float)
+        return (self.L.phi * np.exp(1j * self.omega * t)).real + xi @ self.cm.force_row
+
+    def contact_velocity(self, z: np.ndarray) -> np.ndarray:
+        return z[..., self.cm.n:] @ self.cm.w
+
+    # events
+    def _event_function(self, mode: int, sign: float, t: np.ndarray, xi: np.ndarray) -> np.ndarray:
+        """> 0 while the phase lasts."""
+        if mode == _SLIP:
+            return sign * self.contact_velocity(xi)
+        return self.Fs - np.abs(self.holding_force(t, xi))
+
+    def _event_function_derivs(self, mode: int, sign: float, t: float, xi: np.ndarray,
+                               xidot: np.ndarray) -> tuple[np.ndarray, float]:
+        """(dh/dxi, dh/dt along the flow) of the event function at its zero."""
+        cm = self.cm
+        if mode == _SLIP:
+            g = np.zeros(2 * cm.n)
+            g[cm.n:] = sign * cm.w
+            return g, float(g @ xidot)
+        f = float(self.holding_force(t, xi))
+        sg = np.sign(f) or 1.0
+        g = -sg * cm.force_row
+        ht = -sg * float((1j * self.omega * self.L.phi * np.exp(1j * self.omega * t)).real)
+        return g, float(g @ xidot + ht)
+
+    def _event_grid(self, mode: int, sign: float, md: _Mode, d: np.ndarray, t0: float,
+                    s: np.ndarray) -> np.ndarray:
+        """The event function on the times t0 + s, through its linear functional of the state
+        only (not the whole state)."""
+        cm, L = self.cm, self.L
+        c = md.Vi @ d
+        e = np.exp(1j * self.omega * (t0 + s))
+        if mode == _SLIP:
+            lv = cm.velocity_V
+            v = (np.exp(np.outer(s, md.lam)) @ (lv * c)).real + (e * (cm.velocity_row @ L.P_free)).real
+            return sign * v  # the static part has no velocity
+        lv = cm.force_V
+        f = (np.exp(np.outer(s, md.lam)) @ (lv * c)).real + (e * (cm.force_row @ L.P_stick + L.phi)).real
+        return self.Fs - np.abs(f)
+
+    def _phase_end(self, mode: int, sign: float, t0: float, xi0: np.ndarray, t_stop: float
+                   ) -> float | None:
+        """Time at which the phase started at (t0, xi0) ends, or None if it lasts to t_stop."""
+        md = self.cm.free if mode == _SLIP else self.cm.stuck
+        span = t_stop - t0
+        if span <= 0:
+            return None
+        s = _GRID * span
+        d = xi0 - self.p(mode, sign, t0)
+        t = t0 + s
+        h = self._event_grid(mode, sign, md, d, t0, s)
+        # rounding at the phase's own start event must not end it
+        neg = np.nonzero(h <= -1e-10 * float(np.max(np.abs(h))))[0]
+        if not len(neg):
+            return None
+        j = int(neg[0])
+        lo, hi = (0.0 if j == 0 else s[j - 1]), s[j]
+        # the bracket's left end: at j = 0 the function may start at zero (the phase's own
+        # start event); use a point just inside instead
+        flo = None
+        if j == 0:
+            lo = hi * 1e-6
+            xl = _flow(md, d, np.array([lo]))[0] + self.p(mode, sign, t0 + lo)
+            flo = float(self._event_function(mode, sign, np.array(t0 + lo), xl))
+            if flo <= 0:
+                return t0 + lo
+        else:
+            flo = float(h[j - 1])
+        fhi = float(h[j])
+        # safeguarded Newton on the closed form (the rate is exact), bisection as fallback
+        c = md.Vi @ d
+        x = lo - flo * (hi - lo) / (fhi - flo) if fhi != flo else 0.5 * (lo + hi)
+        for _ in range(40):
+            if not lo < x < hi:
+                x = 0.5 * (lo + hi)
+            e = np.exp(md.lam * x) * c
+            xx = (md.V @ e).real + self.p(mode, sign, t0 + x)
+            fx = float(self._event_function(mode, sign, np.array(t0 + x), xx))
+            if fx > 0:
+                lo = x
+            else:
+                hi = x
+            rate = (md.V @ (md.lam * e)).real + self.pdot(mode, t0 + x)
+            _, hdot = self._event_function_derivs(mode, sign, t0 + x, xx, rate)
+            xn = x - fx / hdot if hdot != 0 else 0.5 * (lo + hi)
+            if abs(xn - x) <= 1e-13 * span or hi - lo <= 1e-13 * span:
+                x = min(max(xn, lo), hi)
+                break
+            x = xn
+        return t0 + x
+
+    def next_mode(self, mode: int, sign: float, t: float, xi: np.ndarray
+                  ) -> tuple[int, float, np.ndarray]:
+        """The phase that follows an event of (mode, sign) at (t, xi): (mode, sign, state)."""
+        cm = self.cm
+        if mode == _SLIP:
+            y = cm.to_stick @ xi
+            f = float(self.holding_force(t, y))
+            if abs(f) <= self.Fs:
+                return _STICK, 0.0, y
+            return _SLIP, float(np.sign(f)), xi  # the slip reverses without sticking
+        f = float(self.holding_force(t, xi))
+        return _SLIP, float(np.sign(f)) or 1.0, cm.to_slip @ xi
+
+    def run(self, mode: int, sign: float, t0: float, xi0: np.ndarray, *, jacobian: bool = True,
+            max_events: int = 64
+            ) -> tuple[np.ndarray, np.ndarray | None, list[_Phase], int, float]:
+        """Propagate from (t0, xi0) in (mode, sign) to t0 + T/2.
+
+        Returns (state at t0 + T/2 in the final mode's coordinates, its Jacobian with respect
+        to xi0, phases, final mode, final slip sign)."""
+        t_stop = t0 + self.T2
+        t, xi = t0, np.asarray(xi0, float)
+        J = np.eye(len(xi)) if jacobian else None
+        dt = np.zeros(len(xi)) if jacobian else None  # dt_start / dxi0
+        phases: list[_Phase] = []
+        for _ in range(max_events + 1):
+            md = self.cm.free if mode == _SLIP else self.cm.stuck
+            te = self._phase_end(mode, sign, t, xi, t_stop)
+            end = t_stop if te is None else te
+            tau = end - t
+            d = xi - self.p(mode, sign, t)
+            xe = _flow(md, d, np.array([tau]))[0] + self.p(mode, sign, end)
+            phases.append(_Phase(mode, sign, t, xi.copy(), tau))
+            if jacobian:
+                Phi = _phi(md, tau)
+                rate0 = self.rate(mode, sign, t, xi)
+                Jin = Phi @ (J - np.outer(rate0, dt))  # d xi(end) / d xi0 at fixed end time
+            if te is None:
+                if jacobian:
+                    J = Jin
+                return xe, J, phases, mode, sign
+            # event: its time's sensitivity, then the next phase's coordinates
+            if jacobian:
+                rate1 = self.rate(mode, sign, end, xe)
+                g, hdot = self._event_function_derivs(mode, sign, end, xe, rate1)
+                dte = -(g @ Jin) / hdot if abs(hdot) > 1e-300 else np.zeros(len(xi0))
+                Jend = Jin + np.outer(rate1, dte)
+            nmode, nsign, nxi = self.next_mode(mode, sign, end, xe)
+            if jacobian:
+                if nmode != mode:
+                    T = self.cm.to_stick if nmode == _STICK else self.cm.to_slip
+                    J = T @ Jend
+                else:
+                    J = Jend
+                dt = dte
+            mode, sign, t, xi = nmode, nsign, end, nxi
+        raise RuntimeError("too many stick-slip events in half a period")
+
+    def convert(self, xi: np.ndarray, src: int, dst: int) -> np.ndarray:
+        if src == dst:
+            return xi
+        return (self.cm.to_stick if dst == _STICK else self.cm.to_slip) @ xi
+
+
+def _state_weights(cm: ContactModel, omega: float, mode: int) -> np.ndarray:
+    """Scale velocities by 1/Omega so that displacement and velocity entries compare."""
+    n = cm.n
+    if mode == _SLIP:
+        return np.r_[np.ones(n), np.full(n, 1.0 / omega)]
+    m = n - 1
+    return np.r_[np.ones(m), np.full(m, 1.0 / omega), 1.0]
+
+
+def periodic_orbit(cm: ContactModel, omega: float, mode: int, sign: float, t0: float,
+                   xi0: np.ndarray, *, tol: float = 1e-10, max_iter: int = 30) -> Orbit:
+    """Newton's method on the half-period map from the section (mode, sign, t0) and guess xi0.
+
+    Convergence when the weighted mismatch |xi(t0 + T/2) + xi0| is below ``tol`` times the
+    state's size (velocities weighted by 1/Omega).
+    """
+    hm = _Map(cm, omega)
+    wts = _state_weights(cm, omega, mode)
+    eye = np.eye(len(xi0))
+
+    def evaluate(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[_Phase], float]:
+        xe, Je, phases, endmode, _ = hm.run(mode, sign, t0, x)
+        if endmode != mode:
+            T = hm.cm.to_stick if mode == _STICK else hm.cm.to_slip
+            xe, Je = T @ xe, T @ Je
+        G = xe + x
+        scale = max(float(np.linalg.norm(x * wts)), float(np.linalg.norm(xe * wts)), 1e-300)
+        return G, Je, phases, float(np.linalg.norm(G * wts)) / scale
+
+    xi = np.asarray(xi0, float).copy()
+    G, Je, phases, r = evaluate(xi)
+    for it in range(max_iter + 1):
+        if r <= tol:
+            return Orbit(float(omega), tuple(phases), True, r, it, Je)
+        if it == max_iter:
+            break
+        try:
+            dx = np.linalg.solve(Je + eye, -G)
+        except np.linalg.LinAlgError:
+            dx = np.linalg.lstsq(Je + eye, -G, rcond=None)[0]
+        # damped step: the map is only piecewise smooth (events appear and vanish)
+        step = 1.0
+        for _ in range(6):
+            xn = xi + step * dx
+            Gn, Jn, pn, rn = evaluate(xn)
+            if rn < r or step < 0.05:
+                break
+            step *= 0.5
+        xi, G, Je, phases, r = xn, Gn, Jn, pn, rn
+    return Orbit(float(omega), tuple(phases), False, r, max_iter, Je)
+
+
+def _segment_integrals(lam: np.ndarray, t0: float, tau: float, k: np.ndarray, omega: float
+                       ) -> np.ndarray:
+    """int_0^tau e^{lam s} e^{-i k Omega (t0 + s)} ds for every (k, lam): (len(k), len(lam))."""
+    mu = lam[None, :] - 1j * k[:, None] * omega
+    small = np.abs(mu * tau) < 1e-8
+    out = np.where(small, tau, (np.exp(mu * tau) - 1.0) / np.where(small, 1.0, mu))
+    return out * np.exp(-1j * k * omega * t0)[:, None]
+
+
+def orbit_harmonics(cm: ContactModel, orbit: Orbit, harmonics: int) -> np.ndarray:
+    """Real coefficients (2H+1, n) [a0, c1, s1, ...] of q over the orbit, integrated in closed
+    form over every phase (the even harmonics and the mean of an odd orbit vanish)."""
+    H = int(harmonics)
+    w = orbit.omega
+    T = 2 * np.pi / w
+    hm = _Map(cm, w)
+    n = cm.n
+    k = np.arange(1, H + 1, dtype=float)
+    Qk = np.zeros((H, n), complex)
+    for ph in orbit.phases:
+        md = cm.free if ph.mode == _SLIP else cm.stuck
+        tq = np.eye(n, 2 * n) if ph.mode == _SLIP else cm.to_slip[:n]  # state -> q
+        d = ph.xi0 - hm.p(ph.mode, ph.sign, ph.t0)
+        c = md.Vi @ d
+        I = _segment_integrals(md.lam, ph.t0, ph.duration, k, w)  # (H, d)
+        Qk += (I * c[None, :]) @ (tq @ md.V).T
+        # particular part: Re(P e^{i w t}) + static
+        P = hm.L.P_free if ph.mode == _SLIP else hm.L.P_stick
+        Pq = tq @ P
+        ta, tb = ph.t0, ph.t0 + ph.duration
+        for j, kk in enumerate(k):
+            ip = ph.duration if kk == 1 else (np.exp(1j * (1 - kk) * w * tb) - np.exp(1j * (1 - kk) * w * ta)) / (1j * (1 - kk) * w)
+            im = (np.exp(-1j * (1 + kk) * w * tb) - np.exp(-1j * (1 + kk) * w * ta)) / (-1j * (1 + kk) * w)
+            i0 = (np.exp(-1j * kk * w * tb) - np.exp(-1j * kk * w * ta)) / (-1j * kk * w)
+            Qk[j] += 0.5 * (Pq * ip + np.conj(Pq) * im)
+            if ph.mode == _SLIP:
+                Qk[j] += ph.sign * (tq @ cm.static_slip) * i0
+    Qk *= 4.0 / T  # odd orbit: the full period gives twice the half
+    Qk[1::2] = 0.0  # even harmonics (k = 2, 4, ...) of an odd orbit
+    full = np.zeros((H + 1, n), complex)
+    full[1:] = Qk
+    return from_complex(full)
+
+
+def _stuck_guess(cm: ContactModel, omega: float) -> tuple[int, float, float, np.ndarray, bool]:
+    """Section and state of the fully stuck orbit; True if it is admissible everywhere."""
+    hm = _Map(cm, omega)
+    ts = np.linspace(0.0, 2 * hm.T2, 257)[:-1]
+    y = hm.p(_STICK, 0.0, ts)  # x_s = 0: the stuck contact sits at its static position
+    f = hm.holding_force(ts, y)
+    j = int(np.argmin(np.abs(f)))
+    ok = bool(np.max(np.abs(f)) <= cm.slip_force)
+    return _STICK, 0.0, float(ts[j]), y[j], ok
+
+
+def _section_from(hm: _Map, orbit: Orbit) -> tuple[int, float, float, np.ndarray]:
+    """A section in the middle of the orbit's longest phase (far from its events)."""
+    ph = max(orbit.phases, key=lambda p: p.duration)
+    md = hm.cm.free if ph.mode == _SLIP else hm.cm.stuck
+    tm = 0.5 * ph.duration
+    d = ph.xi0 - hm.p(ph.mode, ph.sign, ph.t0)
+    xi = _flow(md, d, np.array([tm]))[0] + hm.p(ph.mode, ph.sign, ph.t0 + tm)
+    return ph.mode, ph.sign, ph.t0 + tm, xi
+
+
+def state_at(cm: ContactModel, orbit: Orbit, t: float) -> tuple[int, float, np.ndarray]:
+    """(mode, slip sign, state) of the orbit at time ``t`` [s] (any t: the orbit is periodic
+    and odd, x(t + T/2) = -x(t))."""
+    hm = _Map(cm, orbit.omega)
+    start = orbit.phases[0].t0
+    tau = (t - start) % (2 * hm.T2)
+    flip = tau >= hm.T2
+    if flip:
+        tau -= hm.T2
+    ph = orbit.phases[-1]
+    for p in orbit.phases:
+        if tau < (p.t0 - start) + p.duration:
+            ph = p
+            break
+    md = cm.free if ph.mode == _SLIP else cm.stuck
+    s = start + tau - ph.t0
+    d = ph.xi0 - hm.p(ph.mode, ph.sign, ph.t0)
+    xi = _flow(md, d, np.array([s]))[0] + hm.p(ph.mode, ph.sign, ph.t0 + s)
+    return (ph.mode, -ph.sign, -xi) if flip else (ph.mode, ph.sign, xi)
+
+
+def solve_orbit(cm: ContactModel, omega: float, guess: Orbit | None = None,
+                before: Orbit | None = None, *, tol: float = 1e-10) -> Orbit:
+    """The periodic orbit at ``omega``.
+
+    From a neighbouring orbit ``guess`` if given (the section in the middle of its longest
+    phase, at the same phase of the load), extrapolated along the secant through ``before``
+    (the orbit before it) when that is in the same phase there; else from the stuck linear
+    response relaxed by half-period maps.
+    """
+    hm = _Map(cm, omega)
+    if guess is not None:
+        mode, sign, tg, xi0 = _section_from(_Map(cm, guess.omega), guess)
+        theta = tg * guess.omega  # the section's phase of the load
+        if before is not None and before.omega != guess.omega:
+            mb, sb, xb = state_at(cm, before, theta / before.omega)
+            if mb == mode and sb == sign:
+                xi0 = xi0 + (omega - guess.omega) / (guess.omega - before.omega) * (xi0 - xb)
+        res = periodic_orbit(cm, omega, mode, sign, theta / omega, xi0, tol=tol)
+        if res.converged and _consistent(hm, res):
+            return res
+    mode, sign, t0, xi0, ok = _stuck_guess(cm, omega)
+    res = periodic_orbit(cm, omega, mode, sign, t0, xi0, tol=tol)
+    if res.converged and _consistent(hm, res):
+        return _recentre(cm, res, tol)
+    # relax towards the attractor by half-period maps (the transient decays; the mirror image
+    # -x(t + T/2) of a trajectory is one too), then Newton from a section mid-phase
+    for _ in range(4):
+        for _ in range(30):
+            xe, _, _, mode, sign = hm.run(mode, sign, t0, xi0, jacobian=False)
+            xi0, sign = -xe, -sign
+        res = periodic_orbit(cm, omega, mode, sign, t0, xi0, tol=tol)
+        if res.converged and _consistent(hm, res):
+            return _recentre(cm, res, tol)
+    return res
+
+
+def _recentre(cm: ContactModel, orbit: Orbit, tol: float) -> Orbit:
+    hm = _Map(cm, orbit.omega)
+    mode, sign, t0, xi0 = _section_from(hm, orbit)
+    res = periodic_orbit(cm, orbit.omega, mode, sign, t0, xi0, tol=tol)
+    return res if res.converged and _consistent(hm, res) else orbit
+
+
+def _consistent(hm: _Map, orbit: Orbit) -> bool:
+    """The section's mode agrees with the law there (stuck: |f| <= F_s; slipping: moving
+    in the slip direction), so the orbit is a solution of the set-valued law."""
+    p = orbit.phases[0]
+    if p.mode == _STICK:
+        return bool(abs(float(hm.holding_force(p.t0, p.xi0))) <= hm.Fs * (1 + 1e-9))
+    return bool(p.sign * float(hm.contact_velocity(p.xi0)) >= 0.0)
+
+
+def iter_shooting_continuation(system: System, omega_start: float, omega_end: float,
+                               harmonics: int, *, step: float = 0.02, max_step: float = 0.25,
+                               min_step: float = 1e-3, max_points: int = 2000,
+                               max_turn_deg: float = 8.0, stability: bool = True,
+                               tol: float = 1e-9) -> Iterator[Solution]:
+    """Forced response from omega_start to omega_end by exact shooting (see the module notes).
+
+    The frequency is stepped with a secant predictor of the section state; the step (in
+    the frequency scaled by the sweep and the response's harmonics scaled by their peak,
+    as in :func:`sbcore.hbm.iter_continuation`) adapts so that the direction of the curve
+    turns by about ``max_turn_deg`` per step.  Raises ``RuntimeError`` when an orbit cannot
+    be found (the caller then falls back to the harmonic balance).
+    """
+    cm = contact_model(system)
+    direction = 1.0 if omega_end >= omega_start else -1.0
+    span = abs(omega_end - omega_start) or 1.0
+    cos_max = np.cos(np.radians(2.0 * max_turn_deg))
+    xs = 0.0  # amplitude scale of the step control: the largest fundamental met so far
+
+    def solution(orbit: Orbit) -> Solution:
+        Q = orbit_harmonics(cm, orbit, harmonics)
+        st = orbit.stable if stability else None
+        return Solution(orbit.omega, Q, orbit.converged, orbit.residual, orbit.iterations, st)
+
+    def raw(Q: np.ndarray, w: float) -> np.ndarray:
+        # the fundamental of every DOF: the higher harmonics kink where a stick or slip phase
+        # appears, which no step is short enough to smooth
+        nonlocal xs
+        xs = max(xs, float(np.max(np.abs(Q[1:3]))))
+        return np.r_[Q[1:3].reshape(-1), w]
+
+    def unit(d: np.ndarray) -> np.ndarray:
+        """Scaled direction of a raw difference (with the current amplitude scale)."""
+        v = np.r_[d[:-1] / (xs or 1.0), d[-1] / span]
+        return v / max(float(np.linalg.norm(v)), 1e-300)
+
+    orbit = solve_orbit(cm, omega_start, tol=tol)
+    if not orbit.converged:
+        raise RuntimeError(f"no periodic orbit found at {omega_start} rad/s")
+    sol = solution(orbit)
+    yield sol
+    y = raw(sol.coefficients, omega_start)
+    last_diff = None
+    previous: Orbit | None = None
+    ds = step
+    count = 1
+    w = omega_start
+    while count < max_points:
+        # frequency step from the arc-length step along the last secant
+        tan = None if last_diff is None else unit(last_diff)
+        dw = direction * ds * span * (1.0 if tan is None else max(abs(tan[-1]), 0.05))
+        w_new = w + dw
+        last = direction * (w_new - omega_end) >= 0
+        if last:
+            w_new = omega_end
+        new = solve_orbit(cm, w_new, orbit, previous, tol=tol)
+        if not new.converged:
+            if ds > min_step:
+                ds *= 0.5
+                continue
+            raise RuntimeError(f"no periodic orbit found at {w_new} rad/s")
+        s_new = solution(new)
+        y_new = raw(s_new.coefficients, w_new)
+        if tan is not None and not last:
+            tan = unit(last_diff)
+            cos_t = float(np.clip(unit(y_new - y) @ tan, -1.0, 1.0))
+            if cos_t < cos_max and ds > min_step:
+                ds *= 0.5
+                continue
+            angle = float(np.degrees(np.arccos(cos_t)))
+            ds = float(np.clip(ds * np.clip(max_turn_deg / max(angle, 1e-3), 0.5, 2.0), min_step, max_step))
+        count += 1
+        yield s_new
+        if last:
+            return
+        last_diff = y_new - y
+        previous, orbit, y, w = orbit, new, y_new, w_new
