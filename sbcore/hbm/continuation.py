@@ -23,6 +23,7 @@ import numpy as np
 
 from .branch import Branch, Solution
 from .residual import HarmonicProblem
+from .shooting import applicable, iter_shooting_continuation
 from .solve import DEFAULT_TOLERANCE, newton, refined_newton
 from .stability import hill_stable
 from .system import System
@@ -55,7 +56,8 @@ def iter_continuation(system: System, omega_start: float, omega_end: float, harm
                       exact_describing_function: bool = True,
                       condensation: bool | None = None,
                       contact_harmonics: int | None = None,
-                      max_turn_deg: float = TARGET_TURN_DEG) -> Iterator[Solution]:
+                      max_turn_deg: float = TARGET_TURN_DEG,
+                      method: str = "auto") -> Iterator[Solution]:
     """Yield solution points along the forced-response path from omega_start to omega_end.
 
     Parameters
@@ -95,6 +97,15 @@ def iter_continuation(system: System, omega_start: float, omega_end: float, harm
         Target turn of the tangent per step [deg]: the step adapts to the path's curvature
         so that every step turns the tangent by about this much (and never by more than
         twice that), which puts the points where the curve bends.
+    method : {"auto", "harmonic_balance", "shooting"}
+        ``"auto"``: a linear structure with a single exact Coulomb contact and nothing else
+        nonlinear (:func:`sbcore.hbm.shooting.applicable`), solved with the default contact
+        harmonics, goes to the exact event-driven shooting of :mod:`sbcore.hbm.shooting`
+        (no harmonic truncation; the result reports the first H harmonics of the exact
+        orbit, and where it cannot find an orbit the harmonic balance takes over from the
+        last point); everything else to the harmonic balance.  ``samples``, ``initial``,
+        ``x_scale``, an explicit ``contact_harmonics`` or ``condensation=False`` also choose
+        the harmonic balance.
 
     Yields
     ------
@@ -102,6 +113,26 @@ def iter_continuation(system: System, omega_start: float, omega_end: float, harm
         In path order; the last point is at ``omega_end`` unless the path turned back for good
         or ``max_points`` was reached.
     """
+    if method not in ("auto", "harmonic_balance", "shooting"):
+        raise ValueError(f"method must be 'auto', 'harmonic_balance' or 'shooting', got {method!r}")
+    if method == "shooting" or (method == "auto" and _shooting_default(
+            system, samples=samples, initial=initial, x_scale=x_scale, condensation=condensation,
+            contact_harmonics=contact_harmonics)):
+        last = None
+        try:
+            for sol in iter_shooting_continuation(
+                    system, omega_start, omega_end, harmonics, step=min(step, max_step),
+                    max_step=max_step, min_step=max(min_step, 1e-3), max_points=max_points,
+                    max_turn_deg=max_turn_deg, stability=stability, tol=10 * tol):
+                last = sol
+                yield sol
+            return
+        except RuntimeError:
+            if method == "shooting":
+                raise
+        # the harmonic balance takes over from the last exact point
+        if last is not None:
+            omega_start, initial = last.omega, last.coefficients
     target = HarmonicProblem(system, harmonics, samples,
                              exact_describing_function=exact_describing_function,
                              condensation=condensation, contact_harmonics=contact_harmonics)
@@ -262,6 +293,16 @@ def iter_continuation(system: System, omega_start: float, omega_end: float, harm
         yield point(yn[:-1] * xs, yn[-1] * ws, True, r, it)
         y, t = yn, tn
         ds = min(max(ds * _step_factor(turn, it, max_turn_deg), min_step), max_step)
+
+
+def _shooting_default(system: System, *, samples, initial, x_scale, condensation,
+                      contact_harmonics) -> bool:
+    """Whether ``method="auto"`` chooses the exact shooting for these options."""
+    if samples is not None or initial is not None or x_scale is not None:
+        return False
+    if condensation is False or contact_harmonics is not None:
+        return False
+    return applicable(system)
 
 
 def _step_factor(cos_turn: float, iterations: int, target_deg: float) -> float:

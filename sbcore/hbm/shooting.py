@@ -29,7 +29,7 @@ one exact :class:`~sbcore.hbm.system.CoulombFriction` and no other nonlinear ele
 from __future__ import annotations
 
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg as sla
@@ -46,6 +46,8 @@ __all__ = ["ContactModel", "Orbit", "applicable", "contact_model", "periodic_orb
 _EVENT_SAMPLES = 96
 _GRID = np.linspace(0.0, 1.0, _EVENT_SAMPLES + 1)[1:] ** 2
 _STICK, _SLIP = 0, 1
+import os
+_DEBUG = bool(os.environ.get('SHOOT_DEBUG'))
 
 
 @dataclass(frozen=True)
@@ -56,6 +58,8 @@ class _Mode:
     Vi: np.ndarray  # (d, d) complex inverse
     lam: np.ndarray  # (d,) complex eigenvalues
     A: np.ndarray  # (d, d) real state matrix (with the fixed x_s row for stick)
+    half: np.ndarray  # one eigenvalue of every complex-conjugate pair, and the real ones
+    weight: np.ndarray  # 2 for a pair's representative, 1 for a real eigenvalue
 
 
 @dataclass(frozen=True)
@@ -104,6 +108,18 @@ class ContactModel:
     velocity_row: np.ndarray  # (2n,): x' = velocity_row @ z
     velocity_V: np.ndarray  # velocity_row @ free.V
     force_V: np.ndarray  # force_row @ stuck.V
+    maps: dict = field(default_factory=dict, compare=False, repr=False)  # omega -> _Map
+
+    def map(self, omega: float) -> _Map:
+        """The half-period map at ``omega`` (the last few are kept: a continuation step
+        revisits its neighbours' frequencies)."""
+        key = float(omega)
+        hm = self.maps.get(key)
+        if hm is None:
+            if len(self.maps) >= 8:
+                self.maps.pop(next(iter(self.maps)))
+            hm = self.maps[key] = _Map(self, key)
+        return hm
 
 
 def applicable(system: System) -> bool:
@@ -134,7 +150,16 @@ def _mode(A: np.ndarray) -> _Mode:
     cond = np.linalg.cond(V)
     if not np.isfinite(cond) or cond > 1e12:
         raise ValueError("state matrix is not diagonalisable to working precision")
-    return _Mode(V, np.linalg.inv(V), lam, A)
+    # a real matrix: eigenvalues in conjugate pairs with conjugate eigenvectors, so a real
+    # functional of the flow needs one of each pair (twice its real part)
+    upper = np.nonzero(lam.imag > 0)[0]
+    real = np.nonzero(lam.imag == 0)[0]
+    lower = np.nonzero(lam.imag < 0)[0]
+    if len(upper) != len(lower):
+        raise ValueError("eigenvalues are not in conjugate pairs")
+    half = np.r_[upper, real]
+    weight = np.r_[np.full(len(upper), 2.0), np.ones(len(real))]
+    return _Mode(V, np.linalg.inv(V), lam, A, half, weight)
 
 
 def contact_model(system: System) -> ContactModel:
@@ -335,12 +360,14 @@ class _Map:
         cm, L = self.cm, self.L
         c = md.Vi @ d
         e = np.exp(1j * self.omega * (t0 + s))
+        k = md.half
+        X = np.exp(np.outer(s, md.lam[k]))
         if mode == _SLIP:
-            lv = cm.velocity_V
-            v = (np.exp(np.outer(s, md.lam)) @ (lv * c)).real + (e * (cm.velocity_row @ L.P_free)).real
+            v = (X @ (cm.velocity_V[k] * c[k] * md.weight)).real
+            v += (e * (cm.velocity_row @ L.P_free)).real
             return sign * v  # the static part has no velocity
-        lv = cm.force_V
-        f = (np.exp(np.outer(s, md.lam)) @ (lv * c)).real + (e * (cm.force_row @ L.P_stick + L.phi)).real
+        f = (X @ (cm.force_V[k] * c[k] * md.weight)).real
+        f += (e * (cm.force_row @ L.P_stick + L.phi)).real
         return self.Fs - np.abs(f)
 
     def _phase_end(self, mode: int, sign: float, t0: float, xi0: np.ndarray, t_stop: float
@@ -474,7 +501,7 @@ def periodic_orbit(cm: ContactModel, omega: float, mode: int, sign: float, t0: f
     Convergence when the weighted mismatch |xi(t0 + T/2) + xi0| is below ``tol`` times the
     state's size (velocities weighted by 1/Omega).
     """
-    hm = _Map(cm, omega)
+    hm = cm.map(omega)
     wts = _state_weights(cm, omega, mode)
     eye = np.eye(len(xi0))
 
@@ -490,6 +517,8 @@ def periodic_orbit(cm: ContactModel, omega: float, mode: int, sign: float, t0: f
     xi = np.asarray(xi0, float).copy()
     G, Je, phases, r = evaluate(xi)
     for it in range(max_iter + 1):
+        if _DEBUG:
+            print("  it", it, f"{r:.2e}", len(phases))
         if r <= tol:
             return Orbit(float(omega), tuple(phases), True, r, it, Je)
         if it == max_iter:
@@ -505,6 +534,8 @@ def periodic_orbit(cm: ContactModel, omega: float, mode: int, sign: float, t0: f
             Gn, Jn, pn, rn = evaluate(xn)
             if rn < r or step < 0.05:
                 break
+            if _DEBUG:
+                print("   backtrack", step, f"{rn:.2e}")
             step *= 0.5
         xi, G, Je, phases, r = xn, Gn, Jn, pn, rn
     return Orbit(float(omega), tuple(phases), False, r, max_iter, Je)
@@ -525,7 +556,7 @@ def orbit_harmonics(cm: ContactModel, orbit: Orbit, harmonics: int) -> np.ndarra
     H = int(harmonics)
     w = orbit.omega
     T = 2 * np.pi / w
-    hm = _Map(cm, w)
+    hm = cm.map(w)
     n = cm.n
     k = np.arange(1, H + 1, dtype=float)
     Qk = np.zeros((H, n), complex)
@@ -540,13 +571,14 @@ def orbit_harmonics(cm: ContactModel, orbit: Orbit, harmonics: int) -> np.ndarra
         P = hm.L.P_free if ph.mode == _SLIP else hm.L.P_stick
         Pq = tq @ P
         ta, tb = ph.t0, ph.t0 + ph.duration
-        for j, kk in enumerate(k):
-            ip = ph.duration if kk == 1 else (np.exp(1j * (1 - kk) * w * tb) - np.exp(1j * (1 - kk) * w * ta)) / (1j * (1 - kk) * w)
-            im = (np.exp(-1j * (1 + kk) * w * tb) - np.exp(-1j * (1 + kk) * w * ta)) / (-1j * (1 + kk) * w)
-            i0 = (np.exp(-1j * kk * w * tb) - np.exp(-1j * kk * w * ta)) / (-1j * kk * w)
-            Qk[j] += 0.5 * (Pq * ip + np.conj(Pq) * im)
-            if ph.mode == _SLIP:
-                Qk[j] += ph.sign * (tq @ cm.static_slip) * i0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ip = np.where(k == 1, ph.duration,
+                          (np.exp(1j * (1 - k) * w * tb) - np.exp(1j * (1 - k) * w * ta)) / (1j * (1 - k) * w))
+        im = (np.exp(-1j * (1 + k) * w * tb) - np.exp(-1j * (1 + k) * w * ta)) / (-1j * (1 + k) * w)
+        Qk += 0.5 * (np.outer(ip, Pq) + np.outer(im, np.conj(Pq)))
+        if ph.mode == _SLIP:
+            i0 = (np.exp(-1j * k * w * tb) - np.exp(-1j * k * w * ta)) / (-1j * k * w)
+            Qk += ph.sign * np.outer(i0, tq @ cm.static_slip)
     Qk *= 4.0 / T  # odd orbit: the full period gives twice the half
     Qk[1::2] = 0.0  # even harmonics (k = 2, 4, ...) of an odd orbit
     full = np.zeros((H + 1, n), complex)
@@ -556,7 +588,7 @@ def orbit_harmonics(cm: ContactModel, orbit: Orbit, harmonics: int) -> np.ndarra
 
 def _stuck_guess(cm: ContactModel, omega: float) -> tuple[int, float, float, np.ndarray, bool]:
     """Section and state of the fully stuck orbit; True if it is admissible everywhere."""
-    hm = _Map(cm, omega)
+    hm = cm.map(omega)
     ts = np.linspace(0.0, 2 * hm.T2, 257)[:-1]
     y = hm.p(_STICK, 0.0, ts)  # x_s = 0: the stuck contact sits at its static position
     f = hm.holding_force(ts, y)
@@ -578,7 +610,7 @@ def _section_from(hm: _Map, orbit: Orbit) -> tuple[int, float, float, np.ndarray
 def state_at(cm: ContactModel, orbit: Orbit, t: float) -> tuple[int, float, np.ndarray]:
     """(mode, slip sign, state) of the orbit at time ``t`` [s] (any t: the orbit is periodic
     and odd, x(t + T/2) = -x(t))."""
-    hm = _Map(cm, orbit.omega)
+    hm = cm.map(orbit.omega)
     start = orbit.phases[0].t0
     tau = (t - start) % (2 * hm.T2)
     flip = tau >= hm.T2
@@ -605,9 +637,9 @@ def solve_orbit(cm: ContactModel, omega: float, guess: Orbit | None = None,
     (the orbit before it) when that is in the same phase there; else from the stuck linear
     response relaxed by half-period maps.
     """
-    hm = _Map(cm, omega)
+    hm = cm.map(omega)
     if guess is not None:
-        mode, sign, tg, xi0 = _section_from(_Map(cm, guess.omega), guess)
+        mode, sign, tg, xi0 = _section_from(cm.map(guess.omega), guess)
         theta = tg * guess.omega  # the section's phase of the load
         if before is not None and before.omega != guess.omega:
             mb, sb, xb = state_at(cm, before, theta / before.omega)
@@ -633,7 +665,7 @@ def solve_orbit(cm: ContactModel, omega: float, guess: Orbit | None = None,
 
 
 def _recentre(cm: ContactModel, orbit: Orbit, tol: float) -> Orbit:
-    hm = _Map(cm, orbit.omega)
+    hm = cm.map(orbit.omega)
     mode, sign, t0, xi0 = _section_from(hm, orbit)
     res = periodic_orbit(cm, orbit.omega, mode, sign, t0, xi0, tol=tol)
     return res if res.converged and _consistent(hm, res) else orbit
@@ -652,7 +684,7 @@ def iter_shooting_continuation(system: System, omega_start: float, omega_end: fl
                                harmonics: int, *, step: float = 0.02, max_step: float = 0.25,
                                min_step: float = 1e-3, max_points: int = 2000,
                                max_turn_deg: float = 8.0, stability: bool = True,
-                               tol: float = 1e-9) -> Iterator[Solution]:
+                               tol: float = 1e-8) -> Iterator[Solution]:
     """Forced response from omega_start to omega_end by exact shooting (see the module notes).
 
     The frequency is stepped with a secant predictor of the section state; the step (in

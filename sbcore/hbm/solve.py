@@ -98,7 +98,8 @@ def refined_newton(problem: HarmonicProblem, omega: float, x0: np.ndarray, *,
 def solve(system: System, omega: float, harmonics: int = 1, *, initial: np.ndarray | None = None,
           samples: int | None = None, tol: float = DEFAULT_TOLERANCE, max_iter: int = 40,
           stability: bool = False, exact_describing_function: bool = True,
-          condensation: bool | None = None, contact_harmonics: int | None = None) -> Solution:
+          condensation: bool | None = None, contact_harmonics: int | None = None,
+          method: str = "auto") -> Solution:
     """Periodic forced response at one frequency by harmonic balance.
 
     Parameters
@@ -128,12 +129,30 @@ def solve(system: System, omega: float, harmonics: int = 1, *, initial: np.ndarr
         above H for an odd-symmetric system); ``None`` = H.  The result has H harmonics.
         Exact Coulomb friction in a mostly sticking contact needs many
         (:data:`sbcore.hbm.coulomb.CONVERGED_CONTACT_HARMONICS`, see docs/hbm.md).
+    method : {"auto", "harmonic_balance", "shooting"}
+        As in :func:`sbcore.hbm.iter_continuation`: ``"auto"`` solves a single exact Coulomb
+        contact in a linear structure (default contact harmonics, no ``initial``/``samples``)
+        exactly by :mod:`sbcore.hbm.shooting` (falling back to the harmonic balance if no
+        orbit is found), everything else by the harmonic balance.
 
     Returns
     -------
     Solution
         ``converged`` is False (and ``residual`` tells by how much) when Newton failed.
     """
+    if method not in ("auto", "harmonic_balance", "shooting"):
+        raise ValueError(f"method must be 'auto', 'harmonic_balance' or 'shooting', got {method!r}")
+    from . import shooting
+
+    if method == "shooting" or (
+            method == "auto" and initial is None and samples is None and condensation is not False
+            and contact_harmonics is None and shooting.applicable(system)):
+        cm = shooting.contact_model(system)
+        orbit = shooting.solve_orbit(cm, omega, tol=10 * tol)
+        if orbit.converged or method == "shooting":
+            Q = shooting.orbit_harmonics(cm, orbit, harmonics)
+            st = orbit.stable if stability else None
+            return Solution(float(omega), Q, orbit.converged, orbit.residual, orbit.iterations, st)
     problem = HarmonicProblem(system, harmonics, samples,
                               exact_describing_function=exact_describing_function,
                               condensation=condensation, contact_harmonics=contact_harmonics)
