@@ -18,9 +18,12 @@ none either).  Times are CPU times of the continuation (Octave ``cputime``, Pyth
 by 6x between runs -- with the wall-clock time in brackets; ratios are of CPU times.
 
 sbcore laws on the beam: ``tanh`` = NLvib's regularised law (same eps); ``exact`` = the
-default ``CoulombFriction(1.5, dof=4)`` (dynamic Lagrangian, :mod:`sbcore.hbm.coulomb`, with
-the contact harmonics refined automatically to H_c = 127, the result reporting H); ``exact H``
-= the same law solved for H harmonics only (``contact_harmonics=0``, the former default).
+default ``CoulombFriction(1.5, dof=4)`` solved by the default method, which for a single exact
+contact in a linear structure is the event-driven shooting of :mod:`sbcore.hbm.shooting` (no
+harmonic truncation; the result reports the first H harmonics of the exact orbit); ``exact HB``
+= the same law by the harmonic balance (``method="harmonic_balance"``: dynamic Lagrangian,
+:mod:`sbcore.hbm.coulomb`, contact harmonics refined to H_c = 127); ``exact H`` = the harmonic
+balance at H harmonics only (``contact_harmonics=0``).
 
 Accuracy:
 * chain -- against a dense, converged sbcore curve (H = 15, max_step 0.01): peak amplitude and
@@ -282,15 +285,21 @@ def beam_benchmark(repeat: int, octave: bool, harmonics: tuple[int, ...]) -> Non
             tanh, _ = sbcore_curve(bm.tanh, 370.0, 110.0, H, bm.tip, repeat)
             plain, _ = sbcore_curve(bm.system, 370.0, 110.0, H, bm.tip, repeat, contact_harmonics=0)
             exact, _ = sbcore_curve(bm.system, 370.0, 110.0, H, bm.tip, repeat)
+            exact_hb, _ = sbcore_curve(bm.system, 370.0, 110.0, H, bm.tip, repeat,
+                                       method="harmonic_balance")
             print(f" H = {H}")
             report("NLvib (Octave, tanh)", nl, ref_w, ref_a, span, ref_peak)
             report("sbcore tanh (NLvib's law)", tanh, ref_w, ref_a, span, ref_peak)
             report("sbcore exact H only", plain, ref_w, ref_a, span, ref_peak)
+            report("sbcore exact HB (H_c = 127)", exact_hb, ref_w, ref_a, span, ref_peak)
             report("sbcore exact (default)", exact, ref_w, ref_a, span, ref_peak)
+            points_report("sbcore exact HB points", bm, H, ref_w, ref_a, span,
+                          method="harmonic_balance")
             points_report("sbcore exact (default) points", bm, H, ref_w, ref_a, span)
             if nl is not None:
                 print(f"  ratio NLvib / sbcore per curve: tanh {nl.seconds / tanh.seconds:.1f}x,"
                       f" exact H only {nl.seconds / plain.seconds:.1f}x,"
+                      f" exact HB {nl.seconds / exact_hb.seconds:.1f}x,"
                       f" exact (default) {nl.seconds / exact.seconds:.1f}x;"
                       f" per point (default) {(nl.seconds / len(nl.omega)) / (exact.seconds / len(exact.omega)):.1f}x")
                 pa, pw = peak(nl)

@@ -46,8 +46,6 @@ __all__ = ["ContactModel", "Orbit", "applicable", "contact_model", "periodic_orb
 _EVENT_SAMPLES = 96
 _GRID = np.linspace(0.0, 1.0, _EVENT_SAMPLES + 1)[1:] ** 2
 _STICK, _SLIP = 0, 1
-import os
-_DEBUG = bool(os.environ.get('SHOOT_DEBUG'))
 
 
 @dataclass(frozen=True)
@@ -353,68 +351,72 @@ class _Map:
         ht = -sg * float((1j * self.omega * self.L.phi * np.exp(1j * self.omega * t)).real)
         return g, float(g @ xidot + ht)
 
-    def _event_grid(self, mode: int, sign: float, md: _Mode, d: np.ndarray, t0: float,
-                    s: np.ndarray) -> np.ndarray:
-        """The event function on the times t0 + s, through its linear functional of the state
-        only (not the whole state)."""
+    def _event_scalar(self, mode: int, md: _Mode, d: np.ndarray
+                      ) -> tuple[np.ndarray, np.ndarray, complex]:
+        """The phase's event quantity (slip: contact velocity; stick: holding force) as
+        Re(sum_k a_k e^{lam_k s}) + Re(b e^{i Omega t}): (a, lam, b), one eigenvalue per
+        conjugate pair (its weight 2 folded into a)."""
         cm, L = self.cm, self.L
         c = md.Vi @ d
-        e = np.exp(1j * self.omega * (t0 + s))
         k = md.half
-        X = np.exp(np.outer(s, md.lam[k]))
         if mode == _SLIP:
-            v = (X @ (cm.velocity_V[k] * c[k] * md.weight)).real
-            v += (e * (cm.velocity_row @ L.P_free)).real
-            return sign * v  # the static part has no velocity
-        f = (X @ (cm.force_V[k] * c[k] * md.weight)).real
-        f += (e * (cm.force_row @ L.P_stick + L.phi)).real
-        return self.Fs - np.abs(f)
+            return cm.velocity_V[k] * c[k] * md.weight, md.lam[k], complex(cm.velocity_row @ L.P_free)
+        return (cm.force_V[k] * c[k] * md.weight, md.lam[k],
+                complex(cm.force_row @ L.P_stick + L.phi))
 
     def _phase_end(self, mode: int, sign: float, t0: float, xi0: np.ndarray, t_stop: float
                    ) -> float | None:
-        """Time at which the phase started at (t0, xi0) ends, or None if it lasts to t_stop."""
+        """Time at which the phase started at (t0, xi0) ends, or None if it lasts to t_stop.
+
+        The event function (> 0 while the phase lasts: s x' in slip, F_s - |f| in stick) is
+        sampled on a grid dense at the phase's start, and its first zero is refined by a
+        safeguarded Newton iteration on its closed form (a scalar sum of exponentials)."""
         md = self.cm.free if mode == _SLIP else self.cm.stuck
         span = t_stop - t0
         if span <= 0:
             return None
+        a, lam, b = self._event_scalar(mode, md, xi0 - self.p(mode, sign, t0))
+        w = self.omega
+        slip = mode == _SLIP
+
+        def h_of(s: np.ndarray) -> np.ndarray:
+            q = (np.exp(np.outer(s, lam)) @ a).real + (b * np.exp(1j * w * (t0 + s))).real
+            return sign * q if slip else self.Fs - np.abs(q)
+
         s = _GRID * span
-        d = xi0 - self.p(mode, sign, t0)
-        t = t0 + s
-        h = self._event_grid(mode, sign, md, d, t0, s)
+        h = h_of(s)
         # rounding at the phase's own start event must not end it
         neg = np.nonzero(h <= -1e-10 * float(np.max(np.abs(h))))[0]
         if not len(neg):
             return None
         j = int(neg[0])
-        lo, hi = (0.0 if j == 0 else s[j - 1]), s[j]
-        # the bracket's left end: at j = 0 the function may start at zero (the phase's own
-        # start event); use a point just inside instead
-        flo = None
+        lo, hi = (0.0 if j == 0 else float(s[j - 1])), float(s[j])
         if j == 0:
+            # the function may start at zero (the phase's own start event): a point just inside
             lo = hi * 1e-6
-            xl = _flow(md, d, np.array([lo]))[0] + self.p(mode, sign, t0 + lo)
-            flo = float(self._event_function(mode, sign, np.array(t0 + lo), xl))
+            flo = float(h_of(np.array([lo]))[0])
             if flo <= 0:
                 return t0 + lo
         else:
             flo = float(h[j - 1])
         fhi = float(h[j])
-        # safeguarded Newton on the closed form (the rate is exact), bisection as fallback
-        c = md.Vi @ d
         x = lo - flo * (hi - lo) / (fhi - flo) if fhi != flo else 0.5 * (lo + hi)
         for _ in range(40):
             if not lo < x < hi:
                 x = 0.5 * (lo + hi)
-            e = np.exp(md.lam * x) * c
-            xx = (md.V @ e).real + self.p(mode, sign, t0 + x)
-            fx = float(self._event_function(mode, sign, np.array(t0 + x), xx))
+            e = np.exp(lam * x) * a
+            eb = b * np.exp(1j * w * (t0 + x))
+            q = float(e.sum().real + eb.real)
+            dq = float((lam * e).sum().real + (1j * w * eb).real)
+            if slip:
+                fx, dfx = sign * q, sign * dq
+            else:
+                fx, dfx = self.Fs - abs(q), -(1.0 if q >= 0 else -1.0) * dq
             if fx > 0:
                 lo = x
             else:
                 hi = x
-            rate = (md.V @ (md.lam * e)).real + self.pdot(mode, t0 + x)
-            _, hdot = self._event_function_derivs(mode, sign, t0 + x, xx, rate)
-            xn = x - fx / hdot if hdot != 0 else 0.5 * (lo + hi)
+            xn = x - fx / dfx if dfx != 0 else 0.5 * (lo + hi)
             if abs(xn - x) <= 1e-13 * span or hi - lo <= 1e-13 * span:
                 x = min(max(xn, lo), hi)
                 break
@@ -517,8 +519,6 @@ def periodic_orbit(cm: ContactModel, omega: float, mode: int, sign: float, t0: f
     xi = np.asarray(xi0, float).copy()
     G, Je, phases, r = evaluate(xi)
     for it in range(max_iter + 1):
-        if _DEBUG:
-            print("  it", it, f"{r:.2e}", len(phases))
         if r <= tol:
             return Orbit(float(omega), tuple(phases), True, r, it, Je)
         if it == max_iter:
@@ -534,8 +534,6 @@ def periodic_orbit(cm: ContactModel, omega: float, mode: int, sign: float, t0: f
             Gn, Jn, pn, rn = evaluate(xn)
             if rn < r or step < 0.05:
                 break
-            if _DEBUG:
-                print("   backtrack", step, f"{rn:.2e}")
             step *= 0.5
         xi, G, Je, phases, r = xn, Gn, Jn, pn, rn
     return Orbit(float(omega), tuple(phases), False, r, max_iter, Je)
@@ -565,8 +563,8 @@ def orbit_harmonics(cm: ContactModel, orbit: Orbit, harmonics: int) -> np.ndarra
         tq = np.eye(n, 2 * n) if ph.mode == _SLIP else cm.to_slip[:n]  # state -> q
         d = ph.xi0 - hm.p(ph.mode, ph.sign, ph.t0)
         c = md.Vi @ d
-        I = _segment_integrals(md.lam, ph.t0, ph.duration, k, w)  # (H, d)
-        Qk += (I * c[None, :]) @ (tq @ md.V).T
+        ints = _segment_integrals(md.lam, ph.t0, ph.duration, k, w)  # (H, d)
+        Qk += (ints * c[None, :]) @ (tq @ md.V).T
         # particular part: Re(P e^{i w t}) + static
         P = hm.L.P_free if ph.mode == _SLIP else hm.L.P_stick
         Pq = tq @ P

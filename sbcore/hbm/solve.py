@@ -148,11 +148,17 @@ def solve(system: System, omega: float, harmonics: int = 1, *, initial: np.ndarr
             method == "auto" and initial is None and samples is None and condensation is not False
             and contact_harmonics is None and shooting.applicable(system)):
         cm = shooting.contact_model(system)
-        orbit = shooting.solve_orbit(cm, omega, tol=10 * tol)
-        if orbit.converged or method == "shooting":
-            Q = shooting.orbit_harmonics(cm, orbit, harmonics)
-            st = orbit.stable if stability else None
-            return Solution(float(omega), Q, orbit.converged, orbit.residual, orbit.iterations, st)
+        try:
+            orbit = shooting.solve_orbit(cm, omega, tol=10 * tol)
+        except RuntimeError:  # an event sequence it cannot follow: the harmonic balance
+            if method == "shooting":
+                raise
+        else:
+            if orbit.converged or method == "shooting":
+                Q = shooting.orbit_harmonics(cm, orbit, harmonics)
+                st = orbit.stable if stability else None
+                return Solution(float(omega), Q, orbit.converged, orbit.residual,
+                                orbit.iterations, st)
     problem = HarmonicProblem(system, harmonics, samples,
                               exact_describing_function=exact_describing_function,
                               condensation=condensation, contact_harmonics=contact_harmonics)
