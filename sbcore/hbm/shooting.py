@@ -46,6 +46,8 @@ __all__ = ["ContactModel", "Orbit", "applicable", "contact_model", "periodic_orb
 _EVENT_SAMPLES = 96
 _GRID = np.linspace(0.0, 1.0, _EVENT_SAMPLES + 1)[1:] ** 2
 _STICK, _SLIP = 0, 1
+#: Orbits through which the continuation's predictor extrapolates the section state.
+_PREDICTOR_ORBITS = 3
 
 
 @dataclass(frozen=True)
@@ -627,22 +629,32 @@ def state_at(cm: ContactModel, orbit: Orbit, t: float) -> tuple[int, float, np.n
 
 
 def solve_orbit(cm: ContactModel, omega: float, guess: Orbit | None = None,
-                before: Orbit | None = None, *, tol: float = 1e-10) -> Orbit:
+                *before: Orbit, tol: float = 1e-10) -> Orbit:
     """The periodic orbit at ``omega``.
 
     From a neighbouring orbit ``guess`` if given (the section in the middle of its longest
-    phase, at the same phase of the load), extrapolated along the secant through ``before``
-    (the orbit before it) when that is in the same phase there; else from the stuck linear
-    response relaxed by half-period maps.
+    phase, at the same phase of the load), extrapolated by the polynomial through the earlier
+    orbits ``before`` (most recent first) that are in the same phase there; else from the
+    stuck linear response relaxed by half-period maps.
     """
     hm = cm.map(omega)
     if guess is not None:
         mode, sign, tg, xi0 = _section_from(cm.map(guess.omega), guess)
         theta = tg * guess.omega  # the section's phase of the load
-        if before is not None and before.omega != guess.omega:
-            mb, sb, xb = state_at(cm, before, theta / before.omega)
-            if mb == mode and sb == sign:
-                xi0 = xi0 + (omega - guess.omega) / (guess.omega - before.omega) * (xi0 - xb)
+        # polynomial extrapolation through the earlier orbits in the same phase there
+        ws, xs = [guess.omega], [xi0]
+        for b in before:
+            mb, sb, xb = state_at(cm, b, theta / b.omega)
+            if mb != mode or sb != sign or any(b.omega == v for v in ws):
+                break
+            ws.append(b.omega)
+            xs.append(xb)
+        if len(ws) > 1:
+            pred = np.zeros_like(xi0)
+            for i, (wi, xi) in enumerate(zip(ws, xs)):
+                li = np.prod([(omega - wj) / (wi - wj) for j, wj in enumerate(ws) if j != i])
+                pred += li * xi
+            xi0 = pred
         res = periodic_orbit(cm, omega, mode, sign, theta / omega, xi0, tol=tol)
         if res.converged and _consistent(hm, res):
             return res
@@ -721,7 +733,7 @@ def iter_shooting_continuation(system: System, omega_start: float, omega_end: fl
     yield sol
     y = raw(sol.coefficients, omega_start)
     last_diff = None
-    previous: Orbit | None = None
+    history: list[Orbit] = []
     ds = step
     count = 1
     w = omega_start
@@ -733,7 +745,7 @@ def iter_shooting_continuation(system: System, omega_start: float, omega_end: fl
         last = direction * (w_new - omega_end) >= 0
         if last:
             w_new = omega_end
-        new = solve_orbit(cm, w_new, orbit, previous, tol=tol)
+        new = solve_orbit(cm, w_new, orbit, *history, tol=tol)
         if not new.converged:
             if ds > min_step:
                 ds *= 0.5
@@ -754,4 +766,5 @@ def iter_shooting_continuation(system: System, omega_start: float, omega_end: fl
         if last:
             return
         last_diff = y_new - y
-        previous, orbit, y, w = orbit, new, y_new, w_new
+        history = [orbit, *history][:_PREDICTOR_ORBITS - 1]
+        orbit, y, w = new, y_new, w_new
