@@ -651,7 +651,7 @@ def solve_orbit(cm: ContactModel, omega: float, guess: Orbit | None = None,
             xs.append(xb)
         if len(ws) > 1:
             pred = np.zeros_like(xi0)
-            for i, (wi, xi) in enumerate(zip(ws, xs)):
+            for i, (wi, xi) in enumerate(zip(ws, xs, strict=True)):
                 li = np.prod([(omega - wj) / (wi - wj) for j, wj in enumerate(ws) if j != i])
                 pred += li * xi
             xi0 = pred
