@@ -272,10 +272,51 @@ def _masked_gram(basis: FourierBasis, mask: np.ndarray) -> np.ndarray:
     """P diag(mask) E (nc, nc) from the DFT of the sample mask (products of cosines and sines
     are cosines and sines of the sum and difference harmonics, aliasing included)."""
     rows = np.ascontiguousarray(basis.coefficient_rows, dtype=np.int64).tobytes()
-    d, p, a1, a2, b1, b2 = _gram_tables(basis.samples, rows)
     M = np.fft.fft(mask.astype(float))
+    pairs = _pair_tables(basis.samples, rows)
+    if pairs is not None:
+        return _masked_gram_pairs(M, *pairs, basis.samples)
+    d, p, a1, a2, b1, b2 = _gram_tables(basis.samples, rows)
     C, S = M.real, -M.imag
     return a1 * C[d] + a2 * C[p] + b1 * S[d] + b2 * S[p]
+
+
+@functools.lru_cache(maxsize=32)
+def _pair_tables(samples: int, rows: bytes) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """For rows that are the mean and then whole cos/sin pairs (2k-1, 2k) -- the layout of
+    every basis in use --: the pairs' harmonics k and the DFT indices (k - l) mod N and
+    (k + l) mod N of :func:`_masked_gram_pairs`; None for another layout."""
+    r = np.frombuffer(rows, dtype=np.int64)
+    if len(r) % 2 == 0 or r[0] != 0:
+        return None
+    k = (r[1::2] + 1) // 2
+    if not (np.array_equal(r[1::2], 2 * k - 1) and np.array_equal(r[2::2], 2 * k)):
+        return None
+    return k % samples, (k[:, None] - k[None, :]) % samples, (k[:, None] + k[None, :]) % samples
+
+
+def _masked_gram_pairs(M: np.ndarray, k: np.ndarray, d: np.ndarray, p: np.ndarray,
+                       N: int) -> np.ndarray:
+    """:func:`_masked_gram` for the mean-then-pairs layout, by 2 x 2 blocks per pair of
+    harmonics (k, l): with C_q + i S_q = conj(DFT of the mask)_q, the blocks are
+    [[C_{k-l} + C_{k+l}, S_{k+l} - S_{k-l}], [S_{k+l} + S_{k-l}, C_{k-l} - C_{k+l}]] / N,
+    the mean row (C_l, S_l) / N and the mean column (C_k, S_k) 2 / N."""
+    nc = 2 * len(k) + 1
+    Md, Mp = M[d], M[p]
+    Cd, Sd, Cp, Sp = Md.real, -Md.imag, Mp.real, -Mp.imag
+    G = np.empty((nc, nc))
+    inv = 1.0 / N
+    G[1::2, 1::2] = (Cd + Cp) * inv
+    G[1::2, 2::2] = (Sp - Sd) * inv
+    G[2::2, 1::2] = (Sp + Sd) * inv
+    G[2::2, 2::2] = (Cd - Cp) * inv
+    Mk = M[k]
+    G[0, 0] = M[0].real * inv
+    G[0, 1::2] = Mk.real * inv
+    G[0, 2::2] = -Mk.imag * inv
+    G[1::2, 0] = Mk.real * (2.0 * inv)
+    G[2::2, 0] = -Mk.imag * (2.0 * inv)
+    return G
 
 
 def _stick_jacobian(basis: FourierBasis, idx: np.ndarray, k: np.ndarray) -> np.ndarray:
@@ -283,27 +324,49 @@ def _stick_jacobian(basis: FourierBasis, idx: np.ndarray, k: np.ndarray) -> np.n
 
     P [k (E_j - E_r(j))] = k (P diag(stuck) E - sum over stick intervals of p_I e_r^T): the
     slipping samples (r(j) = j) contribute nothing, the stuck ones a masked Gram matrix and one
-    rank-one term per distinct sample r they are stuck at (r = -1: the mean, e_0).
+    rank-one term per stick interval I (consecutive samples stuck at the same sample r; r = -1:
+    the mean, e_0), p_I the sum of P's columns over I (a difference of running sums).
     """
-    E, P = basis.E, basis.P
+    E = basis.E
     N, nc = E.shape
     m = idx.shape[1]
     j = np.arange(N)
     e0 = np.zeros(nc)
     e0[0] = 1.0
+    cum = _running_sums(basis)
     out = np.empty((m, nc, nc))
     for e in range(m):
-        stuck = idx[:, e] != j
+        r = idx[:, e]
+        stuck = r != j
         G = _masked_gram(basis, stuck)
-        r = idx[stuck, e]
-        if r.size:
-            # stuck samples come in runs sharing the sample r they are stuck at
-            starts = np.r_[0, np.nonzero(np.diff(r))[0] + 1]
-            Pg = np.add.reduceat(P[:, stuck], starts, axis=1)  # (nc, runs)
+        if stuck.any():
+            # stick intervals: stuck samples whose predecessor is not stuck at the same r
+            prev_same = np.r_[False, stuck[1:] & stuck[:-1] & (r[1:] == r[:-1])]
+            next_same = np.r_[prev_same[1:], False]
+            starts = np.nonzero(stuck & ~prev_same)[0]
+            ends = np.nonzero(stuck & ~next_same)[0]
+            Pg = cum[:, ends + 1] - cum[:, starts]  # (nc, intervals)
             g = r[starts]
             Eg = np.where(g[:, None] < 0, e0[None, :], E[np.maximum(g, 0)])
             G -= Pg @ Eg
         out[e] = k[e] * G
+    return out
+
+
+_RUNNING_SUMS: dict[int, tuple[FourierBasis, np.ndarray]] = {}
+
+
+def _running_sums(basis: FourierBasis) -> np.ndarray:
+    """Running sums of the analysis matrix P over the samples, (nc, N+1): column j is the sum
+    of P's first j columns (kept for the last few bases)."""
+    hit = _RUNNING_SUMS.get(id(basis))
+    if hit is not None and hit[0] is basis:
+        return hit[1]
+    out = np.zeros((basis.P.shape[0], basis.P.shape[1] + 1))
+    np.cumsum(basis.P, axis=1, out=out[:, 1:])
+    if len(_RUNNING_SUMS) >= 16:
+        _RUNNING_SUMS.clear()
+    _RUNNING_SUMS[id(basis)] = (basis, out)
     return out
 
 

@@ -136,10 +136,17 @@ class _Modal:
         inv = 1.0 / d
         dinv = -dd * inv * inv
         pN = self.phiN
-        rec = (pN[None, :, :] * inv[:, None, :]) @ pN.T  # receptance at the nonlinear DOFs
-        drec = (pN[None, :, :] * dinv[:, None, :]) @ pN.T
-        Z = np.linalg.inv(rec)
-        dZ = -Z @ drec @ Z
+        if pN.shape[0] == 1:  # one nonlinear DOF: scalar receptances
+            p2 = pN[0] * pN[0]
+            rec = (inv @ p2)[:, None, None]
+            drec = (dinv @ p2)[:, None, None]
+            Z = 1.0 / rec
+            dZ = -drec * Z * Z
+        else:
+            rec = (pN[None, :, :] * inv[:, None, :]) @ pN.T  # receptance at the nonlinear DOFs
+            drec = (pN[None, :, :] * dinv[:, None, :]) @ pN.T
+            Z = np.linalg.inv(rec)
+            dZ = -Z @ drec @ Z
         dZ[k == 0] = 0.0
         pf = self.phi.T @ np.asarray(force, complex)  # modal load
         one = int(np.nonzero(k == 1)[0][0])

@@ -413,6 +413,11 @@ class HarmonicProblem:
         nv = self.nv
         out = np.empty_like(A)
         out[:, :nv] = A[:, :nv] @ L0
+        if nv == 1:  # 2 x 2 blocks: four strided products
+            Ac, As = A[:, 1::2], A[:, 2::2]
+            out[:, 1::2] = Ac * Lb[:, 0, 0] + As * Lb[:, 1, 0]
+            out[:, 2::2] = Ac * Lb[:, 0, 1] + As * Lb[:, 1, 1]
+            return out
         q = 2 * nv
         A3 = A[:, nv:].reshape(A.shape[0], -1, q).transpose(1, 0, 2)  # (pairs, r, 2 n_v)
         out[:, nv:] = np.matmul(A3, Lb).transpose(1, 0, 2).reshape(A.shape[0], -1)

@@ -157,3 +157,27 @@ def test_one_period_play_march_equals_the_prefix_scan():
         z, i = aft._play_sequential(x, start, Xs)
         zs, is_ = aft._play_scan(x, start, Xs)
         assert np.array_equal(z, zs) and np.array_equal(i, is_)
+
+
+@pytest.mark.parametrize(("harmonics", "contact", "samples"), [(7, 127, 512), (30, 30, 128),
+                                                               (5, 61, 256)])
+def test_stick_jacobian_by_blocks_equals_the_product(harmonics, contact, samples):
+    """The Jenkins/Coulomb Jacobian from the stick mask's DFT (2 x 2 blocks per pair of
+    harmonics) and the stick intervals' running sums equals P [k (E_j - E_r(j))]."""
+    from sbcore.hbm.coulomb import solver_rows
+
+    full = aft.FourierBasis.create(contact, samples)
+    rows = solver_rows(harmonics, contact, odd_only=True)
+    basis = full.restricted(rows) if len(rows) != 2 * contact + 1 else full
+    nc = basis.E.shape[1]
+    assert nc >= aft._GRAM_COLUMNS
+    rng = np.random.default_rng(2)
+    k = np.array([2.0, 0.5])
+    Eext = np.vstack([basis.E, np.eye(nc)[:1]])
+    for slip in (0.05, 0.3, 1.0, 50.0):  # slipping most of the time ... stuck throughout
+        a = rng.standard_normal((nc, 2)) / (1.0 + np.arange(nc))[:, None]
+        _, idx = aft.jenkins_play(basis, a, k, np.array([slip, slip]))
+        got = aft.jenkins_jacobian(basis, idx, k)
+        gs = k[None, :, None] * (basis.E[:, None, :] - Eext[idx])
+        ref = np.tensordot(basis.P, gs, axes=(1, 0)).transpose(1, 0, 2)
+        assert np.max(np.abs(got - ref)) < 1e-13 * max(1.0, np.abs(ref).max())
