@@ -218,6 +218,7 @@ class HarmonicProblem:
         self._operator_cache: tuple[float, tuple] | None = None
         self._blocks_cache: tuple[float, tuple] | None = None
         self._coulomb_last: _CoulombState | None = None
+        self._result_linear: CondensedLinear | None = None
         self.groups, self.coulomb = _groups(system, self.linear.dofs)
 
         if self.coulomb is not None:
@@ -456,8 +457,18 @@ class HarmonicProblem:
     # -- unknowns and the full coefficients ------------------------------------------------
     def expand(self, X: np.ndarray, omega: float) -> np.ndarray:
         """Coefficients (2H+1, n) of all DOFs from the unknowns ``X`` (size,) (the first H
-        harmonics: those of the result)."""
-        return self.coefficients(X, omega)[: self.nc]
+        harmonics: those of the result).
+
+        Each harmonic's linear DOFs follow from the same harmonic of the unknowns, so with
+        contact harmonics above H only the first H are recovered (one solve of the linear
+        DOFs per result harmonic, not per contact harmonic).
+        """
+        if self.solver_harmonics == self.H or not self.linear.condensed:
+            return self.coefficients(X, omega)[: self.nc]
+        if self._result_linear is None:
+            self._result_linear = CondensedLinear(self.system, self.H, self.linear.dofs)
+        first = np.asarray(X, float)[: self.output_size]  # rows 0..2H come first
+        return self._result_linear.expand(first, omega, self.load_factor)
 
     def coefficients(self, X: np.ndarray, omega: float) -> np.ndarray:
         """Coefficients (2H_c+1, n) of all DOFs at all solved harmonics (zero rows for the

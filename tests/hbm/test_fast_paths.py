@@ -181,3 +181,14 @@ def test_stick_jacobian_by_blocks_equals_the_product(harmonics, contact, samples
         gs = k[None, :, None] * (basis.E[:, None, :] - Eext[idx])
         ref = np.tensordot(basis.P, gs, axes=(1, 0)).transpose(1, 0, 2)
         assert np.max(np.abs(got - ref)) < 1e-13 * max(1.0, np.abs(ref).max())
+
+
+def test_result_of_a_refined_problem_recovers_only_its_harmonics():
+    """expand() recovers the linear DOFs of the result's H harmonics alone; they equal the
+    first rows of the recovery at every contact harmonic."""
+    p = HarmonicProblem(_chain(kinds=False), 3, contact_harmonics=41)
+    rng = np.random.default_rng(4)
+    x = p.linear_guess(0.8) + 0.05 * rng.normal(size=p.size)
+    got = p.expand(x, 0.8)
+    assert got.shape == (7, 6)
+    assert np.allclose(got, p.coefficients(x, 0.8)[:7], rtol=0.0, atol=1e-14 * np.abs(got).max())
