@@ -169,3 +169,25 @@ def test_applicable_only_to_one_exact_contact_in_a_linear_structure():
     assert not shooting.applicable(hyst)
     free = hbm.System(s.M, np.zeros_like(s.K), C=s.C, force=s.force, elements=list(s.elements))
     assert not shooting.applicable(free)  # no static equilibrium under the friction force
+
+
+def test_relative_contact_with_gains_and_phased_load_matches_time_integration():
+    """A contact between two DOFs with unequal gains (x = q1 - 0.7 q2), a load with two
+    phases, non-proportional damping: every DOF's fundamental within 1e-5 of exact-Coulomb
+    time integration (4096 steps), and the upward sweep converged and stable."""
+    M = np.diag([1.0, 0.5, 0.8])
+    K = np.array([[3.0, -1, 0], [-1, 2, -1], [0, -1, 1.5]])
+    s = hbm.System(M, K, C=0.04 * K + 0.03 * M, force=[0.2, 0, 0.1j])
+    s.add(hbm.CoulombFriction(0.05, dof=1, dof2=2, gains=(1.0, 0.7)))
+    assert shooting.applicable(s)
+    orbit = shooting.solve_orbit(shooting.contact_model(s), 1.2)
+    assert {p.mode for p in orbit.phases} == {0, 1}  # it sticks and slips
+    sol = hbm.solve(s, 1.2, harmonics=3)
+    ref = periodic_steady_state(s, 1.2, steps=4096, harmonics=3, rtol_steady=1e-10,
+                                initial=stuck_linear_response(s, 1.2))
+    assert ref.settled
+    err = np.abs(sol.harmonic(1) - ref.harmonic(1)).max() / np.abs(ref.harmonic(1)).max()
+    assert err < 1e-5
+    b = hbm.continuation(s, 0.5, 2.5, harmonics=3)
+    assert b.converged.all() and b.stable.all()
+    assert b.omega[0] == 0.5 and b.omega[-1] == pytest.approx(2.5)
