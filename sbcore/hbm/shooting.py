@@ -60,6 +60,7 @@ class _Mode:
     A: np.ndarray  # (d, d) real state matrix (with the fixed x_s row for stick)
     half: np.ndarray  # one eigenvalue of every complex-conjugate pair, and the real ones
     weight: np.ndarray  # 2 for a pair's representative, 1 for a real eigenvalue
+    qV: np.ndarray  # (n, d) the displacements q of the eigenvectors
 
 
 @dataclass(frozen=True)
@@ -143,7 +144,7 @@ def applicable(system: System) -> bool:
     return True
 
 
-def _mode(A: np.ndarray) -> _Mode:
+def _mode(A: np.ndarray, to_q: np.ndarray) -> _Mode:
     lam, V = sla.eig(A)
     if not np.all(np.isfinite(lam)):
         raise ValueError("state matrix has non-finite eigenvalues")
@@ -159,7 +160,7 @@ def _mode(A: np.ndarray) -> _Mode:
         raise ValueError("eigenvalues are not in conjugate pairs")
     half = np.r_[upper, real]
     weight = np.r_[np.full(len(upper), 2.0), np.ones(len(real))]
-    return _Mode(V, np.linalg.inv(V), lam, A, half, weight)
+    return _Mode(V, np.linalg.inv(V), lam, A, half, weight, to_q @ V)
 
 
 def contact_model(system: System) -> ContactModel:
@@ -175,7 +176,7 @@ def contact_model(system: System) -> ContactModel:
     N = Qf[:, 1:n]
     Mi = np.linalg.inv(M)
     Z, eye = np.zeros((n, n)), np.eye(n)
-    free = _mode(np.block([[Z, eye], [-Mi @ K, -Mi @ C]]))
+    free = _mode(np.block([[Z, eye], [-Mi @ K, -Mi @ C]]), np.eye(n, 2 * n))
     static_slip = np.r_[-np.linalg.solve(K, w) * e.slip_force, np.zeros(n)]
     Mr, Cr, Kr = N.T @ M @ N, N.T @ C @ N, N.T @ K @ N
     kx = N.T @ K @ u
@@ -187,7 +188,9 @@ def contact_model(system: System) -> ContactModel:
     Ar[m:2 * m, m:2 * m] = -Mri @ Cr
     Ar[m:2 * m, 2 * m] = -Mri @ kx
     # the x_s row is zero: its eigenvalue 0 is the static deflection mode of x_s
-    stuck = _mode(Ar)
+    q_of_stuck = np.zeros((n, 2 * m + 1))
+    q_of_stuck[:, :m], q_of_stuck[:, 2 * m] = N, u  # q = N r + u x_s
+    stuck = _mode(Ar, q_of_stuck)
     static_stick = np.r_[-np.linalg.solve(Kr, kx), np.zeros(m), 1.0]
     uMN = u @ M @ N @ Mri
     force_row = np.r_[uMN @ Kr - u @ K @ N, uMN @ Cr - u @ C @ N, uMN @ kx - u @ K @ u]
@@ -381,8 +384,20 @@ class _Map:
         w = self.omega
         slip = mode == _SLIP
 
+        # the stiff modes die out within a fraction of the phase: their exponentials are taken
+        # only where |a_k| e^{Re lam_k s} can still matter (1e-16 of the largest term)
+        mag = np.abs(a)
+        live = np.log(np.maximum(mag, 1e-300) / (1e-16 * max(float(mag.max()), 1e-300)))
+        reach = np.where(live > 0, live / np.maximum(-lam.real, 1e-300), 0.0)  # [s]
+
         def h_of(s: np.ndarray) -> np.ndarray:
-            q = (np.exp(np.outer(s, lam)) @ a).real + (b * np.exp(1j * w * (t0 + s))).real
+            if len(s) > 1:
+                mask = s[:, None] <= reach[None, :]
+                X = np.zeros(mask.shape, complex)
+                X[mask] = np.exp((s[:, None] * lam[None, :])[mask])
+            else:
+                X = np.exp(np.outer(s, lam))
+            q = (X @ a).real + (b * np.exp(1j * w * (t0 + s))).real
             return sign * q if slip else self.Fs - np.abs(q)
 
         s = _GRID * span
@@ -555,34 +570,30 @@ def orbit_harmonics(cm: ContactModel, orbit: Orbit, harmonics: int) -> np.ndarra
     form over every phase (the even harmonics and the mean of an odd orbit vanish)."""
     H = int(harmonics)
     w = orbit.omega
-    T = 2 * np.pi / w
     hm = cm.map(w)
     n = cm.n
-    k = np.arange(1, H + 1, dtype=float)
-    Qk = np.zeros((H, n), complex)
+    k = np.arange(1, H + 1, 2, dtype=float)  # odd harmonics only
+    Qk = np.zeros((len(k), n), complex)
     for ph in orbit.phases:
-        md = cm.free if ph.mode == _SLIP else cm.stuck
-        tq = np.eye(n, 2 * n) if ph.mode == _SLIP else cm.to_slip[:n]  # state -> q
+        slip = ph.mode == _SLIP
+        md = cm.free if slip else cm.stuck
         d = ph.xi0 - hm.p(ph.mode, ph.sign, ph.t0)
-        c = md.Vi @ d
         ints = _segment_integrals(md.lam, ph.t0, ph.duration, k, w)  # (H, d)
-        Qk += (ints * c[None, :]) @ (tq @ md.V).T
-        # particular part: Re(P e^{i w t}) + static
-        P = hm.L.P_free if ph.mode == _SLIP else hm.L.P_stick
-        Pq = tq @ P
+        Qk += (ints * (md.Vi @ d)[None, :]) @ md.qV.T
+        # particular part: Re(P e^{i w t}) (+ the static deflection while slipping)
+        Pq = hm.L.P_free[:n] if slip else cm.to_slip[:n] @ hm.L.P_stick
         ta, tb = ph.t0, ph.t0 + ph.duration
+        ea, eb = np.exp(-1j * k * w * ta), np.exp(-1j * k * w * tb)
+        ipa, ipb = np.exp(1j * w * ta) * ea, np.exp(1j * w * tb) * eb
         with np.errstate(divide="ignore", invalid="ignore"):
-            ip = np.where(k == 1, ph.duration,
-                          (np.exp(1j * (1 - k) * w * tb) - np.exp(1j * (1 - k) * w * ta)) / (1j * (1 - k) * w))
-        im = (np.exp(-1j * (1 + k) * w * tb) - np.exp(-1j * (1 + k) * w * ta)) / (-1j * (1 + k) * w)
+            ip = np.where(k == 1, ph.duration, (ipb - ipa) / (1j * (1 - k) * w))
+        im = (np.exp(-1j * w * tb) * eb - np.exp(-1j * w * ta) * ea) / (-1j * (1 + k) * w)
         Qk += 0.5 * (np.outer(ip, Pq) + np.outer(im, np.conj(Pq)))
-        if ph.mode == _SLIP:
-            i0 = (np.exp(-1j * k * w * tb) - np.exp(-1j * k * w * ta)) / (-1j * k * w)
-            Qk += ph.sign * np.outer(i0, tq @ cm.static_slip)
-    Qk *= 4.0 / T  # odd orbit: the full period gives twice the half
-    Qk[1::2] = 0.0  # even harmonics (k = 2, 4, ...) of an odd orbit
+        if slip:
+            Qk += ph.sign * np.outer((eb - ea) / (-1j * k * w), cm.static_slip[:n])
+    Qk *= 2.0 * w / np.pi  # 4 / T: an odd orbit's full period gives twice the half
     full = np.zeros((H + 1, n), complex)
-    full[1:] = Qk
+    full[1::2] = Qk
     return from_complex(full)
 
 
