@@ -484,14 +484,16 @@ class Diagnoser:
         return cands, loc, decide(current, cands, reference=reference)
 
     def _confirmed(self, c: CandidateResult, campaign: Campaign, hb: HarmonicBalance
-                   ) -> FittedModel:
+                   ) -> tuple[FittedModel, list[dict[str, np.ndarray]], list[np.ndarray]]:
         """The harmonic-balance fit of screening candidate ``c``: every parameter free
         again (the nonlinear ones too), started at the screening optimum, frozen again
         at the candidate's own harmonic-balance solution and polished against that
         (:data:`RELINEARISATIONS` times).  Each iterate is judged by harmonic balance and
         the best kept: its chi-square is the harmonic balance's at its parameters — an
         honest figure, which at worst understates the candidate, never the model so far.
-        The standard errors come from the last linearisation."""
+        The standard errors come from the last linearisation.  Returns the best fit and
+        its curves and residual blocks on ``campaign`` (from the evaluation that judged
+        it: each is a set of harmonic-balance sweeps)."""
         h = c.hypothesis
         f = fit(h.damper, h.free, campaign, harmonic_balance=hb, calibration=self.options.calibration,
                 starts=[c.fit.fitted_values], extra_p=h.extra_p, seed=self.seed,
@@ -499,15 +501,19 @@ class Diagnoser:
                                    standard_errors=False, paper_error=False),
                 cancel=self._cancel)
         best = f
+        judged: tuple[list[dict[str, np.ndarray]], list[np.ndarray]] | None = None
         for k in range(RELINEARISATIONS):
             screen = f.linearised(campaign)
             g = refit(f.as_model(screen), campaign, polish_evaluations=SCREEN_POLISH,
                       standard_errors=k == RELINEARISATIONS - 1, cancel=self._cancel)
             f = g.as_model(hb)
-            f = f.with_chi2(chi2(f.blocks(campaign)), campaign.n_residuals)
+            curves, blocks = f.curves_and_blocks(campaign)
+            f = f.with_chi2(chi2(blocks), campaign.n_residuals)
             if f.rss < best.rss or k == 0 and not np.isfinite(best.rss):
-                best = f
-        return best
+                best, judged = f, (curves, blocks)
+        if judged is None:  # the screening optimum itself: judged here
+            judged = best.curves_and_blocks(campaign)
+        return best, judged[0], judged[1]
 
     def _confirm(self, campaign: Campaign, current: FittedModel, loc: Localisation,
                  cands: list[CandidateResult], hb: HarmonicBalance,
@@ -529,8 +535,7 @@ class Diagnoser:
                                     f"step {number}: confirming {c.hypothesis.label} by "
                                     f"harmonic balance")
             th = time.perf_counter()
-            f = self._confirmed(c, campaign, hb)
-            curves, blocks = f.curves_and_blocks(campaign)
+            f, curves, blocks = self._confirmed(c, campaign, hb)
             f = f.with_chi2(chi2(blocks), campaign.n_residuals)
             out[i] = CandidateResult(c.hypothesis, f, f.bic - current.bic,
                                      fit_error(curves, campaign),

@@ -7,6 +7,13 @@ the model after each step; every /1 field keeps its meaning.
 Free functions of a :class:`~.result.Diagnosis`; both files are written by
 :mod:`sbcore.atomic` (temporary file in the same folder, then rename; the mode the
 user's umask gives).  Non-finite numbers become JSON ``null``.
+
+Beyond the spec's keys, a report carries the models needed to adopt its findings without
+the run that made them (``sbcore-damper/1`` objects, exact round trip): ``start_model``
+(the engineer's model the diagnosis started from), ``effects[i].model_after`` (the model
+after step i + 1, every earlier effect included) and ``best_model`` (the final model: the
+last step's, the fitted baseline when nothing was adopted).  :func:`read_report_models`
+reads them back (every wrong entry a typed error naming the file and field).
 """
 
 from __future__ import annotations
@@ -15,18 +22,24 @@ import csv
 import io
 import math
 import os
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..atomic import write_json_atomic, write_text_atomic
+from ..errors import InputError, ModelError
 from ..fitting.problem import FORCE
+from ..jsonfile import FieldReader, read_json_file
+from ..model import Damper
+from ..modelfile import damper_from_dict, damper_to_dict
 
 if TYPE_CHECKING:
     from .decide import CandidateResult
     from .result import Diagnosis
 
-__all__ = ["FORMAT", "FORMATS", "CURVE_COLUMNS", "report_dict", "write_curves", "write_report"]
+__all__ = ["FORMAT", "FORMATS", "CURVE_COLUMNS", "ReportModels", "read_report_models",
+           "report_dict", "report_models", "write_curves", "write_report"]
 
 FORMAT = "sbcore-diagnosis/2"
 #: the formats a reader of diagnosis reports accepts
@@ -116,7 +129,8 @@ def report_dict(d: Diagnosis) -> dict[str, Any]:
              "standard_errors": _own_errors(s.candidate),
              "delta_bic": _num(s.delta_bic), "error_before": _num(s.error_before),
              "error_after": _num(s.error_after),
-             "reduced_chi2_after": _num(s.candidate.fit.reduced_chi2)}
+             "reduced_chi2_after": _num(s.candidate.fit.reduced_chi2),
+             "model_after": damper_to_dict(s.model)}
             for s in d.steps
         ],
         "unexplained": [
@@ -135,6 +149,8 @@ def report_dict(d: Diagnosis) -> dict[str, Any]:
         },
         "judged": d.decision.judged,
         "best": best,
+        "start_model": damper_to_dict(d.start_model),
+        "best_model": damper_to_dict(d.best_model),
         "candidates": cands,
         "mismatch": [
             {"dataset": m.dataset, "channel": m.channel, "f_low_hz": _num(m.f_low_hz),
@@ -154,6 +170,100 @@ def report_dict(d: Diagnosis) -> dict[str, Any]:
         "seed": d.seed,
         "timings_s": {k: _num(v) for k, v in d.timings_s.items()},
     }
+
+
+@dataclass(frozen=True)
+class ReportModels:
+    """The models a diagnosis report carries (module docstring).
+
+    Attributes
+    ----------
+    effects : tuple of str
+        The adopted effects' ids, in the order adopted.
+    start_model : Damper or None
+        The model the diagnosis started from (``None``: not in the report).
+    step_models : tuple of Damper
+        The model after each step (as many as ``effects``, or none when the report does
+        not carry them: a ``/1`` report, or one written before they were added).
+    best_model : Damper or None
+        The final model (``None``: not in the report).
+    """
+
+    effects: tuple[str, ...]
+    start_model: Damper | None
+    step_models: tuple[Damper, ...]
+    best_model: Damper | None
+
+    def model_after(self, steps: int) -> Damper | None:
+        """The model with the first ``steps`` adopted effects (``None``: not carried)."""
+        if steps >= len(self.effects):
+            return self.best_model
+        if 1 <= steps <= len(self.step_models):
+            return self.step_models[steps - 1]
+        return None
+
+
+def _model(rd: FieldReader, data: Any, field: str) -> Damper:
+    """A model inside a report: its :class:`ModelError` re-raised at ``field``."""
+    try:
+        return damper_from_dict(rd.obj(data, field), source=rd.source)
+    except ModelError as err:
+        inner = err.field or ""
+        raise rd.error(err.message, file=rd.source, line=err.line,
+                       field=f"{field}.{inner}" if inner else field) from None
+    except RecursionError:
+        raise rd.fail(field, "is not a damper model: JSON nested too deeply") from None
+
+
+def report_models(data: Any, source: str | os.PathLike[str] | None = None, *,
+                  error: type[InputError] = InputError) -> ReportModels:
+    """The models of a parsed ``sbcore-diagnosis/1`` or ``/2`` report.
+
+    Raises
+    ------
+    InputError (or ``error``)
+        Another format, or a wrong entry (type, missing key, non-finite number, invalid
+        model), naming ``source`` and the dotted field.
+    """
+    rd = FieldReader(None if source is None else str(source), error)
+    d = rd.obj(data, "")
+    fmt = rd.get(d, "format", "")
+    if fmt not in FORMATS:
+        raise rd.fail("format", f"unknown format {fmt!r} (expected one of {', '.join(FORMATS)})")
+    raw = rd.get(d, "effects", "", [])
+    if not isinstance(raw, list):
+        raise rd.fail("effects", "must be a JSON array")
+    effects, steps = [], []
+    for i, e in enumerate(raw):
+        where = f"effects[{i}]"
+        e = rd.obj(e, where)
+        effects.append(rd.string(e, "effect", where))
+        if "model_after" in e:
+            steps.append(_model(rd, e["model_after"], f"{where}.model_after"))
+    if "effects" not in d:  # format /1: one effect at most, in "best"
+        best = d.get("best")
+        if best is not None:
+            effects.append(rd.string(rd.obj(best, "best"), "effect", "best"))
+    if steps and len(steps) != len(effects):
+        raise rd.fail("effects", f"{len(steps)} of {len(effects)} steps carry model_after "
+                                 "(all or none)")
+    start = d.get("start_model")
+    best_model = d.get("best_model")
+    return ReportModels(tuple(effects),
+                        None if start is None else _model(rd, start, "start_model"),
+                        tuple(steps),
+                        None if best_model is None else _model(rd, best_model, "best_model"))
+
+
+def read_report_models(path: str | os.PathLike[str]) -> ReportModels:
+    """:func:`report_models` of a REPORT.json file (read by :func:`sbcore.jsonfile.read_json_file`).
+
+    Raises
+    ------
+    InputError
+        The file cannot be read, is not JSON, or any entry is wrong (file and field named).
+    """
+    return report_models(read_json_file(path, error=InputError, model=False), str(path))
 
 
 def write_report(d: Diagnosis, path: str | os.PathLike[str]) -> None:

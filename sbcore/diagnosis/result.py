@@ -141,6 +141,11 @@ class Diagnosis:
         return self.steps[-1].model if self.steps else self.baseline.damper
 
     @property
+    def start_model(self) -> Damper:
+        """The engineer's model the diagnosis started from (before the baseline fit)."""
+        return self.baseline.problem.layout.damper
+
+    @property
     def step_models(self) -> tuple[Damper, ...]:
         """The model after each step."""
         return tuple(s.model for s in self.steps)

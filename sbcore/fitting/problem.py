@@ -479,7 +479,8 @@ class Problem:
                             np.zeros(X.shape[0], dtype=int))
         elif isinstance(self.harmonic_balance, EquivalentLinear):
             ev = Evaluation(*equivalent_linear_channels(self.layout, X, self.recordings,
-                                                        self.rows_used, self.harmonic_balance))
+                                                        self.rows_used, self.harmonic_balance,
+                                                        cancel))
         else:
             from .nonlinear import harmonic_balance_channels
 

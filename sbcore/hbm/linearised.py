@@ -101,9 +101,33 @@ def _describing_all(elements: Sequence[Element], X: np.ndarray, w: np.ndarray) -
     return nu
 
 
+#: structures whose scatter pattern / uncoupled parts are remembered (a fit solves the
+#: same structure with other values thousands of times)
+_CACHE_SIZE = 64
+_SCATTER: dict[tuple, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
+_BLOCKS: dict[tuple, list[np.ndarray]] = {}
+
+
+def _remember(cache: dict, key: tuple, value):  # type: ignore[no-untyped-def]
+    if len(cache) >= _CACHE_SIZE:
+        cache.clear()
+    cache[key] = value
+    return value
+
+
 def _scatter(system: System) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Where every element's ``nu w w^T`` lands in the (n x n) matrix: row, column,
-    element of each entry and its coefficient (each ``w`` has at most two entries)."""
+    element of each entry and its coefficient (each ``w`` has at most two entries).
+
+    It depends on the elements' DOFs and gains only: remembered per structure."""
+    key = (system.n, tuple((e.dof, e.dof2, e.gains) for e in system.elements))
+    got = _SCATTER.get(key)
+    if got is None:
+        got = _remember(_SCATTER, key, _scatter_of(system))
+    return got
+
+
+def _scatter_of(system: System) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     rows, cols, owner, coef = [], [], [], []
     for k, e in enumerate(system.elements):
         w = direction_vector(e, system.n)
@@ -114,8 +138,11 @@ def _scatter(system: System) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nda
                 cols.append(j)
                 owner.append(k)
                 coef.append(w[i] * w[j])
-    return (np.array(rows, dtype=int), np.array(cols, dtype=int),
-            np.array(owner, dtype=int), np.array(coef))
+    out = (np.array(rows, dtype=int), np.array(cols, dtype=int),
+           np.array(owner, dtype=int), np.array(coef))
+    for a in out:
+        a.setflags(write=False)  # remembered and shared
+    return out
 
 
 def _blocks(system: System, cable_K: Sequence[np.ndarray], rows: np.ndarray,
@@ -128,8 +155,12 @@ def _blocks(system: System, cable_K: Sequence[np.ndarray], rows: np.ndarray,
     for Kc in cable_K:
         pattern |= Kc != 0
     pattern[rows, cols] = True
-    count, label = connected_components(coo_matrix(pattern), directed=False)
-    return [np.flatnonzero(label == k) for k in range(count)]
+    key = (pattern.shape, np.packbits(pattern).tobytes())
+    got = _BLOCKS.get(key)
+    if got is None:
+        count, label = connected_components(coo_matrix(pattern), directed=False)
+        got = _remember(_BLOCKS, key, [np.flatnonzero(label == k) for k in range(count)])
+    return got
 
 
 def element_amplitudes(system: System, coefficients: np.ndarray) -> np.ndarray:

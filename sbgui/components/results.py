@@ -255,7 +255,9 @@ class DiagnosisView:
     def from_report(cls, d: Any, source: str | None = None,
                     reader: JsonReader | None = None, field: str = "diagnosis"
                     ) -> DiagnosisView:
-        """From a ``sbcore-diagnosis/1`` or ``/2`` report (plus an optional ``best_model``).
+        """From a ``sbcore-diagnosis/1`` or ``/2`` report, with the models it carries
+        (optional ``best_model``, ``start_model`` and ``effects[i].model_after``: what
+        Apply adopts, :mod:`sbcore.diagnosis.report`).
 
         Every wrong type raises ``reader.error`` (default :class:`InputError`) naming the
         field.
@@ -266,7 +268,9 @@ class DiagnosisView:
         baseline = rd.obj(rd.get(d, "baseline", field, None) or {}, where)
         berror = rd.number(baseline, "error", where, None, nullable=True)
         best_model = rd.get(d, "best_model", field, None)
+        start_model = rd.get(d, "start_model", field, None)
         steps = []
+        step_models = []
         before = berror
         for i, raw in enumerate(rd.array(rd.get(d, "effects", field, None) or [],
                                          f"{field}.effects")):
@@ -280,6 +284,12 @@ class DiagnosisView:
                                   rd.number(e, "delta_bic", where, None, nullable=True),
                                   before, after))
             before = after
+            if e.get("model_after") is not None:  # the model after this step (Apply)
+                step_models.append(model_from_json(rd, e["model_after"],
+                                                   f"{where}.model_after"))
+        if step_models and len(step_models) != len(steps):
+            raise rd.fail(f"{field}.effects", f"{len(step_models)} of {len(steps)} steps "
+                                              "carry model_after (all or none)")
         best = rd.obj(rd.get(d, "best", field, None) or {}, f"{field}.best")
         raw_candidates = rd.array(rd.get(d, "candidates", field, None) or [],
                                   f"{field}.candidates")
@@ -331,6 +341,9 @@ class DiagnosisView:
             baseline_error=berror,
             best_model=None if best_model is None else model_from_json(
                 rd, best_model, f"{field}.best_model"),
+            start_model=None if start_model is None else model_from_json(
+                rd, start_model, f"{field}.start_model"),
+            step_models=tuple(step_models),
             steps=tuple(steps),
             unexplained=tuple(unexplained),
             headline=rd.string(d, "headline", field, ""),
@@ -348,8 +361,10 @@ class DiagnosisView:
             "effects": [
                 {"effect": e.effect, "parameters": dict(e.parameters),
                  "standard_errors": {k: _json_float(v) for k, v in e.standard_errors.items()},
-                 "delta_bic": _json_float(e.delta_bic), "error_after": _json_float(e.error_after)}
-                for e in self.steps
+                 "delta_bic": _json_float(e.delta_bic), "error_after": _json_float(e.error_after),
+                 **({"model_after": damper_to_dict(self.step_models[k])}
+                    if len(self.step_models) == len(self.steps) else {})}
+                for k, e in enumerate(self.steps)
             ],
             "unexplained": [
                 {"dataset": u.dataset, "channel": u.channel, "f_low_hz": u.f_low_hz,
@@ -373,4 +388,6 @@ class DiagnosisView:
             ],
             "explanation": self.explanation,
             "best_model": None if self.best_model is None else damper_to_dict(self.best_model),
+            "start_model": None if self.start_model is None
+            else damper_to_dict(self.start_model),
         }

@@ -76,3 +76,26 @@ def test_freeze_needs_a_harmonic_balance_problem():
         freeze(replace(p, harmonic_balance=None, layout=resolve_parameters(
             p.layout.damper, [FitParameter("acc2.mass_kg", 1e-3, 0.3)], ("a", "b"))),
             np.array([0.01]))
+
+
+def test_a_screening_population_on_two_workers_equals_it_in_this_process():
+    """The distinct members are shared out to the worker pool (this process solves the
+    first share): bit-identical residuals, members in their order; cancel stops it."""
+    from sbcore.fitting.linearised import PARALLEL_MEMBERS, frozen_responses
+    from sbcore.fitting.nonlinear import EvaluationCancelled, using_population_workers
+
+    p = _problem()
+    x = p.layout.to_physical(p.layout.start())
+    q = replace(p, harmonic_balance=freeze(p, x))
+    rng = np.random.default_rng(5)
+    X = x * (1 + 0.03 * rng.standard_normal((PARALLEL_MEMBERS + 3, x.size)))
+    X[2] = X[0]  # a repeated member is solved once and appears twice
+    here = q.residuals(X).values
+    with using_population_workers(2):
+        there = q.residuals(X).values
+    np.testing.assert_array_equal(there, here)
+    assert np.array_equal(here[2], here[0]) and not np.array_equal(here[1], here[0])
+    d = q.layout.damper_for(x, 0)
+    with pytest.raises(EvaluationCancelled):
+        frozen_responses([d] * PARALLEL_MEMBERS, np.ones(1), np.ones((1, 0)),
+                         cancel=lambda: True, workers=2)
