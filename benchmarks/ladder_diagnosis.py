@@ -3,12 +3,14 @@
 Usage::
 
     python benchmarks/ladder_diagnosis.py [--cache DIR] [--json OUT.json] [--shard K/N]
-                                          [NAME-FILTER ...]
+                                          [--workers N] [NAME-FILTER ...]
 
 Prints, per campaign: kind, the hidden effects, the effects the report names, whether
 that is correct, false alarms, the fit error before -> after, the unexplained regions
-and seconds (wall; the JSON rows also carry the process CPU seconds, the wall time of
-an otherwise idle machine); then accuracy per kind, false alarms and the slowest campaign.  The
+and seconds (wall, and the CPU seconds of this process and its worker processes
+together: the wall time of an otherwise idle single core); then accuracy per kind, false
+alarms and the slowest campaign.  The populations are solved by ``--workers`` processes
+(default: as ``sbcore diagnose``, one per core, at most 4).  The
 recordings of the time-integrated (nonlinear) truths take a minute or two each to
 simulate: ``--cache`` keeps them between runs.  ``--json`` writes every row.
 """
@@ -35,40 +37,59 @@ def _suite():
     return module
 
 
+def _tree_cpu_s() -> float:
+    """CPU seconds of this process and its children (the worker pool) so far."""
+    import psutil
+
+    me = psutil.Process()
+    total = 0.0
+    for p in [me, *me.children(recursive=True)]:
+        try:
+            t = p.cpu_times()
+        except psutil.Error:  # a process that ended meanwhile
+            continue
+        total += t.user + t.system
+    return total
+
+
 def main(argv: list[str]) -> int:
     from sbcore.diagnosis import diagnose
+    from sbcore.fitting.nonlinear import set_population_workers
 
     args = list(argv)
-    cache, out, shard = None, None, (0, 1)
+    cache, out, shard, workers = None, None, (0, 1), None
     while args and args[0].startswith("--"):
         opt, val, args = args[0], args[1], args[2:]
-        if opt == "--cache":
+        if opt == "--workers":
+            workers = int(val)
+        elif opt == "--cache":
             cache = Path(val)
         elif opt == "--json":
             out = Path(val)
         elif opt == "--shard":
             k, n = val.split("/")
             shard = (int(k), int(n))
+    set_population_workers(workers)  # as the command line does
     suite = _suite()
     cases = [c for c in suite.CASES if not args or any(a in c.name for a in args)]
     cases = cases[shard[0]::shard[1]]
     rows = []
     print(f"{'campaign':40s} {'kind':15s} ok  {'named':44s} fa {'err before->after':>17s} "
-          f"{'sim s':>6s} {'diag s':>6s}", flush=True)
+          f"{'sim s':>6s} {'diag s':>6s} {'cpu s':>6s}", flush=True)
     for case in cases:
         t0 = time.perf_counter()
         recs = case.recordings(cache)
         t_sim = time.perf_counter() - t0
-        t0, c0 = time.perf_counter(), time.process_time()
+        t0, c0 = time.perf_counter(), _tree_cpu_s()
         d = diagnose(case.model, recs, seed=1)
-        dt, cpu = time.perf_counter() - t0, time.process_time() - c0
+        dt, cpu = time.perf_counter() - t0, _tree_cpu_s() - c0
         report = d.to_dict()
         s = suite.score(case, report)
         regions = [f"{r['channel']}@{r['f_low_hz']:.1f}-{r['f_high_hz']:.1f}Hz"
                    for r in report.get("unexplained", [])]
         print(f"{case.name:40s} {case.kind:15s} {'yes' if s.correct else 'NO '} "
               f"{','.join(s.named) or '(' + s.verdict + ')':44s} {s.false_alarms:2d} "
-              f"{s.error_before:8.3f}->{s.error_after:7.3f} {t_sim:6.1f} {dt:6.1f}"
+              f"{s.error_before:8.3f}->{s.error_after:7.3f} {t_sim:6.1f} {dt:6.1f} {cpu:6.1f}"
               + (f"  unexplained: {' '.join(regions)}" if regions else ""), flush=True)
         row = asdict(s)
         row.update(name=case.name, kind=case.kind, expected=list(case.expect.effects),

@@ -19,6 +19,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..fitting.linearised import EquivalentLinear
+from ..fitting.nonlinear import single_threaded_blas
 from ..fitting.problem import HarmonicBalance
 from ..fitting.solve import FitOptions, check_seed
 from ..fitting.spec import FitParameter, nonlinear_parameter_names
@@ -235,6 +236,7 @@ class Diagnoser:
         self.harmonic_balance = HarmonicBalance() if damper.nonlinear else None
         self._cancel = threading.Event()
         self._result: Diagnosis | None = None
+        self._frozen: dict[tuple[int, int], tuple[FittedModel, Campaign, EquivalentLinear]] = {}
 
     def stop(self) -> None:
         """Cancel soon (thread-safe: it only sets a flag)."""
@@ -252,6 +254,16 @@ class Diagnoser:
         return self._result
 
     # -- fits ----------------------------------------------------------------------------
+    def _linearised(self, fitted: FittedModel, campaign: Campaign) -> EquivalentLinear:
+        """``fitted.linearised(campaign)`` (a set of harmonic-balance sweeps), remembered:
+        the adopted candidate's, made for its held-out check, is the next step's screen."""
+        key = (id(fitted), id(campaign))
+        got = self._frozen.get(key)
+        if got is None or got[0] is not fitted or got[1] is not campaign:
+            got = (fitted, campaign, fitted.linearised(campaign))
+            self._frozen = {key: got}  # the last one is the one asked for again
+        return got[2]
+
     def _linear_search(self, starts: int) -> FitOptions:
         o = self.options
         return FitOptions(population=max(o.population, starts + 4), generations=o.generations,
@@ -322,7 +334,8 @@ class Diagnoser:
     # -- the job -----------------------------------------------------------------------
     def __iter__(self) -> Iterator[DiagnosisProgress]:
         try:
-            yield from self._steps()
+            with single_threaded_blas():  # small linear algebra: BLAS threads only cost
+                yield from self._steps()
         except Cancelled:
             self._result = None
             yield DiagnosisProgress("done", 1.0, "cancelled")
@@ -454,7 +467,7 @@ class Diagnoser:
             # screened against its equivalent linearisation (fast), the best confirmed by
             # harmonic balance (the decision is made on confirmed fits only)
             t = time.perf_counter()
-            screen = current.linearised(campaign)
+            screen = self._linearised(current, campaign)
             timings[f"step {number} linearise"] = time.perf_counter() - t
         cands = yield from self._candidates(campaign, current, loc, hyps, fallback, timings,
                                             number, cblocks, screen)
@@ -473,8 +486,9 @@ class Diagnoser:
             screens = None
             if isinstance(c.fit.problem.harmonic_balance, HarmonicBalance) and \
                     isinstance(hb, HarmonicBalance):
-                screens = (screen if screen is not None else current.linearised(campaign),
-                           c.fit.linearised(campaign))
+                screens = (screen if screen is not None
+                           else self._linearised(current, campaign),
+                           self._linearised(c.fit, campaign))
             # the earlier effects' own parameters held in the folds (decide.generalisation)
             held = {p.name for p in kept} - {p.name for p in baseline_parameters(self.damper)}
             g = generalisation(campaign, current, c.fit, self._cancel, held=held,

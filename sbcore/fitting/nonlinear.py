@@ -71,6 +71,7 @@ __all__ = [
     "set_population_workers",
     "using_population_workers",
     "MAX_DEFAULT_WORKERS",
+    "single_threaded_blas",
 ]
 
 FORCE = "force"
@@ -426,6 +427,33 @@ def population_workers() -> int:
     return _PROCESS_WORKERS
 
 
+@contextmanager
+def single_threaded_blas() -> Iterator[None]:
+    """BLAS (both OpenBLAS builds numpy and scipy load) on one thread in this block.
+
+    The fits' linear algebra is small (batched 16 x 16 solves, SVDs of N x k Jacobians
+    with k <= 10); OpenBLAS's own threads gain nothing on it and, spinning while the
+    worker processes solve, take the machine's cores from them (on 2 cores a diagnosis
+    used 15-20 % more CPU with them).  The results are the same (each product and solve
+    is the same sequence of operations on one thread).
+    """
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1, user_api="blas"):
+        yield
+
+
+_WORKER_BLAS: object = None
+
+
+def _start_worker() -> None:
+    """A worker process's BLAS on one thread (the pool's processes split the cores)."""
+    from threadpoolctl import threadpool_limits
+
+    global _WORKER_BLAS
+    _WORKER_BLAS = threadpool_limits(limits=1, user_api="blas")
+
+
 def _pool(workers: int) -> ProcessPoolExecutor:
     """The persistent worker pool (created on first use, resized when ``workers`` changes).
 
@@ -440,7 +468,8 @@ def _pool(workers: int) -> ProcessPoolExecutor:
         _POOL[1].shutdown(wait=False, cancel_futures=True)
     methods = multiprocessing.get_all_start_methods()
     ctx = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
-    _POOL = (workers, ProcessPoolExecutor(max_workers=workers, mp_context=ctx))
+    _POOL = (workers, ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
+                                          initializer=_start_worker))
     return _POOL[1]
 
 
