@@ -483,7 +483,9 @@ def _solve_sweeps(sweeps: Sequence[tuple[Sequence[_Task], np.ndarray, np.ndarray
     into one share per worker (each share solved side by side in its worker, all
     recordings' shares sent at once) and cancel is polled every :data:`CANCEL_POLL_S`; when
     true, the shares not yet started are dropped and :class:`EvaluationCancelled` is raised
-    (running ones finish unseen).  Either way the results are identical.
+    (running ones finish unseen).  With more recordings than workers this process solves
+    one share itself meanwhile (cancel polled before each of its frequencies).  Either way
+    the results are identical.
     """
     global _POOL
     requested = population_workers() if workers is None else max(1, int(workers))
@@ -499,11 +501,15 @@ def _solve_sweeps(sweeps: Sequence[tuple[Sequence[_Task], np.ndarray, np.ndarray
     # one message per worker.  A recording's members are solved side by side, so its time
     # is set by its slowest member's iterations rather than by the number of members:
     # whole recordings are dealt to the workers (longest first, to the least loaded), and
-    # only when there are fewer recordings than workers are the members split.
-    shares: list[list[tuple[list[_Task], np.ndarray, np.ndarray]]] = [[] for _ in range(n_workers)]
+    # only when there are fewer recordings than workers are the members split.  With more
+    # recordings than workers this process takes a share too (share 0, solved while it
+    # waits): three recordings on two workers end after one and a half recordings' time
+    # on two cores, not after two.
+    n_shares = n_workers + 1 if len(used) > n_workers else n_workers
+    shares: list[list[tuple[list[_Task], np.ndarray, np.ndarray]]] = [[] for _ in range(n_shares)]
     where: list[list[tuple[int, int]]] = [[] for _ in sweeps]
     if len(used) >= n_workers:
-        load = [0] * n_workers
+        load = [0] * n_shares
         for s in sorted(used, key=lambda s: -len(sweeps[s][1]) * len(sweeps[s][0]) ** 0.5):
             w = load.index(min(load))
             load[w] += len(sweeps[s][1])
@@ -516,8 +522,17 @@ def _solve_sweeps(sweeps: Sequence[tuple[Sequence[_Task], np.ndarray, np.ndarray
                 if c.size:
                     where[s].append((w, len(shares[w])))
                     shares[w].append(([t[i] for i in c], f, a0))
+    local = n_shares > n_workers
     try:
-        futures = [pool.submit(_sweep_jobs, share, settings) for share in shares]
+        futures = [pool.submit(_sweep_jobs, share, settings)
+                   for share in (shares[1:] if local else shares)]
+        try:
+            mine = [_sweeps(t, f, a0, settings, cancel) for t, f, a0 in shares[0]] \
+                if local else None
+        except EvaluationCancelled:
+            for fu in futures:
+                fu.cancel()
+            raise
         pending = set(futures)
         while pending:
             _, pending = wait(pending, timeout=CANCEL_POLL_S, return_when=FIRST_COMPLETED)
@@ -525,7 +540,7 @@ def _solve_sweeps(sweeps: Sequence[tuple[Sequence[_Task], np.ndarray, np.ndarray
                 for fu in futures:
                     fu.cancel()
                 raise EvaluationCancelled
-        results = [fu.result() for fu in futures]
+        results = ([mine] if mine is not None else []) + [fu.result() for fu in futures]
     except BrokenProcessPool:
         _POOL = None  # a worker died: next time a fresh pool; this time serially
         return _solve_sweeps(sweeps, settings, cancel, 1)

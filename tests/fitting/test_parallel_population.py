@@ -86,6 +86,34 @@ def test_cancel_while_workers_run_leaves_the_pool_usable():
         assert np.array_equal(serial[k], again[k], equal_nan=True)
 
 
+def test_cancel_while_this_process_solves_its_own_share():
+    """Three recordings on two workers: this process solves one share itself and polls
+    cancel before each of its frequencies; cancelled there, the evaluation stops and the
+    pool stays usable (the next evaluation equals the serial one)."""
+    from sbcore.fitting import FitParameter, HarmonicBalance, make_problem
+
+    recs = _campaign([FrictionDamping("large", 0.05)], eccentricities=(0.25, 0.75, 1.5),
+                     f_stop=9.0)
+    free = [FitParameter("large.bending_stiffness_Nm2"),
+            FitParameter("large.friction_slip_force_N", 0.0, 0.3)]
+    two = make_problem(_start(), recs, free, model=HarmonicBalance(workers=2))
+    one = make_problem(_start(), recs, free, model=HarmonicBalance(workers=1))
+    X = two.layout.to_physical(np.random.default_rng(5).uniform(0, 1, (3, 2)))
+    polls = []
+
+    def cancel() -> bool:
+        polls.append(1)
+        return len(polls) >= 3  # the check before sending passes, then its own steps
+
+    with pytest.raises(EvaluationCancelled):
+        two.evaluate(X, cancel)
+    assert 3 <= len(polls) < sum(r.frequency_hz.size for r in recs)
+    a, b = one.evaluate(X), two.evaluate(X)
+    for ca, cb in zip(a.channels, b.channels, strict=True):
+        for k in ca:
+            assert np.array_equal(ca[k], cb[k], equal_nan=True)
+
+
 def test_library_default_is_this_process_and_commands_restore_it():
     from sbcore.fitting.nonlinear import population_workers, using_population_workers
 
