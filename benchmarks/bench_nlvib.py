@@ -56,10 +56,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import scipy.linalg as sla
 
 from sbcore import hbm
-from sbcore.fe import beam_mass, beam_stiffness
+from sbcore.hbm import examples
 from sbcore.hbm.timeint import periodic_steady_state, stuck_linear_response
 
 NLVIB = Path(os.environ.get("NLVIB_DIR", "/work/shared/peers/nlvib"))
@@ -67,13 +66,7 @@ NLVIB = Path(os.environ.get("NLVIB_DIR", "/work/shared/peers/nlvib"))
 
 def chain_system() -> hbm.System:
     """NLvib example 02: M = diag(1, 0.05), springs/dampers ground-1-2, cubic springs."""
-    M = np.diag([1.0, 0.05])
-    K = np.array([[1.0 + 0.0453, -0.0453], [-0.0453, 0.0453]])
-    C = np.array([[0.002 + 0.013, -0.013], [-0.013, 0.013]])
-    s = hbm.System(M, K, C=C, force=[0.11, 0.0])
-    s.add(hbm.CubicSpring(1.0, dof=0))
-    s.add(hbm.CubicSpring(0.0042, dof=0, dof2=1))
-    return s
+    return examples.nlvib_two_dof_cubic()
 
 
 @dataclass(frozen=True)
@@ -82,32 +75,12 @@ class Beam:
     tanh: hbm.System  # NLvib's regularised law
     tip: int
     contact: int
-    M: np.ndarray
-    K: np.ndarray
-    C: np.ndarray
 
 
 def beam_system(tip_force: float) -> Beam:
     """NLvib example 08: clamped-free beam, friction 1.5 N grounded at node 4, tip force."""
-    length, height, thickness, E, rho, nodes = 2.0, 0.1, 0.3, 185e9, 7830.0, 9
-    EI, rhoA, le = E * thickness * height**3 / 12, rho * thickness * height, length / (nodes - 1)
-    N = 2 * nodes
-    K, M = np.zeros((N, N)), np.zeros((N, N))
-    for e in range(nodes - 1):
-        i = slice(2 * e, 2 * e + 4)
-        K[i, i] += EI * beam_stiffness(le)
-        M[i, i] += rhoA * beam_mass(le)
-    K, M = K[2:, 2:], M[2:, 2:]
-    n = N - 2
-    contact, tip = 4, n - 2
-    keep = [i for i in range(n) if i != contact]
-    om_fixed = np.sqrt(sla.eigh(K[np.ix_(keep, keep)], M[np.ix_(keep, keep)], eigvals_only=True))
-    C = 2e-2 / om_fixed[0] * K
-    F = np.zeros(n)
-    F[tip] = tip_force
-    exact = hbm.System(M, K, C=C, force=F).add(hbm.CoulombFriction(1.5, dof=contact))
-    tanh = hbm.System(M, K, C=C, force=F).add(hbm.CoulombFriction(1.5, dof=contact, velocity_scale=6e-7))
-    return Beam(exact, tanh, tip, contact, M, K, C)
+    b = examples.nlvib_beam(tip_force)
+    return Beam(b.system, b.tanh(6e-7), b.tip, b.contact)
 
 
 # -- NLvib under Octave ------------------------------------------------------------------------
