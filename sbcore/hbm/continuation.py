@@ -204,6 +204,11 @@ def iter_continuation(system: System, omega_start: float, omega_end: float, harm
         _, J, dw = problem.evaluate(x, w)
         return tangent_from(J, dw, prev)
 
+    # exact friction: the corrector's trials are residuals only (their Jacobian is dear and
+    # often thrown away); smooth problems: the full step is nearly always accepted, so its
+    # Jacobian is kept
+    full_trials = problem.coulomb is None
+
     def corrector(yp: np.ndarray, t: np.ndarray, max_iter: int = 10):
         """Newton on R = 0, t.(y - yp) = 0 with backtracking on the residual norm (the exact
         friction law's residual is only piecewise smooth; the trials are residuals only, the
@@ -211,12 +216,16 @@ def iter_continuation(system: System, omega_start: float, omega_end: float, harm
         (y, ok, r, iterations, J, dR/dOmega)."""
         y = yp.copy()
         x, w = y[:-1] * xs, y[-1] * ws
-        R = problem.residual(x, w)
+        J: np.ndarray | None = None
+        if full_trials:
+            R, J, dw = problem.evaluate(x, w)
+        else:
+            R = problem.residual(x, w)
         r = float(np.linalg.norm(R)) / fnorm
         g = t @ (y - yp)
         for it in range(1, max_iter + 1):
-            # the Jacobian only at accepted iterates (residual() kept the friction state)
-            _, J, dw = problem.evaluate(y[:-1] * xs, y[-1] * ws)
+            if J is None:  # the Jacobian of an accepted iterate (residual() kept the friction state)
+                _, J, dw = problem.evaluate(y[:-1] * xs, y[-1] * ws)
             if r <= tol and abs(g) < 1e-10:
                 return y, True, r, it - 1, J, dw
             try:
@@ -225,19 +234,23 @@ def iter_continuation(system: System, omega_start: float, omega_end: float, harm
                 return y, False, r, it, J, dw
             merit = np.hypot(r, abs(g))
             lam = 1.0
-            for _ in range(_BACKTRACK):  # residuals only
+            for _ in range(_BACKTRACK):
                 yn = y + lam * dy
                 if not np.all(np.isfinite(yn)):
                     return yp, False, np.inf, it, None, None
-                Rn = problem.residual(yn[:-1] * xs, yn[-1] * ws)
+                if full_trials:
+                    Rn, Jn, dwn = problem.evaluate(yn[:-1] * xs, yn[-1] * ws)
+                else:
+                    Rn, Jn, dwn = problem.residual(yn[:-1] * xs, yn[-1] * ws), None, None
                 rn = float(np.linalg.norm(Rn)) / fnorm
                 gn = t @ (yn - yp)
                 if np.hypot(rn, abs(gn)) < merit or lam < 0.1:
                     break
                 lam *= 0.5
-            y, R, r, g = yn, Rn, rn, gn
+            y, R, r, g, J, dw = yn, Rn, rn, gn, Jn, dwn
         if r <= tol and abs(g) < 1e-10:
-            _, J, dw = problem.evaluate(y[:-1] * xs, y[-1] * ws)
+            if J is None:
+                _, J, dw = problem.evaluate(y[:-1] * xs, y[-1] * ws)
             return y, True, r, max_iter, J, dw
         return y, False, r, max_iter, None, None
 

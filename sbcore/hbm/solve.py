@@ -46,26 +46,36 @@ def newton(problem: HarmonicProblem, omega: float, x0: np.ndarray, *, tol: float
     """
     scale = max(float(np.linalg.norm(problem.fex)), 1e-300)
     x = np.array(x0, dtype=float)
-    R = problem.residual(x, omega)
+    # exact friction: trials are residuals only (their Jacobian is dear and often thrown away);
+    # smooth problems: the full step is nearly always accepted, so its Jacobian is kept
+    full_trials = problem.coulomb is None
+    J: np.ndarray | None = None
+    if full_trials:
+        R, J, _ = problem.evaluate(x, omega)
+    else:
+        R = problem.residual(x, omega)
     r = float(np.linalg.norm(R)) / scale
     for it in range(1, max_iter + 1):
         if r <= tol:
             return NewtonResult(x, True, r, it - 1)
-        # the Jacobian only at the accepted iterates (residual() kept the friction state)
-        _, J, _ = problem.evaluate(x, omega)
+        if J is None:  # residual() kept the friction state for this evaluation
+            _, J, _ = problem.evaluate(x, omega)
         try:
             dx = np.linalg.solve(J, -R)
         except np.linalg.LinAlgError:
             dx = np.linalg.lstsq(J, -R, rcond=None)[0]
         step = 1.0
-        for _ in range(8):  # backtracking on the residual norm: residuals only
+        for _ in range(8):  # backtracking on the residual norm
             xn = x + step * dx
-            Rn = problem.residual(xn, omega)
+            if full_trials:
+                Rn, Jn, _ = problem.evaluate(xn, omega)
+            else:
+                Rn, Jn = problem.residual(xn, omega), None
             rn = float(np.linalg.norm(Rn)) / scale
             if rn < r or step < 0.02:
                 break
             step *= 0.5
-        x, R, r = xn, Rn, rn
+        x, R, r, J = xn, Rn, rn, Jn
     return NewtonResult(x, r <= tol, r, max_iter)
 
 
