@@ -30,7 +30,10 @@ Search of the candidates (:mod:`.ladder`):
   ``LEVEL_TEST_SHARE`` of the excess chi-square.
 - :data:`FALLBACK_CHI2`, :data:`FALLBACK_GAIN`: without amplitude dependence the
   nonlinear candidates are still tried when no linear one brings the reduced chi-square
-  below ``FALLBACK_CHI2`` nor removes ``FALLBACK_GAIN`` of the baseline's excess.
+  below ``FALLBACK_CHI2`` nor removes ``FALLBACK_GAIN`` of the baseline's excess — but
+  not when, without two cam levels, the recordings' common band was compared at their
+  own drives (:func:`recording_level_test`, the per-level test's rule; drives at least
+  :data:`RECORDING_DRIVE_RATIO` apart) and showed no amplitude dependence.
 
 Localisation (:mod:`.evidence`):
 
@@ -89,6 +92,7 @@ __all__ = [
     "MIN_POINTS_PER_PARAMETER",
     "NONLINEAR_ENOUGH",
     "PEAK_PROMINENCE",
+    "RECORDING_DRIVE_RATIO",
     "REGION_GAIN",
     "SAME_RESONANCE_SPREAD",
     "TREND_CORRELATION",
@@ -104,6 +108,7 @@ __all__ = [
     "nonlinear_generalisation",
     "nonlinear_split",
     "ranking",
+    "recording_level_test",
 ]
 
 # -- decision ---------------------------------------------------------------------------
@@ -334,6 +339,56 @@ def level_test(campaign: Campaign, baseline: FittedModel, cancel: threading.Even
     drop = joint - split
     excess = joint - n_lvl
     significant = drop > max(LEVEL_TEST_MIN, LEVEL_TEST_FACTOR * dof) and \
+        excess > 0 and drop > LEVEL_TEST_SHARE * excess
+    return bool(significant), float(drop)
+
+
+#: recordings compared by :func:`recording_level_test` must be driven this many times
+#: harder, one than the other, over their common band (else it is no amplitude test)
+RECORDING_DRIVE_RATIO = 1.5
+
+
+def recording_level_test(campaign: Campaign, baseline: FittedModel, cancel: threading.Event
+                         ) -> tuple[bool, float] | None:
+    """Do recordings driven at different amplitudes need different linear parameters
+    over the band they share?  ``None`` when that cannot be asked (one recording, no
+    common band with enough steps, or drives that do not differ).
+
+    :func:`level_test` for campaigns without two cam levels — one cam level and a
+    shaker run, shakers at different velocities: the baseline is refitted on the
+    common band of all of them together and of each alone; the drop of the chi-square
+    is judged by the same rule (:data:`LEVEL_TEST_MIN`, :data:`LEVEL_TEST_FACTOR`,
+    :data:`LEVEL_TEST_SHARE`).  Outside the common band amplitude and frequency are
+    confounded in such a campaign (a shaker's drive grows with frequency): a nonlinear
+    law can bend itself to a linear misfit there, so the band both recordings cover is
+    where an amplitude dependence must show.
+    """
+    recs = campaign.recordings
+    if len(recs) < 2:
+        return None
+    lo = max(float(np.min(r.frequency_hz)) for r in recs)
+    hi = min(float(np.max(r.frequency_hz)) for r in recs)
+    p = len(baseline_parameters(baseline.damper))
+    inband = [np.asarray((np.asarray(r.frequency_hz) >= lo) & (np.asarray(r.frequency_hz) <= hi))
+              for r in recs]
+    if hi <= lo or any(int(m.sum()) < 2 * p + 2 for m in inband):
+        return None
+    drive = [float(np.median(np.asarray(r.base_acc_amp_m_s2)[m])) for r, m in
+             zip(recs, inband, strict=True)]
+    if max(drive) < RECORDING_DRIVE_RATIO * min(drive):
+        return None
+    band = [inband[c.recording][c.rows] for c in campaign.channels]
+    common = campaign.rows_subset(band)
+    joint_fit = refit(baseline, common, polish_evaluations=25, cancel=cancel)
+    joint = chi2(joint_fit.blocks(common))
+    split = 0.0
+    for r in range(len(recs)):
+        part = campaign.rows_subset([b & (c.recording == r)
+                                     for b, c in zip(band, campaign.channels, strict=True)])
+        split += chi2(refit(joint_fit, part, polish_evaluations=25, cancel=cancel).blocks(part))
+    n = 2 * sum(int(b.sum()) for b in band)
+    drop, excess = joint - split, joint - n
+    significant = drop > max(LEVEL_TEST_MIN, LEVEL_TEST_FACTOR * p * (len(recs) - 1)) and \
         excess > 0 and drop > LEVEL_TEST_SHARE * excess
     return bool(significant), float(drop)
 

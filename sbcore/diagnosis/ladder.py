@@ -43,6 +43,7 @@ from .decide import (
     nonlinear_generalisation,
     nonlinear_split,
     ranking,
+    recording_level_test,
 )
 from .effects.base import Evidence, Hypothesis, baseline_parameters
 from .evidence import (
@@ -113,11 +114,13 @@ def combined_balance(adopted: HarmonicBalance, other: HarmonicBalance | None
                      ) -> HarmonicBalance:
     """The harmonic balance of a model with an adopted nonlinear element and another one:
     the adopted settings, with the strand-friction sliders' spread of whichever of the
-    two carries friction (a cubic spring needs no setting of its own)."""
+    two carries friction (a cubic spring needs no setting of its own; its early jumps,
+    :mod:`sbcore.fitting.branches`, are left out here: they would double the sweeps of
+    the friction, the expensive element, whose damping flattens the overhang)."""
     if other is not None and other.strand_spread != adopted.strand_spread and \
             adopted.strand_spread == HarmonicBalance().strand_spread:
-        return replace(adopted, strand_spread=other.strand_spread)
-    return adopted
+        adopted = replace(adopted, strand_spread=other.strand_spread)
+    return replace(adopted, early_jumps=False) if adopted.early_jumps else adopted
 
 
 def fixed_reference_generalisation(campaign: Campaign, cblocks: Sequence[np.ndarray],
@@ -193,6 +196,14 @@ CONFIRMATIONS = 2
 #: the screening optimum is frozen again and the fit polished against it, so that the
 #: optimum converges to the harmonic balance's (each costs two sets of sweeps)
 RELINEARISATIONS = 2
+#: the candidate adopted at such a step is re-linearised further, up to this many times in
+#: all, until one gains less than :data:`RELINEARISATION_RTOL` of its chi-square: a model
+#: so far left unconverged hands the next step's candidates — polished again — what the
+#: polish gains (two re-linearisations left cubic + clamp at reduced chi-square 1.99 where
+#: the truth gives 0.85 in the same model class, and a 1 g sensor mass at the bound of its
+#: range was then "found" for a chi-square drop of 900)
+ADOPTED_RELINEARISATIONS = 6
+RELINEARISATION_RTOL = 1e-3
 #: least-squares iterations (function evaluations; each Jacobian is 2k more model
 #: evaluations) of a polish against a linearisation: screening fits, confirmations and
 #: their held-out refits
@@ -435,6 +446,7 @@ class Diagnoser:
         yield DiagnosisProgress("localise", 0.15 + 0.8 * (number - 1) / MAX_STEPS,
                                 f"step {number}: {len(loc.mismatches)} region(s) of mismatch")
         amp_dep = False
+        linear_across = False  # drives compared and found alike: no nonlinear fallback
         if nonlinear is None and self.options.nonlinear:
             amp_dep = loc.amplitude_dependent
             if judged and not amp_dep and current.reduced_chi2 > CHI2_EXPLAINED and \
@@ -442,6 +454,12 @@ class Diagnoser:
                 # the level test only first: later, what is left of a misfit of other
                 # origin makes per-level refits look better without any nonlinearity
                 amp_dep, _ = level_test(campaign, current, self._cancel)
+                levels = {r.eccentricity_mm for r in campaign.recordings if r.test == "cam"}
+                if not amp_dep and len(levels) < 2:
+                    # no two cam levels: the recordings' common band at their own drives
+                    across = recording_level_test(campaign, current, self._cancel)
+                    if across is not None:
+                        amp_dep, linear_across = across[0], not across[0]
         timings[f"step {number} localise"] = time.perf_counter() - t
         base = model_so_far(current)
         hyps, fallback = self._hypotheses(base, Evidence(campaign, loc), amp_dep) \
@@ -451,8 +469,11 @@ class Diagnoser:
         once = set(adopted) - {"sensor_mass"}
         values = current.fitted_values
         hyps = [keep_free(h, kept, values) for h in hyps if h.effect not in once]
+        # the nonlinear fallback: where no amplitude test could be made (one recording),
+        # not where the drives were compared over a common band and the data behave alike
         fallback = [keep_free(h, kept, values) for h in fallback
-                    if h.effect not in once] if number == 1 or amp_dep else []
+                    if h.effect not in once] if number == 1 and not linear_across or \
+            amp_dep else []
         if nonlinear is not None:  # linear effects fitted together with the nonlinear one
             hyps = [h for h in hyps if not h.nonlinear]
             # the other nonlinear effect, with the adopted one, when no linear one explains
@@ -495,7 +516,14 @@ class Diagnoser:
                                screens=screens)
             cands[order[0]] = replace(c, generalisation=g)
             timings[f"step {number} holdout"] = time.perf_counter() - t
-        return cands, loc, decide(current, cands, reference=reference)
+        decision = decide(current, cands, reference=reference)
+        if screen is not None and decision.best is not None:
+            assert isinstance(hb, HarmonicBalance)
+            t = time.perf_counter()
+            cands[decision.best] = self._converged(cands[decision.best], campaign, hb, current,
+                                                   loc, cblocks)
+            timings[f"step {number} converge"] = time.perf_counter() - t
+        return cands, loc, decision
 
     def _confirmed(self, c: CandidateResult, campaign: Campaign, hb: HarmonicBalance
                    ) -> tuple[FittedModel, list[dict[str, np.ndarray]], list[np.ndarray]]:
@@ -514,20 +542,51 @@ class Diagnoser:
                 options=FitOptions(generations=0, polish=False, reweight=False,
                                    standard_errors=False, paper_error=False),
                 cancel=self._cancel)
+        return self._relinearised(f, campaign, hb, RELINEARISATIONS)
+
+    def _relinearised(self, f: FittedModel, campaign: Campaign, hb: HarmonicBalance,
+                      times: int, rtol: float | None = None
+                      ) -> tuple[FittedModel, list[dict[str, np.ndarray]], list[np.ndarray]]:
+        """``f`` frozen at its own harmonic-balance solution and polished against that,
+        ``times`` times (with ``rtol``: until an iterate gains less than that fraction of
+        the chi-square); the best iterate by harmonic balance (``f`` itself if none
+        improves on it, once it has a finite chi-square), with its curves and residual
+        blocks on ``campaign``."""
         best = f
         judged: tuple[list[dict[str, np.ndarray]], list[np.ndarray]] | None = None
-        for k in range(RELINEARISATIONS):
+        for k in range(times):
             screen = f.linearised(campaign)
             g = refit(f.as_model(screen), campaign, polish_evaluations=SCREEN_POLISH,
-                      standard_errors=k == RELINEARISATIONS - 1, cancel=self._cancel)
+                      standard_errors=rtol is not None or k == times - 1, cancel=self._cancel)
             f = g.as_model(hb)
             curves, blocks = f.curves_and_blocks(campaign)
             f = f.with_chi2(chi2(blocks), campaign.n_residuals)
+            gain = best.rss - f.rss
             if f.rss < best.rss or k == 0 and not np.isfinite(best.rss):
                 best, judged = f, (curves, blocks)
-        if judged is None:  # the screening optimum itself: judged here
+            if rtol is not None and not gain > rtol * best.rss:
+                break  # converged (or no longer improving)
+        if judged is None:  # the start itself: judged here
             judged = best.curves_and_blocks(campaign)
         return best, judged[0], judged[1]
+
+    def _converged(self, c: CandidateResult, campaign: Campaign, hb: HarmonicBalance,
+                   current: FittedModel, loc: Localisation, cblocks: Sequence[np.ndarray]
+                   ) -> CandidateResult:
+        """The adopted confirmed candidate ``c`` re-linearised until converged
+        (:data:`ADOPTED_RELINEARISATIONS`, :data:`RELINEARISATION_RTOL`): the model the
+        next step builds on (in its own harmonic balance: a second nonlinear effect's
+        may differ from the model so far's ``hb``)."""
+        own = c.fit.problem.harmonic_balance
+        if isinstance(own, HarmonicBalance):
+            hb = own
+        f, curves, blocks = self._relinearised(
+            c.fit, campaign, hb, ADOPTED_RELINEARISATIONS - RELINEARISATIONS,
+            RELINEARISATION_RTOL)
+        if not f.rss < c.fit.rss:
+            return c
+        return replace(c, fit=f, delta_bic=f.bic - current.bic, error=fit_error(curves, campaign),
+                       region_gain=region_gain(loc, cblocks, blocks))
 
     def _confirm(self, campaign: Campaign, current: FittedModel, loc: Localisation,
                  cands: list[CandidateResult], hb: HarmonicBalance,

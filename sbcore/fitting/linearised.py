@@ -104,6 +104,18 @@ def freeze(problem: Problem, x: np.ndarray) -> EquivalentLinear:
         for i, X in zip(sh, part, strict=True):
             r, rows = used[i]
             out[r][rows] = X
+    if hb.early_jumps:  # frozen in the state each reading was found in
+        from .branches import early_jump_channels
+
+        x = np.asarray(x, dtype=float)
+        _, _, choices = early_jump_channels(problem.layout, x[None], problem.recordings,
+                                            problem.rows_used, hb, problem.channels)
+        for i, (r, rows) in enumerate(used):
+            other = choices[r][0][rows]
+            if other.any():
+                d, f, a0 = sweeps[i]
+                Xr = _amplitude_share([(d, f[::-1], a0[::-1])], settings)[0][::-1]
+                out[r][rows] = np.where(other[:, None], Xr, out[r][rows])
     return EquivalentLinear(tuple(out), tuple(hb.strand_spread))
 
 

@@ -161,6 +161,12 @@ class HarmonicBalance:
         1 solves them in this process.  Worker processes start by ``forkserver``, which
         re-imports the calling script: a script asking for more than 1 must guard its top
         level with ``if __name__ == "__main__":``.  The results do not depend on it.
+    early_jumps : bool
+        Where the model has two stable states at a step (the overhang of a hardening or
+        softening resonance), the reading may be in either: the sweep's jump may come
+        early (:mod:`sbcore.fitting.branches`; each recording is solved in both
+        directions, twice the sweeps).  Off by default: the state the recorded sweep
+        reaches.
     """
 
     harmonics: int = 1
@@ -169,6 +175,7 @@ class HarmonicBalance:
     samples: int | None = None
     strand_spread: tuple[float, ...] = (1.0,)
     workers: int | None = None
+    early_jumps: bool = False
 
     def __post_init__(self) -> None:
         if int(self.harmonics) < 1:
@@ -481,6 +488,13 @@ class Problem:
             ev = Evaluation(*equivalent_linear_channels(self.layout, X, self.recordings,
                                                         self.rows_used, self.harmonic_balance,
                                                         cancel))
+        elif self.harmonic_balance.early_jumps:
+            from .branches import early_jump_channels
+
+            chans, bad, _ = early_jump_channels(self.layout, X, self.recordings,
+                                                self.rows_used, self.harmonic_balance,
+                                                self.channels, cancel)
+            ev = Evaluation(chans, bad)
         else:
             from .nonlinear import harmonic_balance_channels
 

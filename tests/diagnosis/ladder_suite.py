@@ -726,4 +726,12 @@ CASES: tuple[LadderCase, ...] = _cases()
 
 #: a short selection the test runs (the others only in ``benchmarks/ladder_diagnosis.py``)
 TEST_SELECTION = ("null_reference", "artefact_mounting_resonance_acc2",
-                  "pair_sensor_mass+clamp_compliance", "second_sensor_mass")
+                  "pair_sensor_mass+clamp_compliance", "second_sensor_mass",
+                  # a hardening overhang: unexplained before early jumps (fitting.branches)
+                  "pair_cubic_stiffness+sensor_mass",
+                  # ... and a spurious 1 g sensor mass after an unconverged confirmation
+                  # (ladder.RELINEARISATION_RTOL)
+                  "pair_cubic_stiffness+clamp_compliance",
+                  # one cam level + a shaker: friction claimed before the amplitude test
+                  # across recordings (decide.recording_level_test)
+                  "outside_resonant_part_on_weight")

@@ -7,7 +7,9 @@ searched in units of the dimensionless ratio ``3/4 k3 X^2 / k_lin``, the relativ
 stiffness change at the largest measured deflection X (``k_lin = 3 EI / L^3``), so that
 one bound (:data:`MIN_RATIO`..:data:`MAX_RATIO`) serves every damper; the cables share
 one ratio (the other arms' coefficients are tied to the first's in proportion).  Solved
-by harmonic balance with one harmonic (the describing function ``k + 3/4 k3 X^2``).
+by harmonic balance with one harmonic (the describing function ``k + 3/4 k3 X^2``), with
+early jumps (:mod:`sbcore.fitting.branches`): where a resonance overhangs, a reading may
+be in either of the two stable states.
 """
 
 from __future__ import annotations
@@ -74,7 +76,9 @@ def hypotheses(damper: Damper, base_free: Sequence[FitParameter], campaign: Camp
         effect=EFFECT, label="cubic stiffness at the cable end", damper=damper,
         free=tuple(base_free) + (own,) + ties, own=(first,),
         starts=tuple({first: r * s0} for r in _RATIO_STARTS),
-        harmonic_balance=HarmonicBalance(),
+        # a hardening spring makes resonances overhang: where the model has two stable
+        # states at a step, the reading may be in either (the jump may come early)
+        harmonic_balance=HarmonicBalance(early_jumps=True),
     ),)
 
 
