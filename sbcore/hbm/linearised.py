@@ -218,11 +218,16 @@ def frozen_response(damper: Damper, freqs_hz: np.ndarray, amplitudes: np.ndarray
         local = np.full(system.n, -1)
         for b in _blocks(system, asm.cable_K, rows, cols):
             ix = np.ix_(b, b)
-            Z = system.K[ix][None] - wk[:, None, None] ** 2 * system.M[ix][None] + 0j
+            # K - w^2 M + i sum(eta K_cable), built in place: the same numbers as the
+            # complex expression, without its complex temporaries
+            Zr = system.K[ix][None] - wk[:, None, None] ** 2 * system.M[ix][None]
+            Z = np.empty(Zr.shape, dtype=complex)
+            Z.real = Zr
+            Z.imag = 0.0
             for eta, Kc in zip(etas, asm.cable_K, strict=True):
                 Kb = Kc[ix]
                 if Kb.any():
-                    Z = Z + 1j * eta[ok][:, None, None] * Kb[None]
+                    Z.imag += eta[ok][:, None, None] * Kb[None]
             local[b] = np.arange(b.size)
             mine = local[rows] >= 0
             if mine.any():
