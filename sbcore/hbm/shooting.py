@@ -48,6 +48,12 @@ _GRID = np.linspace(0.0, 1.0, _EVENT_SAMPLES + 1)[1:] ** 2
 _STICK, _SLIP = 0, 1
 #: Orbits through which the continuation's predictor extrapolates the section state.
 _PREDICTOR_ORBITS = 3
+#: A continuation step whose curve turns by more than this many times the target is redone
+#: shorter.
+_REJECT_TURN = 2.0
+#: How far a new continuation point may leave the line through the two before it, relative
+#: to the largest fundamental met so far.
+_MAX_CHANGE = 0.04
 
 
 @dataclass(frozen=True)
@@ -717,7 +723,7 @@ def iter_shooting_continuation(system: System, omega_start: float, omega_end: fl
     cm = contact_model(system)
     direction = 1.0 if omega_end >= omega_start else -1.0
     span = abs(omega_end - omega_start) or 1.0
-    cos_max = np.cos(np.radians(2.0 * max_turn_deg))
+    cos_max = np.cos(np.radians(_REJECT_TURN * max_turn_deg))
     xs = 0.0  # amplitude scale of the step control: the largest fundamental met so far
 
     def solution(orbit: Orbit) -> Solution:
@@ -744,6 +750,7 @@ def iter_shooting_continuation(system: System, omega_start: float, omega_end: fl
     yield sol
     y = raw(sol.coefficients, omega_start)
     last_diff = None
+    y_prev: np.ndarray | None = None
     history: list[Orbit] = []
     ds = step
     count = 1
@@ -764,6 +771,15 @@ def iter_shooting_continuation(system: System, omega_start: float, omega_end: fl
             raise RuntimeError(f"no periodic orbit found at {w_new} rad/s")
         s_new = solution(new)
         y_new = raw(s_new.coefficients, w_new)
+        # the new point may leave the line through the last two by a fraction of the largest
+        # response only: that bounds the error of interpolating between the points where a
+        # resonance rises out of a small response (which looks straight to the turn control)
+        if y_prev is not None and not last and ds > min_step:
+            line = y[:-1] + (y[:-1] - y_prev[:-1]) * (w_new - w) / (w - y_prev[-1])
+            off = float(np.linalg.norm(y_new[:-1] - line)) / max(xs * np.sqrt(len(y) - 1), 1e-300)
+            if off > _MAX_CHANGE:
+                ds *= 0.5
+                continue
         if tan is not None and not last:
             tan = unit(last_diff)
             cos_t = float(np.clip(unit(y_new - y) @ tan, -1.0, 1.0))
@@ -777,5 +793,6 @@ def iter_shooting_continuation(system: System, omega_start: float, omega_end: fl
         if last:
             return
         last_diff = y_new - y
+        y_prev = y
         history = [orbit, *history][:_PREDICTOR_ORBITS - 1]
         orbit, y, w = new, y_new, w_new

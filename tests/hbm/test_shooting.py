@@ -191,3 +191,24 @@ def test_relative_contact_with_gains_and_phased_load_matches_time_integration():
     b = hbm.continuation(s, 0.5, 2.5, harmonics=3)
     assert b.converged.all() and b.stable.all()
     assert b.omega[0] == 0.5 and b.omega[-1] == pytest.approx(2.5)
+
+
+def test_curve_resolves_the_sharp_1N_resonance_between_its_points():
+    """The continuation's points, linearly interpolated, against orbits solved on a 0.25
+    rad/s grid across the sharp 1.0 N resonance and its foot: within 1 % of the response
+    range (a step control on the curve's turn alone left 4.7 % at the foot, 126 rad/s)."""
+    s, tip = _beam(1.0)
+    b = hbm.continuation(s, 370.0, 110.0, harmonics=7, stability=False)  # NLvib's sweep
+    assert b.converged.all()
+    cm = shooting.contact_model(s)
+    grid = np.arange(130.0, 116.0, -0.25)
+    ref, orbit = [], None
+    for w in grid:
+        orbit = shooting.solve_orbit(cm, w, orbit)
+        assert orbit.converged
+        Q = shooting.orbit_harmonics(cm, orbit, 1)
+        ref.append(abs(Q[1, tip] - 1j * Q[2, tip]))
+    ref = np.array(ref)
+    order = np.argsort(b.omega)
+    curve = np.interp(grid, b.omega[order], b.amplitude(tip)[order])
+    assert np.max(np.abs(curve - ref)) < 0.01 * (ref.max() - ref.min())
