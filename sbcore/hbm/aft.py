@@ -375,6 +375,24 @@ def _running_sums(basis: FourierBasis) -> np.ndarray:
 _SEQUENTIAL_ELEMENTS = 2
 
 
+def _march(xs: list, w: float, z: float, r: int, order, zs: list | None = None,
+           rs: list | None = None) -> tuple[float, int]:
+    """The play operator's march over the samples ``order`` of ``xs`` (half width ``w``) from
+    slider position ``z`` last bound at sample ``r``; records into ``zs``/``rs`` if given."""
+    record = zs is not None and rs is not None
+    for j in order:
+        lo = xs[j] - w
+        if z <= lo:
+            z, r = lo, j
+        else:
+            hi = xs[j] + w
+            if z >= hi:
+                z, r = hi, j
+        if record:
+            zs[j], rs[j] = z, r  # type: ignore[index]
+    return z, r
+
+
 def _play_sequential(x: np.ndarray, start: np.ndarray, Xs: np.ndarray
                      ) -> tuple[np.ndarray, np.ndarray]:
     """Play operator over two periods, second kept: slider positions and last-bound indices."""
@@ -389,40 +407,15 @@ def _play_sequential(x: np.ndarray, start: np.ndarray, Xs: np.ndarray
             # it slips: once x has passed its minimum and then its maximum, the slider sits
             # on its lower bound at the maximum whatever it started from, so one period
             # marched from there is the periodic state (the second period of the march below)
-            z, r = xs[top] - w, top
             zs, rs = [0.0] * N, [0] * N
-            zs[top], rs[top] = z, r
-            for j in list(range(top + 1, N)) + list(range(top)):
-                lo = xs[j] - w
-                if z <= lo:
-                    z, r = lo, j
-                else:
-                    hi = xs[j] + w
-                    if z >= hi:
-                        z, r = hi, j
-                zs[j], rs[j] = z, r
+            zs[top], rs[top] = xs[top] - w, top
+            _march(xs, w, xs[top] - w, top, list(range(top + 1, N)) + list(range(top)), zs, rs)
             z_out[:, e] = zs
             i_out[:, e] = rs
             continue
-        z, r = float(start[e]), -1
-        for j in range(N):  # first period: settle
-            lo = xs[j] - w
-            if z <= lo:
-                z, r = lo, j
-            else:
-                hi = xs[j] + w
-                if z >= hi:
-                    z, r = hi, j
+        z, r = _march(xs, w, float(start[e]), -1, range(N))  # first period: settle
         zs, rs = [0.0] * N, [0] * N
-        for j in range(N):
-            lo = xs[j] - w
-            if z <= lo:
-                z, r = lo, j
-            else:
-                hi = xs[j] + w
-                if z >= hi:
-                    z, r = hi, j
-            zs[j], rs[j] = z, r
+        _march(xs, w, z, r, range(N), zs, rs)
         z_out[:, e] = zs
         i_out[:, e] = rs
     return z_out, i_out
