@@ -60,7 +60,9 @@ def test_nonlinear_curves_on_a_worker_equal_predict(make_window, small_model, sh
     _wait_curves(qtbot, plots)
     timer.stop()
     elapsed = time.perf_counter() - t0
-    assert len(ticks) >= max(3, int(0.3 * elapsed / 0.005))  # no long freeze
+    # no long freeze: the largest gap is the test; the count only asks that the loop kept
+    # running (30 % of the 5 ms ticks failed once in CI with other jobs on the 2 cores: 11/12)
+    assert len(ticks) >= max(3, int(0.15 * elapsed / 0.005))
     gaps = np.diff(ticks)
     assert gaps.max() < 0.25
     assert plots.runner.jobs_started == 1
