@@ -23,7 +23,7 @@ import numpy as np
 
 from .branch import Branch, Solution
 from .residual import HarmonicProblem
-from .shooting import applicable, iter_shooting_continuation
+from .shooting import chosen_model, iter_shooting_continuation
 from .solve import DEFAULT_TOLERANCE, newton, refined_newton
 from .stability import hill_stable
 from .system import System
@@ -113,17 +113,16 @@ def iter_continuation(system: System, omega_start: float, omega_end: float, harm
         In path order; the last point is at ``omega_end`` unless the path turned back for good
         or ``max_points`` was reached.
     """
-    if method not in ("auto", "harmonic_balance", "shooting"):
-        raise ValueError(f"method must be 'auto', 'harmonic_balance' or 'shooting', got {method!r}")
-    if method == "shooting" or (method == "auto" and _shooting_default(
-            system, samples=samples, initial=initial, x_scale=x_scale, condensation=condensation,
-            contact_harmonics=contact_harmonics)):
+    cm = chosen_model(system, method, default_options=(
+        samples is None and initial is None and x_scale is None and condensation is not False
+        and contact_harmonics is None))
+    if cm is not None:
         last = None
         try:
             for sol in iter_shooting_continuation(
                     system, omega_start, omega_end, harmonics, step=min(step, max_step),
                     max_step=max_step, min_step=max(min_step, 1e-3), max_points=max_points,
-                    max_turn_deg=max_turn_deg, stability=stability, tol=10 * tol):
+                    max_turn_deg=max_turn_deg, stability=stability, tol=10 * tol, model=cm):
                 last = sol
                 yield sol
             return
@@ -306,16 +305,6 @@ def iter_continuation(system: System, omega_start: float, omega_end: float, harm
         yield point(yn[:-1] * xs, yn[-1] * ws, True, r, it)
         y, t = yn, tn
         ds = min(max(ds * _step_factor(turn, it, max_turn_deg), min_step), max_step)
-
-
-def _shooting_default(system: System, *, samples, initial, x_scale, condensation,
-                      contact_harmonics) -> bool:
-    """Whether ``method="auto"`` chooses the exact shooting for these options."""
-    if samples is not None or initial is not None or x_scale is not None:
-        return False
-    if condensation is False or contact_harmonics is not None:
-        return False
-    return applicable(system)
 
 
 def _step_factor(cos_turn: float, iterations: int, target_deg: float) -> float:

@@ -38,7 +38,7 @@ from .aft import from_complex
 from .branch import Solution
 from .system import CoulombFriction, System, direction_vector
 
-__all__ = ["ContactModel", "Orbit", "applicable", "contact_model", "periodic_orbit", "solve_orbit", "state_at",
+__all__ = ["ContactModel", "Orbit", "METHODS", "applicable", "chosen_model", "contact_model", "periodic_orbit", "solve_orbit", "state_at",
            "orbit_harmonics", "iter_shooting_continuation"]
 
 #: Samples per phase on which an event is first located (quadratic spacing: dense at the
@@ -86,8 +86,6 @@ class ContactModel:
         Contact direction, u = w / |w|^2, orthonormal basis (n, n-1) of w's complement.
     static_slip : ndarray (2n,)
         Static state under the friction force -w F_s (slip sign +1).
-    static_stick : ndarray (2n-1,)
-        Static constrained state per unit x_s (r = -K_r^-1 N^T K u, with x_s = 1).
     force_row : ndarray (2n-1,)
         The holding force is f = Re(phi e^{i Omega t}) + force_row @ xi.
     """
@@ -104,7 +102,6 @@ class ContactModel:
     K: np.ndarray
     F: np.ndarray
     static_slip: np.ndarray
-    static_stick: np.ndarray
     force_row: np.ndarray
     Mr: np.ndarray
     Cr: np.ndarray
@@ -129,25 +126,51 @@ class ContactModel:
         return hm
 
 
+def _model_or_none(system: System) -> ContactModel | None:
+    """The contact model if the system is one this module solves exactly (see
+    :func:`applicable`), else None."""
+    if len(system.elements) != 1 or system.D is not None:
+        return None
+    e = system.elements[0]
+    if not (isinstance(e, CoulombFriction) and e.exact):
+        return None
+    if not (np.all(np.isfinite(system.M)) and np.all(np.isfinite(system.K))
+            and np.all(np.isfinite(system.C)) and np.all(np.isfinite(system.force))):
+        return None
+    try:
+        return contact_model(system)
+    except (np.linalg.LinAlgError, ValueError):
+        return None
+
+
 def applicable(system: System) -> bool:
     """Whether the system is one this module solves exactly: a single exact Coulomb contact,
     no other nonlinear element, viscous damping only, a pure harmonic load, and a structure
     that is statically determinate both slipping and stuck (K and N^T K N invertible)."""
-    if len(system.elements) != 1 or system.D is not None:
-        return False
-    e = system.elements[0]
-    if not (isinstance(e, CoulombFriction) and e.exact):
-        return False
-    if not (np.all(np.isfinite(system.M)) and np.all(np.isfinite(system.K))
-            and np.all(np.isfinite(system.C)) and np.all(np.isfinite(system.force))):
-        return False
-    if system.n < 2:
-        return True
-    try:
-        contact_model(system)
-    except (np.linalg.LinAlgError, ValueError):
-        return False
-    return True
+    return _model_or_none(system) is not None
+
+
+#: The ``method=`` choices of :func:`sbcore.hbm.solve` and :func:`sbcore.hbm.iter_continuation`.
+METHODS = ("auto", "harmonic_balance", "shooting")
+
+
+def chosen_model(system: System, method: str, *, default_options: bool) -> ContactModel | None:
+    """The contact model when ``method`` chooses the shooting for ``system``, else None.
+
+    ``"auto"`` chooses it for an :func:`applicable` system when the caller's options are the
+    defaults (``default_options``: no initial guess, AFT samples, scale, full form or explicit
+    contact harmonics asked for); ``"shooting"`` always, and raises ``ValueError`` for a system
+    it cannot solve; ``"harmonic_balance"`` never.  The model is built once, here.
+    """
+    if method not in METHODS:
+        raise ValueError(f"method must be 'auto', 'harmonic_balance' or 'shooting', got {method!r}")
+    if method == "harmonic_balance" or (method == "auto" and not default_options):
+        return None
+    cm = _model_or_none(system)
+    if cm is None and method == "shooting":
+        raise ValueError("method='shooting' needs a single exact CoulombFriction in a linear, "
+                         "viscously damped, statically determinate structure")
+    return cm
 
 
 def _mode(A: np.ndarray, to_q: np.ndarray) -> _Mode:
@@ -197,7 +220,6 @@ def contact_model(system: System) -> ContactModel:
     q_of_stuck = np.zeros((n, 2 * m + 1))
     q_of_stuck[:, :m], q_of_stuck[:, 2 * m] = N, u  # q = N r + u x_s
     stuck = _mode(Ar, q_of_stuck)
-    static_stick = np.r_[-np.linalg.solve(Kr, kx), np.zeros(m), 1.0]
     uMN = u @ M @ N @ Mri
     force_row = np.r_[uMN @ Kr - u @ K @ N, uMN @ Cr - u @ C @ N, uMN @ kx - u @ K @ u]
     load_row = u - uMN @ N.T
@@ -211,7 +233,7 @@ def contact_model(system: System) -> ContactModel:
     to_slip[n:, m:2 * m] = N
     velocity_row = np.r_[np.zeros(n), w]
     return ContactModel(n, float(e.slip_force), free, stuck, w, u, N, M, C, K, F, static_slip,
-                        static_stick, force_row, Mr, Cr, Kr, load_row, to_stick, to_slip,
+                        force_row, Mr, Cr, Kr, load_row, to_stick, to_slip,
                         velocity_row, velocity_row @ free.V, force_row @ stuck.V)
 
 
@@ -219,7 +241,6 @@ def contact_model(system: System) -> ContactModel:
 class _Loads:
     """Particular solutions at one frequency: p(t) = Re(P e^{i Omega t}) + static part."""
 
-    omega: float
     P_free: np.ndarray  # (2n,) complex
     P_stick: np.ndarray  # (2n-1,) complex (x_s row zero)
     phi: complex  # holding force's load part: Re(phi e^{i Omega t})
@@ -232,7 +253,7 @@ def _loads(cm: ContactModel, omega: float) -> _Loads:
     m = cm.n - 1
     Ps = np.zeros(2 * m + 1, complex)
     Ps[:m], Ps[m:2 * m] = R, 1j * w * R
-    return _Loads(w, np.r_[Q, 1j * w * Q], Ps, complex(cm.load_row @ cm.F))
+    return _Loads(np.r_[Q, 1j * w * Q], Ps, complex(cm.load_row @ cm.F))
 
 
 @dataclass
@@ -289,10 +310,6 @@ class Orbit:
         p = self.phases[0]
         return p.mode, p.sign, p.t0, p.xi0
 
-    def slip_fraction(self) -> float:
-        T2 = np.pi / self.omega
-        return float(sum(p.duration for p in self.phases if p.mode == _SLIP) / T2)
-
 
 def _flow(mode: _Mode, d: np.ndarray, tau: np.ndarray) -> np.ndarray:
     """Re(V e^{Lam tau} Vi d) for an array of tau: (len(tau), dim)."""
@@ -342,19 +359,12 @@ class _Map:
         return z[..., self.cm.n:] @ self.cm.w
 
     # events
-    def _event_function(self, mode: int, sign: float, t: np.ndarray, xi: np.ndarray) -> np.ndarray:
-        """> 0 while the phase lasts."""
-        if mode == _SLIP:
-            return sign * self.contact_velocity(xi)
-        return self.Fs - np.abs(self.holding_force(t, xi))
-
     def _event_function_derivs(self, mode: int, sign: float, t: float, xi: np.ndarray,
                                xidot: np.ndarray) -> tuple[np.ndarray, float]:
         """(dh/dxi, dh/dt along the flow) of the event function at its zero."""
         cm = self.cm
         if mode == _SLIP:
-            g = np.zeros(2 * cm.n)
-            g[cm.n:] = sign * cm.w
+            g = sign * cm.velocity_row
             return g, float(g @ xidot)
         f = float(self.holding_force(t, xi))
         sg = np.sign(f) or 1.0
@@ -362,22 +372,22 @@ class _Map:
         ht = -sg * float((1j * self.omega * self.L.phi * np.exp(1j * self.omega * t)).real)
         return g, float(g @ xidot + ht)
 
-    def _event_scalar(self, mode: int, md: _Mode, d: np.ndarray
+    def _event_scalar(self, mode: int, md: _Mode, c: np.ndarray
                       ) -> tuple[np.ndarray, np.ndarray, complex]:
         """The phase's event quantity (slip: contact velocity; stick: holding force) as
         Re(sum_k a_k e^{lam_k s}) + Re(b e^{i Omega t}): (a, lam, b), one eigenvalue per
-        conjugate pair (its weight 2 folded into a)."""
+        conjugate pair (its weight 2 folded into a); ``c`` are the phase's modal amplitudes."""
         cm, L = self.cm, self.L
-        c = md.Vi @ d
         k = md.half
         if mode == _SLIP:
             return cm.velocity_V[k] * c[k] * md.weight, md.lam[k], complex(cm.velocity_row @ L.P_free)
         return (cm.force_V[k] * c[k] * md.weight, md.lam[k],
                 complex(cm.force_row @ L.P_stick + L.phi))
 
-    def _phase_end(self, mode: int, sign: float, t0: float, xi0: np.ndarray, t_stop: float
+    def _phase_end(self, mode: int, sign: float, t0: float, c: np.ndarray, t_stop: float
                    ) -> float | None:
-        """Time at which the phase started at (t0, xi0) ends, or None if it lasts to t_stop.
+        """Time at which the phase started at t0 with modal amplitudes ``c`` (of its
+        homogeneous part, Vi (xi0 - p(t0))) ends, or None if it lasts to t_stop.
 
         The event function (> 0 while the phase lasts: s x' in slip, F_s - |f| in stick) is
         sampled on a grid dense at the phase's start, and its first zero is refined by a
@@ -386,7 +396,7 @@ class _Map:
         span = t_stop - t0
         if span <= 0:
             return None
-        a, lam, b = self._event_scalar(mode, md, xi0 - self.p(mode, sign, t0))
+        a, lam, b = self._event_scalar(mode, md, c)
         w = self.omega
         slip = mode == _SLIP
 
@@ -473,11 +483,11 @@ class _Map:
         phases: list[_Phase] = []
         for _ in range(max_events + 1):
             md = self.cm.free if mode == _SLIP else self.cm.stuck
-            te = self._phase_end(mode, sign, t, xi, t_stop)
+            c = md.Vi @ (xi - self.p(mode, sign, t))  # modal amplitudes of the homogeneous part
+            te = self._phase_end(mode, sign, t, c, t_stop)
             end = t_stop if te is None else te
             tau = end - t
-            d = xi - self.p(mode, sign, t)
-            xe = _flow(md, d, np.array([tau]))[0] + self.p(mode, sign, end)
+            xe = (md.V @ (np.exp(md.lam * tau) * c)).real + self.p(mode, sign, end)
             phases.append(_Phase(mode, sign, t, xi.copy(), tau))
             if jacobian:
                 Phi = _phi(md, tau)
@@ -503,11 +513,6 @@ class _Map:
                 dt = dte
             mode, sign, t, xi = nmode, nsign, end, nxi
         raise RuntimeError("too many stick-slip events in half a period")
-
-    def convert(self, xi: np.ndarray, src: int, dst: int) -> np.ndarray:
-        if src == dst:
-            return xi
-        return (self.cm.to_stick if dst == _STICK else self.cm.to_slip) @ xi
 
 
 def _state_weights(cm: ContactModel, omega: float, mode: int) -> np.ndarray:
@@ -614,14 +619,18 @@ def _stuck_guess(cm: ContactModel, omega: float) -> tuple[int, float, float, np.
     return _STICK, 0.0, float(ts[j]), y[j], ok
 
 
+def _state_in(hm: _Map, ph: _Phase, s: float) -> np.ndarray:
+    """The state ``s`` [s] after the start of phase ``ph``."""
+    md = hm.cm.free if ph.mode == _SLIP else hm.cm.stuck
+    d = ph.xi0 - hm.p(ph.mode, ph.sign, ph.t0)
+    return _flow(md, d, np.array([s]))[0] + hm.p(ph.mode, ph.sign, ph.t0 + s)
+
+
 def _section_from(hm: _Map, orbit: Orbit) -> tuple[int, float, float, np.ndarray]:
     """A section in the middle of the orbit's longest phase (far from its events)."""
     ph = max(orbit.phases, key=lambda p: p.duration)
-    md = hm.cm.free if ph.mode == _SLIP else hm.cm.stuck
     tm = 0.5 * ph.duration
-    d = ph.xi0 - hm.p(ph.mode, ph.sign, ph.t0)
-    xi = _flow(md, d, np.array([tm]))[0] + hm.p(ph.mode, ph.sign, ph.t0 + tm)
-    return ph.mode, ph.sign, ph.t0 + tm, xi
+    return ph.mode, ph.sign, ph.t0 + tm, _state_in(hm, ph, tm)
 
 
 def state_at(cm: ContactModel, orbit: Orbit, t: float) -> tuple[int, float, np.ndarray]:
@@ -638,10 +647,7 @@ def state_at(cm: ContactModel, orbit: Orbit, t: float) -> tuple[int, float, np.n
         if tau < (p.t0 - start) + p.duration:
             ph = p
             break
-    md = cm.free if ph.mode == _SLIP else cm.stuck
-    s = start + tau - ph.t0
-    d = ph.xi0 - hm.p(ph.mode, ph.sign, ph.t0)
-    xi = _flow(md, d, np.array([s]))[0] + hm.p(ph.mode, ph.sign, ph.t0 + s)
+    xi = _state_in(hm, ph, start + tau - ph.t0)
     return (ph.mode, -ph.sign, -xi) if flip else (ph.mode, ph.sign, xi)
 
 
@@ -711,16 +717,19 @@ def iter_shooting_continuation(system: System, omega_start: float, omega_end: fl
                                harmonics: int, *, step: float = 0.02, max_step: float = 0.25,
                                min_step: float = 1e-3, max_points: int = 2000,
                                max_turn_deg: float = 8.0, stability: bool = True,
-                               tol: float = 1e-8) -> Iterator[Solution]:
+                               tol: float = 1e-8, model: ContactModel | None = None
+                               ) -> Iterator[Solution]:
     """Forced response from omega_start to omega_end by exact shooting (see the module notes).
 
-    The frequency is stepped with a secant predictor of the section state; the step (in
-    the frequency scaled by the sweep and the response's harmonics scaled by their peak,
-    as in :func:`sbcore.hbm.iter_continuation`) adapts so that the direction of the curve
-    turns by about ``max_turn_deg`` per step.  Raises ``RuntimeError`` when an orbit cannot
-    be found (the caller then falls back to the harmonic balance).
+    The frequency is stepped with a predictor of the section state extrapolated through the
+    last orbits; the step (along the curve of the fundamentals, scaled by the largest met so
+    far, and the frequency, scaled by the sweep) adapts so that the curve turns by about
+    ``max_turn_deg`` per step, and a step is redone shorter when the new point leaves the
+    line through the two before it by more than ``_MAX_CHANGE`` of that scale.  ``model``:
+    the system's :func:`contact_model` if already built.  Raises ``RuntimeError`` when an
+    orbit cannot be found (the caller then falls back to the harmonic balance).
     """
-    cm = contact_model(system)
+    cm = contact_model(system) if model is None else model
     direction = 1.0 if omega_end >= omega_start else -1.0
     span = abs(omega_end - omega_start) or 1.0
     cos_max = np.cos(np.radians(_REJECT_TURN * max_turn_deg))

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import shooting
 from .branch import Solution
 from .residual import HarmonicProblem
 from .system import System
@@ -150,14 +151,10 @@ def solve(system: System, omega: float, harmonics: int = 1, *, initial: np.ndarr
     Solution
         ``converged`` is False (and ``residual`` tells by how much) when Newton failed.
     """
-    if method not in ("auto", "harmonic_balance", "shooting"):
-        raise ValueError(f"method must be 'auto', 'harmonic_balance' or 'shooting', got {method!r}")
-    from . import shooting
-
-    if method == "shooting" or (
-            method == "auto" and initial is None and samples is None and condensation is not False
-            and contact_harmonics is None and shooting.applicable(system)):
-        cm = shooting.contact_model(system)
+    cm = shooting.chosen_model(system, method, default_options=(
+        initial is None and samples is None and condensation is not False
+        and contact_harmonics is None))
+    if cm is not None:
         try:
             orbit = shooting.solve_orbit(cm, omega, tol=10 * tol)
         except RuntimeError:  # an event sequence it cannot follow: the harmonic balance

@@ -162,6 +162,8 @@ def test_applicable_only_to_one_exact_contact_in_a_linear_structure():
     two = hbm.System(s.M, s.K, C=s.C, force=s.force, elements=list(s.elements))
     two.add(hbm.CubicSpring(1e9, dof=2))
     assert not shooting.applicable(two)
+    with pytest.raises(ValueError, match="method='shooting'"):
+        hbm.solve(two, 196.0, harmonics=3, method="shooting")
     tanh = hbm.System(s.M, s.K, C=s.C, force=s.force,
                       elements=[replace(s.elements[0], velocity_scale=1e-6)])
     assert not shooting.applicable(tanh)
