@@ -324,28 +324,12 @@ class HarmonicProblem:
         X = np.asarray(X, float)
         R = L @ X - self.load_factor * b
         if self.groups:
-            R += self._nonlinear_forces(X, omega)
+            # the other elements' forces as evaluate() has them (their derivatives are cheap
+            # beside the contact's; the trials that need residuals alone are exact friction's)
+            R += self.nonlinear(X, omega)[0]
         if self.coulomb is not None:
             R += self._coulomb_state(X, omega, R).force
         return R
-
-    def _nonlinear_forces(self, X: np.ndarray, omega: float) -> np.ndarray:
-        """F_nl (size,) of the smooth/AFT element groups without derivatives."""
-        Q = X.reshape(self.na, self.nv)
-        F = np.zeros((self.na, self.nv))
-        b = self.basis
-        for g in self.groups:
-            a = Q @ g.W.T
-            if self.closed_form:
-                f = describing_group_forces(g.kind, a, omega, g.p1, g.p2).F
-            elif g.kind == "cubic":
-                f = b.P @ (g.p1 * (b.E @ a) ** 3)
-            elif g.kind == "friction":
-                f = b.P @ (g.p1 * np.tanh(omega * (b.Ed @ a) / g.p2))
-            else:
-                f = jenkins_play(b, a, g.p1, g.p2)[0]
-            F += f @ g.W
-        return F.reshape(-1)
 
     def _coulomb_state(self, X: np.ndarray, omega: float, R_rest: np.ndarray) -> _CoulombState:
         """The dynamic Lagrangian's contact force at ``X`` (``R_rest``: the residual without
