@@ -19,6 +19,10 @@ Nonlinear parameters (per arm, :data:`sbcore.fitting.spec.NONLINEAR_KEYS`):
 ``<arm>.strand_slip_fraction``, ``<arm>.strand_slip_curvature_per_m``
     Strand friction (:class:`~sbcore.hbm.damper.StrandFriction`): the fraction alpha of
     EI carried by Jenkins sliders and their slip curvature kappa_s [1/m].
+``<arm>.strand_slip_spread``
+    Optional: the sliders' thresholds ``kappa_s (1/s, 1, s)`` with ``s >= 1`` (how
+    gradually the softening sets in); unset (0), the harmonic balance's
+    ``strand_spread`` setting.
 
 A coefficient of 0 leaves its element out; a member without any nonlinear element is
 computed by the linear engine (equal to the harmonic balance to round-off), so a fit
@@ -89,7 +93,8 @@ def nonlinear_elements(damper: Damper, values: Mapping[str, float], *,
         Nonlinear parameter name -> value; unlisted ones are 0.
     strand_spread : sequence of float
         Slip-curvature thresholds of the strand friction's sliders relative to
-        ``<arm>.strand_slip_curvature_per_m`` (:class:`~.problem.HarmonicBalance`).
+        ``<arm>.strand_slip_curvature_per_m`` (:class:`~.problem.HarmonicBalance`), where
+        ``<arm>.strand_slip_spread`` is not given.
 
     Returns
     -------
@@ -101,7 +106,8 @@ def nonlinear_elements(damper: Damper, values: Mapping[str, float], *,
     Raises
     ------
     InputError
-        An unknown name, a negative slip force or curvature, a slip fraction outside 0..1.
+        An unknown name, a negative slip force or curvature, a slip fraction outside 0..1,
+        a spread below 1 (other than 0: unset).
     """
     for name in values:
         if not is_nonlinear_name(damper, name):
@@ -114,15 +120,16 @@ def nonlinear_elements(damper: Damper, values: Mapping[str, float], *,
 
         k3, fs = get("cubic_k3_N_per_m3"), get("friction_slip_force_N")
         alpha, kappa = get("strand_slip_fraction"), get("strand_slip_curvature_per_m")
-        if fs < 0 or kappa < 0 or not 0 <= alpha <= 1:
-            raise InputError(f"arm {a.name!r}: slip force and curvature must be >= 0 and the "
-                             "slip fraction in 0..1")
+        s = get("strand_slip_spread")
+        if fs < 0 or kappa < 0 or not 0 <= alpha <= 1 or not (s == 0 or s >= 1):
+            raise InputError(f"arm {a.name!r}: slip force and curvature must be >= 0, the "
+                             "slip fraction in 0..1 and the slip spread >= 1 (0: unset)")
         if k3 != 0:
             out.append(CubicStiffness(a.name, k3))
         if fs > 0:
             out.append(FrictionDamping(a.name, fs))
         if alpha > 0:
-            spread = tuple(float(f) for f in strand_spread)
+            spread = (1.0 / s, 1.0, s) if s else tuple(float(f) for f in strand_spread)
             out.append(StrandFriction(a.name, alpha, kappa if spread == (1.0,)
                                       else tuple(kappa * f for f in spread)))
     return tuple(out)

@@ -14,8 +14,8 @@ evenly.
 
 Nonlinear parameters of the harmonic-balance model (:mod:`sbcore.fitting.nonlinear`) are
 addressed the same way, per arm: ``<arm>.cubic_k3_N_per_m3``, ``<arm>.friction_slip_force_N``,
-``<arm>.strand_slip_fraction`` and ``<arm>.strand_slip_curvature_per_m``
-(:data:`NONLINEAR_KEYS`).  They are not fields of a :class:`~sbcore.model.Damper`: the
+``<arm>.strand_slip_fraction``, ``<arm>.strand_slip_curvature_per_m`` and
+``<arm>.strand_slip_spread`` (:data:`NONLINEAR_KEYS`).  They are not fields of a :class:`~sbcore.model.Damper`: the
 layout keeps them apart (:meth:`ParameterLayout.nonlinear_values`) and their model value
 is 0 (no nonlinearity) unless fixed.
 """
@@ -53,6 +53,9 @@ NONLINEAR_KEYS = (
     "friction_slip_force_N",  # paper's gamma (eq. 21): Coulomb slip force, weight node
     "strand_slip_fraction",  # strand friction: fraction of EI carried by the sliders (0..1)
     "strand_slip_curvature_per_m",  # strand friction: slip curvature threshold [1/m]
+    # strand friction: ratio s >= 1 of the outer sliders' thresholds to the middle one's
+    # (three sliders at kappa/s, kappa, kappa*s); 0 / unset: the harmonic balance's setting
+    "strand_slip_spread",
 )
 #: default bounds of the nonlinear parameters (the cubic coefficient has none: its sign
 #: and scale depend on the damper)
@@ -60,6 +63,7 @@ NONLINEAR_BOUNDS = {
     "friction_slip_force_N": (0.0, 1.0),
     "strand_slip_fraction": (0.0, 0.95),
     "strand_slip_curvature_per_m": (0.01, 10.0),
+    "strand_slip_spread": (1.0, 10.0),
 }
 
 
@@ -70,7 +74,7 @@ def is_nonlinear_name(damper: Damper, name: str) -> bool:
 
 
 def nonlinear_parameter_names(damper: Damper) -> tuple[str, ...]:
-    """Every nonlinear parameter name of ``damper`` (4 per arm)."""
+    """Every nonlinear parameter name of ``damper`` (5 per arm)."""
     return tuple(f"{a.name}.{k}" for a in damper.arms for k in NONLINEAR_KEYS)
 
 
@@ -510,4 +514,7 @@ def resolve_parameters(
         frac, curv = f"{a.name}.strand_slip_fraction", f"{a.name}.strand_slip_curvature_per_m"
         if frac in varied and curv not in varied:
             raise ParameterError(f"{frac!r} needs {curv!r} too (free, fixed or tied)")
+        if f"{a.name}.strand_slip_spread" in varied and frac not in varied:
+            raise ParameterError(f"'{a.name}.strand_slip_spread' needs {frac!r} too "
+                                 "(free, fixed or tied)")
     return ParameterLayout(base, labels, tuple(coords), tuple(ties), nl_fixed)

@@ -7,6 +7,8 @@ and the GA kept small so that the file runs in well under a minute.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -22,6 +24,7 @@ from .synthetic import half_model
 EI, ETA = "large.bending_stiffness_Nm2", "large.eta_i_rad_s"
 K3, FS = "large.cubic_k3_N_per_m3", "large.friction_slip_force_N"
 ALPHA, KAPPA = "large.strand_slip_fraction", "large.strand_slip_curvature_per_m"
+SPREAD = "large.strand_slip_spread"
 NOISE = Noise(magnitude_rel=0.01, phase_deg=0.5, calibration_rel=0.0, calibration_phase_deg=0.0)
 TRUE_EI, TRUE_ETA = 1.62, 4.4
 
@@ -77,6 +80,43 @@ def test_recover_strand_friction():
     assert r.parameters[KAPPA] == pytest.approx(0.3, rel=0.05)
     assert r.parameters[EI] == pytest.approx(TRUE_EI, rel=0.01)
     assert r.parameters[ETA] == pytest.approx(TRUE_ETA, rel=0.03)
+
+
+def test_recover_strand_friction_spread():
+    """The sliders' spread ``s`` (thresholds kappa (1/s, 1, s)) is identified with the
+    fraction and the threshold: a law spread over a factor of 9 in curvature."""
+    recs = _campaign([StrandFriction("large", 0.4, (0.1, 0.3, 0.9))],
+                     eccentricities=(0.25, 0.75, 1.5), f_stop=11.0)
+    ev = HarmonicBalance(samples=32)
+    free = LIN + [FitParameter(ALPHA, 0.1, 0.9), FitParameter(KAPPA, 0.03, 3.0),
+                  FitParameter(SPREAD, 1.2, 7.0)]
+    # a wider search than the others: a short one stops at s = 2 with half the fraction
+    opts = FitOptions(population=16, generations=8, reweight=False, max_polish_evaluations=300)
+    r = fit(_start(), recs, free, seed=3, model=ev, options=opts)
+    assert r.parameters[SPREAD] == pytest.approx(3.0, rel=0.03)
+    assert r.parameters[ALPHA] == pytest.approx(0.4, rel=0.03)
+    assert r.parameters[KAPPA] == pytest.approx(0.3, rel=0.03)
+    assert r.parameters[EI] == pytest.approx(TRUE_EI, rel=0.01)
+    # the same data fitted with the sliders' spread fixed narrow (0.5, 1, 2) miss it
+    narrow = fit(_start(), recs, free[:-1], seed=3,
+                 model=replace(ev, strand_spread=(0.5, 1.0, 2.0)), options=opts)
+    assert narrow.cost > 1.5 * r.cost
+
+
+def test_spread_makes_three_sliders_and_is_checked():
+    d = _start()
+    (el,) = nonlinear_elements(d, {ALPHA: 0.4, KAPPA: 0.2, SPREAD: 2.5},
+                               strand_spread=(1.0,))
+    assert isinstance(el, StrandFriction)
+    np.testing.assert_allclose(el.thresholds, (0.08, 0.2, 0.5))
+    (el,) = nonlinear_elements(d, {ALPHA: 0.4, KAPPA: 0.2}, strand_spread=(0.5, 1.0, 2.0))
+    np.testing.assert_allclose(el.thresholds, (0.1, 0.2, 0.4))  # unset: the setting's
+    for bad in (0.5, -1.0, float("nan")):
+        with pytest.raises(InputError, match="spread"):
+            nonlinear_elements(d, {ALPHA: 0.4, KAPPA: 0.2, SPREAD: bad})
+    from sbcore.fitting.spec import ParameterError, resolve_parameters
+    with pytest.raises(ParameterError, match="strand_slip_spread"):
+        resolve_parameters(d, [FitParameter(SPREAD, 1.2, 7.0)], ("a",))
 
 
 def test_zero_coefficients_equal_the_linear_fit():

@@ -2,13 +2,22 @@
 
 Modelled by :class:`sbcore.hbm.damper.StrandFriction` on every cable: a fraction
 ``alpha`` of the bending stiffness acts through Jenkins sliders (an Iwan / Masing
-moment--curvature law per element) with three curvature thresholds ``kappa_s x (0.5, 1,
-2)`` (:data:`SPREAD`), so that the softening sets in gradually.  Below the thresholds the
-cable is linear with its full EI; as the amplitude rises the stiffness falls towards
-``(1 - alpha) EI`` and the hysteresis adds damping — the paper's Table 1 drift.  Solved
-by harmonic balance with one harmonic.  Parameters: ``<arm>.bending_stiffness_Nm2`` (now
-the unslipped stiffness), the damping coefficient, ``<arm>.strand_slip_fraction`` and
-``<arm>.strand_slip_curvature_per_m`` of the first arm (the other cables' tied to them).
+moment--curvature law per element) with three curvature thresholds ``kappa_s x (1/s, 1,
+s)``, so that the softening sets in gradually.  Below the thresholds the cable is linear
+with its full EI; as the amplitude rises the stiffness falls towards ``(1 - alpha) EI``
+and the hysteresis adds damping — the paper's Table 1 drift.  Solved by harmonic balance
+with one harmonic.  Parameters: ``<arm>.bending_stiffness_Nm2`` (now the unslipped
+stiffness), the damping coefficient, ``<arm>.strand_slip_fraction``,
+``<arm>.strand_slip_curvature_per_m`` and ``<arm>.strand_slip_spread`` ``s`` of the first
+arm (the other cables' tied to them).
+
+The spread is fitted, not fixed: how gradually a real cable's strands begin to slip
+(over a factor of 4 or of 20 in curvature) is a property of the cable, and a law of
+the wrong width leaves a misfit of several times the noise over the resonance that the
+next steps of the model building would read as a further effect (the bundled demo's
+truth, a four-slider law spread over a factor of 20, was fitted to 8.5 % with the
+former fixed spread (0.5, 1, 2) and then needed no further effect to reach its 3.7 %
+noise floor once the spread was fitted).
 """
 
 from __future__ import annotations
@@ -26,22 +35,30 @@ from .base import Evidence, Hypothesis, baseline_parameters
 __all__ = ["EFFECT", "SPREAD", "FrictionHysteresis", "extend", "hypotheses"]
 
 EFFECT = "friction_hysteresis"
-#: relative curvature thresholds of the three sliders
+#: relative curvature thresholds of the three sliders where no spread is fitted
 SPREAD = (0.5, 1.0, 2.0)
 #: bounds of the slip fraction
 FRACTION_BOUNDS = (0.02, 0.95)
+#: bounds of the fitted spread ``s`` (thresholds ``kappa_s (1/s, 1, s)``): from nearly a
+#: single slider to a factor of 50 between the first and the last slip
+SPREAD_BOUNDS = (1.2, 7.0)
+#: the spreads the search starts from
+SPREAD_STARTS = (2.0, 3.5)
 
 
-def _names(arm: str) -> tuple[str, str]:
-    return f"{arm}.strand_slip_fraction", f"{arm}.strand_slip_curvature_per_m"
+def _names(arm: str) -> tuple[str, str, str]:
+    return (f"{arm}.strand_slip_fraction", f"{arm}.strand_slip_curvature_per_m",
+            f"{arm}.strand_slip_spread")
 
 
-def extend(damper: Damper, slip_fraction: float, slip_curvature_per_m: float) -> Damper:
+def extend(damper: Damper, slip_fraction: float, slip_curvature_per_m: float,
+           slip_spread: float = SPREAD[-1]) -> Damper:
     """``damper`` with strand friction on every cable (the linear part unchanged)."""
     values: dict[str, float] = {}
     for a in damper.arms:
-        frac, curv = _names(a.name)
+        frac, curv, spread = _names(a.name)
         values[frac], values[curv] = float(slip_fraction), float(slip_curvature_per_m)
+        values[spread] = float(slip_spread)
     return FrictionHysteresis().extend(damper, values)
 
 
@@ -51,19 +68,21 @@ def hypotheses(damper: Damper, base_free: Sequence[FitParameter], campaign: Camp
     a = damper.arms[0]
     x = reference_deflection_m(damper, campaign, a.name)
     kappa_ref = 3.0 * x / a.cable.length_m**2
-    frac, curv = _names(a.name)
+    frac, curv, spread = _names(a.name)
     own = (FitParameter(frac, *FRACTION_BOUNDS, value=0.4),
-           FitParameter(curv, kappa_ref / 300.0, kappa_ref * 3.0, value=kappa_ref * 0.1))
+           FitParameter(curv, kappa_ref / 300.0, kappa_ref * 3.0, value=kappa_ref * 0.1),
+           FitParameter(spread, *SPREAD_BOUNDS, value=SPREAD_STARTS[0]))
     ties = tuple(FitParameter(n, tied_to=t) for other in damper.arms[1:]
-                 for n, t in zip(_names(other.name), (frac, curv), strict=True))
+                 for n, t in zip(_names(other.name), (frac, curv, spread), strict=True))
     # the baseline's EI is an average over levels: the unslipped EI is higher
     stiffer = {f"{arm.name}.bending_stiffness_Nm2": arm.cable.bending_stiffness_Nm2 * 1.15
                for arm in damper.arms}
-    starts = tuple({**stiffer, frac: al, curv: kappa_ref * kf}
-                   for al in (0.3, 0.6) for kf in (0.05, 0.2))
+    starts = tuple({**stiffer, frac: al, curv: kappa_ref * kf, spread: sp}
+                   for al, sp in ((0.3, SPREAD_STARTS[0]), (0.6, SPREAD_STARTS[1]))
+                   for kf in (0.05, 0.2))
     return (Hypothesis(
         effect=EFFECT, label="strand friction (Iwan moment-curvature law)", damper=damper,
-        free=tuple(base_free) + own + ties, own=(frac, curv), starts=starts,
+        free=tuple(base_free) + own + ties, own=(frac, curv, spread), starts=starts,
         harmonic_balance=HarmonicBalance(strand_spread=SPREAD),
     ),)
 
