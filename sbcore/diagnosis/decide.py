@@ -17,7 +17,11 @@ Decision (:func:`decide`), in this order:
   in the regions the localisation flagged ...
 - :data:`EXCESS_GAIN`: ... and this fraction of the excess reduced chi-square overall
   (at a later step of the ladder: of the engineer's model's, by every effect so far and
-  this one; :func:`decide`).
+  this one; :func:`decide`).  A step that passes every other rule but not this one is
+  adopted *provisionally* (``Decision.provisional``): where two effects hide each other,
+  neither alone explains half of the misfit.  The ladder keeps it only if the effects
+  adopted after it bring the share to :data:`EXCESS_GAIN`; otherwise it is dropped with
+  them (:func:`sbcore.diagnosis.ladder.kept_steps`).
 
 Search of the candidates (:mod:`.ladder`):
 
@@ -99,6 +103,7 @@ __all__ = [
     "CandidateResult",
     "Decision",
     "Generalisation",
+    "channels_explained",
     "decide",
     "enough_data",
     "fallback_needed",
@@ -221,6 +226,9 @@ class Decision:
         Why, in words.
     judged : bool
         False when there was too little data to judge (:func:`enough_data`).
+    provisional : bool
+        The candidate passes every rule but :data:`EXCESS_GAIN`: adopted only if the
+        effects found after it bring the share up (``decide(provisional=True)``).
     """
 
     verdict: str
@@ -229,6 +237,7 @@ class Decision:
     runner_up: int | None
     reason: str
     judged: bool = True
+    provisional: bool = False
 
 
 def enough_data(baseline: FittedModel) -> bool:
@@ -241,8 +250,26 @@ def ranking(candidates: Sequence[CandidateResult]) -> list[int]:
     return sorted(range(len(candidates)), key=lambda i: candidates[i].bic)
 
 
+def channels_explained(campaign: Campaign, blocks: Sequence[np.ndarray]) -> bool:
+    """Every channel of every recording within its noise: its reduced chi-square (of
+    the residual ``blocks``, one per ``campaign.channels``) at most :data:`CHI2_EXPLAINED`,
+    or its excess over the point count within :data:`FLAG_SIGMA` standard deviations.
+
+    The ladder's stop rule beside the overall reduced chi-square: a model that fits the
+    campaign on average can still miss one sensor at one level (an unmodelled sensor mass
+    shows at the cable end at the lowest amplitudes, 2.4 times the noise variance there,
+    while the campaign's reduced chi-square is 1.25)."""
+    for c, b in zip(campaign.channels, blocks, strict=True):
+        n = 2 * c.size
+        x = float(np.sum(np.abs(b) ** 2))
+        if n and x > CHI2_EXPLAINED * n and x - n > FLAG_SIGMA * np.sqrt(2.0 * n):
+            return False
+    return True
+
+
 def decide(baseline: FittedModel, candidates: Sequence[CandidateResult], *,
-           reference: FittedModel | None = None) -> Decision:
+           reference: FittedModel | None = None, provisional: bool = False,
+           explained: bool | None = None) -> Decision:
     """Apply the decision rules of the module docstring.
 
     ``baseline`` is the model the candidates extend (the model so far, at a later step of
@@ -257,7 +284,11 @@ def decide(baseline: FittedModel, candidates: Sequence[CandidateResult], *,
     with every effect so far and this one, against the engineer's model's excess, and
     the step itself must still pass BIC, the held-out prediction and
     :data:`REGION_GAIN` (the excess where its own step's localisation flagged the
-    model)."""
+    model).  With ``provisional``, a candidate that fails only the share is adopted
+    provisionally (``Decision.provisional``; the ladder judges the share again on the
+    effects that follow it).  ``explained`` (default: ``baseline``'s reduced chi-square
+    at most :data:`CHI2_EXPLAINED`) says that the model so far explains the data, so that
+    nothing is adopted (the ladder asks :func:`channels_explained` too)."""
     ref = baseline if reference is None else reference
     if not enough_data(baseline):
         return Decision("none", None, None, None,
@@ -271,7 +302,7 @@ def decide(baseline: FittedModel, candidates: Sequence[CandidateResult], *,
                    candidates[i].effect != candidates[leader].effect),
                   None) if leader is not None else None
     chi2_b = baseline.reduced_chi2
-    if chi2_b <= CHI2_EXPLAINED:
+    if chi2_b <= CHI2_EXPLAINED if explained is None else explained:
         return Decision("none", None, leader, runner,
                         f"the baseline already explains the recordings within their noise "
                         f"(reduced chi-square {chi2_b:.2f} <= {CHI2_EXPLAINED})")
@@ -295,10 +326,15 @@ def decide(baseline: FittedModel, candidates: Sequence[CandidateResult], *,
     chi2_r = ref.reduced_chi2
     gain = (chi2_r - c.fit.reduced_chi2) / (chi2_r - 1.0)
     if gain < EXCESS_GAIN:
-        return Decision("none", None, leader, runner,
-                        f"{c.hypothesis.label} explains only {100 * gain:.0f} % of the misfit "
-                        f"beyond the noise (reduced chi-square {chi2_r:.2f} -> "
-                        f"{c.fit.reduced_chi2:.2f})")
+        why = (f"{c.hypothesis.label} explains only {100 * gain:.0f} % of the misfit "
+               f"beyond the noise (reduced chi-square {chi2_r:.2f} -> "
+               f"{c.fit.reduced_chi2:.2f})")
+        if provisional:
+            return Decision(c.effect, leader, leader, runner,
+                            f"{why}: adopted provisionally, kept only if the effects found "
+                            f"after it bring the share to {100 * EXCESS_GAIN:.0f} %",
+                            provisional=True)
+        return Decision("none", None, leader, runner, why)
     return Decision(c.effect, leader, leader, runner,
                     f"{c.hypothesis.label} wins by delta BIC {c.delta_bic:.1f}")
 

@@ -31,10 +31,12 @@ from .campaign import Campaign, make_campaign
 from .decide import (
     CHI2_EXPLAINED,
     DELTA_BIC,
+    EXCESS_GAIN,
     NONLINEAR_ENOUGH,
     CandidateResult,
     Decision,
     Generalisation,
+    channels_explained,
     decide,
     enough_data,
     fallback_needed,
@@ -64,7 +66,8 @@ from .unexplained import (
     unexplained_regions,
 )
 
-__all__ = ["MAX_STEPS", "Diagnoser", "combined_balance", "model_so_far", "Diagnosis", "DiagnosisOptions", "DiagnosisProgress",
+__all__ = ["MAX_STEPS", "Diagnoser", "combined_balance", "excess_share", "kept_steps",
+           "model_so_far", "Diagnosis", "DiagnosisOptions", "DiagnosisProgress",
            "Step", "diagnose", "diagnose_iter", "keep_free"]
 
 #: steps of the model building at most (each adopts one effect)
@@ -97,6 +100,24 @@ def nonlinear_fixed(h: Hypothesis) -> Hypothesis:
                  if p.name in known and p.free and p.tied_to is None and p.value is not None
                  else p for p in h.free)
     return replace(h, free=free)
+
+
+def excess_share(reference_chi2: float, step: Step) -> float:
+    """Fraction of the engineer's model's excess reduced chi-square (``reference_chi2 -
+    1``) removed by the model after ``step``."""
+    return (reference_chi2 - step.candidate.fit.reduced_chi2) / (reference_chi2 - 1.0)
+
+
+def kept_steps(steps: Sequence[Step], reference_chi2: float) -> int:
+    """How many of ``steps`` the diagnosis keeps: up to the last one after which the model
+    explains :data:`~.decide.EXCESS_GAIN` of the engineer's model's excess misfit (a
+    provisional step, :attr:`~.decide.Decision.provisional`, is kept only if the steps
+    after it carry the share there; a step adopted outright has)."""
+    for k in range(len(steps), 0, -1):
+        if not steps[k - 1].decision.provisional or \
+                excess_share(reference_chi2, steps[k - 1]) >= EXCESS_GAIN:
+            return k
+    return 0
 
 
 def model_so_far(current: FittedModel) -> Damper:
@@ -380,7 +401,7 @@ class Diagnoser:
         first: tuple[Localisation, Decision] | None = None
         last: Decision | None = None
         for number in range(1, MAX_STEPS + 1):
-            if number > 1 and current.reduced_chi2 <= CHI2_EXPLAINED:
+            if number > 1 and self._explains(current, campaign, cblocks):
                 break  # the model explains every recording within its noise
             cands, loc, decision = yield from self._search(
                 campaign, current, ccurves, cblocks, kept, nonlinear, [st.effect for st in steps],
@@ -405,6 +426,23 @@ class Diagnoser:
             current, ccurves, cblocks, cerror = best.fit, curves, blocks, error
         assert first is not None and last is not None
         loc0, decision0 = first
+        keep = kept_steps(steps, baseline.reduced_chi2)
+        if keep < len(steps):  # provisional steps the later ones did not carry to the share
+            dropped = steps[keep:]
+            why = (f"{' and '.join(st.candidate.hypothesis.label for st in dropped)} "
+                   f"{'together ' if len(dropped) > 1 else ''}explain only "
+                   f"{100 * excess_share(baseline.reduced_chi2, dropped[-1]):.0f} % of the "
+                   f"misfit beyond the noise (needed {100 * EXCESS_GAIN:.0f} %)")
+            last = Decision("none", None, None, None, why)
+            steps = steps[:keep]
+            if not steps:
+                decision0 = replace(decision0, verdict="none", best=None, provisional=False,
+                                    reason=why)
+            if steps:
+                st = steps[-1]
+                current, ccurves, cerror = st.candidate.fit, [dict(c) for c in st.curves], st.error_after
+            else:
+                current, ccurves, cerror = baseline, bcurves, berror
         unexplained = unexplained_regions(residual_channels(campaign, ccurves))
         if steps:
             verdict = steps[0].effect
@@ -516,7 +554,9 @@ class Diagnoser:
                                screens=screens)
             cands[order[0]] = replace(c, generalisation=g)
             timings[f"step {number} holdout"] = time.perf_counter() - t
-        decision = decide(current, cands, reference=reference)
+        decision = decide(current, cands, reference=reference, provisional=True,
+                          explained=self._explains(current, campaign, cblocks)
+                          if number > 1 else None)
         if screen is not None and decision.best is not None:
             assert isinstance(hb, HarmonicBalance)
             t = time.perf_counter()
@@ -524,6 +564,13 @@ class Diagnoser:
                                                    loc, cblocks)
             timings[f"step {number} converge"] = time.perf_counter() - t
         return cands, loc, decision
+
+    @staticmethod
+    def _explains(current: FittedModel, campaign: Campaign, cblocks: Sequence[np.ndarray]
+                  ) -> bool:
+        """The model so far explains the campaign within its noise, overall and in every
+        channel (:func:`~.decide.channels_explained`)."""
+        return current.reduced_chi2 <= CHI2_EXPLAINED and channels_explained(campaign, cblocks)
 
     def _confirmed(self, c: CandidateResult, campaign: Campaign, hb: HarmonicBalance
                    ) -> tuple[FittedModel, list[dict[str, np.ndarray]], list[np.ndarray]]:

@@ -9,7 +9,8 @@ and the hysteresis adds damping — the paper's Table 1 drift.  Solved by harmon
 with one harmonic.  Parameters: ``<arm>.bending_stiffness_Nm2`` (now the unslipped
 stiffness), the damping coefficient, ``<arm>.strand_slip_fraction``,
 ``<arm>.strand_slip_curvature_per_m`` and ``<arm>.strand_slip_spread`` ``s`` of the first
-arm (the other cables' tied to them).
+arm (the other cables' tied to them: the same strands), and each other cable's own slip
+fraction (a cable may slip far less than the other one).
 
 The spread is fitted, not fixed: how gradually a real cable's strands begin to slip
 (over a factor of 4 or of 20 in curvature) is a property of the cable, and a law of
@@ -72,17 +73,23 @@ def hypotheses(damper: Damper, base_free: Sequence[FitParameter], campaign: Camp
     own = (FitParameter(frac, *FRACTION_BOUNDS, value=0.4),
            FitParameter(curv, kappa_ref / 300.0, kappa_ref * 3.0, value=kappa_ref * 0.1),
            FitParameter(spread, *SPREAD_BOUNDS, value=SPREAD_STARTS[0]))
+    # the other cables: the same strands (slip curvature and spread tied), but their own
+    # share of slipping EI — a cable may slip far less (a shorter, stiffer arm)
+    others = tuple(FitParameter(_names(other.name)[0], *FRACTION_BOUNDS, value=0.4)
+                   for other in damper.arms[1:])
     ties = tuple(FitParameter(n, tied_to=t) for other in damper.arms[1:]
-                 for n, t in zip(_names(other.name), (frac, curv, spread), strict=True))
+                 for n, t in zip(_names(other.name)[1:], (curv, spread), strict=True))
     # the baseline's EI is an average over levels: the unslipped EI is higher
     stiffer = {f"{arm.name}.bending_stiffness_Nm2": arm.cable.bending_stiffness_Nm2 * 1.15
                for arm in damper.arms}
-    starts = tuple({**stiffer, frac: al, curv: kappa_ref * kf, spread: sp}
+    starts = tuple({**stiffer, frac: al, curv: kappa_ref * kf, spread: sp,
+                    **{p.name: al for p in others}}
                    for al, sp in ((0.3, SPREAD_STARTS[0]), (0.6, SPREAD_STARTS[1]))
                    for kf in (0.05, 0.2))
     return (Hypothesis(
         effect=EFFECT, label="strand friction (Iwan moment-curvature law)", damper=damper,
-        free=tuple(base_free) + own + ties, own=(frac, curv, spread), starts=starts,
+        free=tuple(base_free) + own + others + ties,
+        own=(frac, curv, spread) + tuple(p.name for p in others), starts=starts,
         harmonic_balance=HarmonicBalance(strand_spread=SPREAD),
     ),)
 
