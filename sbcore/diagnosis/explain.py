@@ -174,9 +174,13 @@ def ladder_words(steps: Sequence[Any], last: Decision, final: FittedModel) -> st
         folds = (f"; held out ({g.scheme}): chi-square {g.candidate_chi2:.0f} vs "
                  f"{g.baseline_chi2:.0f}, better in {g.improved_folds} of {g.folds}"
                  if g is not None else "")
+        alone = ("; alone it explains less than half of the misfit beyond the noise "
+                 "(adopted provisionally, kept because the steps after it explain the rest)"
+                 if getattr(s.decision, "provisional", False) else "")
         lines.append(f"  {s.number}. {c.hypothesis.label}: error {100 * s.error_before:.1f} % "
                      f"-> {100 * s.error_after:.1f} %, delta BIC {c.delta_bic:.1f}, reduced "
-                     f"chi-square {s.reduced_chi2_before:.2f} -> {c.fit.reduced_chi2:.2f}{folds}")
+                     f"chi-square {s.reduced_chi2_before:.2f} -> {c.fit.reduced_chi2:.2f}{folds}"
+                     f"{alone}")
     if last is not steps[-1].decision:
         stop = last.reason
     elif final.reduced_chi2 <= 1.25:

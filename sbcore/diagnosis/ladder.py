@@ -557,11 +557,21 @@ class Diagnoser:
         decision = decide(current, cands, reference=reference, provisional=True,
                           explained=self._explains(current, campaign, cblocks)
                           if number > 1 else None)
-        if screen is not None and decision.best is not None:
-            assert isinstance(hb, HarmonicBalance)
+        best_i = decision.best
+        chosen = cands[best_i] if best_i is not None else None
+        own = chosen.fit.problem.harmonic_balance if chosen is not None else None
+        if chosen is not None and best_i is not None and (screen is not None or isinstance(
+                own, HarmonicBalance) and not own.early_jumps):
+            # a confirmed step, or a nonlinear effect fitted by the short search on a third
+            # of the steps: converged on all data before the next step builds on it (the
+            # next step's candidates would otherwise be credited with what their polish of
+            # the earlier parameters gains — an added arm left unconverged by the friction
+            # step was "improved" by a 3 g sensor mass)
             t = time.perf_counter()
-            cands[decision.best] = self._converged(cands[decision.best], campaign, hb, current,
-                                                   loc, cblocks)
+            cands[best_i] = self._converged(
+                chosen, campaign, hb if isinstance(hb, HarmonicBalance) else own,  # type: ignore[arg-type]
+                current,
+                loc, cblocks)
             timings[f"step {number} converge"] = time.perf_counter() - t
         return cands, loc, decision
 

@@ -734,4 +734,12 @@ TEST_SELECTION = ("null_reference", "artefact_mounting_resonance_acc2",
                   "pair_cubic_stiffness+clamp_compliance",
                   # one cam level + a shaker: friction claimed before the amplitude test
                   # across recordings (decide.recording_level_test)
-                  "outside_resonant_part_on_weight")
+                  "outside_resonant_part_on_weight",
+                  # the bundled demo: three effects and the noise floor (fitted friction
+                  # spread, per-channel stop rule)
+                  "demo_sample_files",
+                  # two effects that hide each other: each alone under half the misfit
+                  # (provisional steps, ladder.kept_steps)
+                  "pair_friction_hysteresis+missing_arm",
+                  # the cubic missed while friction's law was of fixed spread
+                  "pair_friction_hysteresis+cubic_stiffness")

@@ -13,6 +13,7 @@ from __future__ import annotations
 import pytest
 
 from sbcore.diagnosis import diagnose
+from sbcore.diagnosis.decide import CHI2_EXPLAINED
 
 from .ladder_suite import CASES, TEST_SELECTION, LadderCase, score
 
@@ -38,6 +39,11 @@ def test_ladder_verdict(case: LadderCase) -> None:
         assert all(b > a for b, a in zip(errors[:-1], errors[1:], strict=True))
         assert d.final_error < 0.5 * d.baseline_error
         assert d.best_model == d.steps[-1].model
+    if case.kind == "demo":  # the noise floor, and the concealed values
+        assert d.final.reduced_chi2 <= CHI2_EXPLAINED
+        v = d.final.fitted_values
+        assert v["acc2.mass_kg"] == pytest.approx(0.015, rel=0.3)
+        assert v["other.mass_kg"] == pytest.approx(0.55, rel=0.1)
     if case.expect.unexplained:
         assert not d.effects and d.unexplained
         assert "measurement chain" in d.unexplained[0].description or case.kind != "artefact"
