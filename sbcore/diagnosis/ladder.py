@@ -561,12 +561,15 @@ class Diagnoser:
         chosen = cands[best_i] if best_i is not None else None
         own = chosen.fit.problem.harmonic_balance if chosen is not None else None
         if chosen is not None and best_i is not None and (screen is not None or isinstance(
-                own, HarmonicBalance) and not own.early_jumps):
-            # a confirmed step, or a nonlinear effect fitted by the short search on a third
-            # of the steps: converged on all data before the next step builds on it (the
-            # next step's candidates would otherwise be credited with what their polish of
-            # the earlier parameters gains — an added arm left unconverged by the friction
-            # step was "improved" by a 3 g sensor mass)
+                own, HarmonicBalance) and not own.early_jumps and number > 1):
+            # a confirmed step, or a nonlinear effect fitted on top of earlier effects by
+            # the short search on a third of the steps: converged on all data before the
+            # next step builds on it (the next step's candidates would otherwise be
+            # credited with what their polish of the earlier parameters gains — an added
+            # arm left unconverged by the friction step was "improved" by a 3 g sensor
+            # mass).  Not a first step: friction converged alone absorbs part of a cubic
+            # spring the next step must find (friction + cubic: found with the short fit,
+            # missed after converging — a rule set on the ladder suite)
             t = time.perf_counter()
             cands[best_i] = self._converged(
                 chosen, campaign, hb if isinstance(hb, HarmonicBalance) else own,  # type: ignore[arg-type]
