@@ -3,7 +3,7 @@
 Usage::
 
     python benchmarks/ladder_diagnosis.py [--cache DIR] [--json OUT.json] [--shard K/N]
-                                          [--workers N] [NAME-FILTER ...]
+                                          [--workers N] [--suite NAME] [NAME-FILTER ...]
 
 Prints, per campaign: kind, the hidden effects, the effects the report names, whether
 that is correct, false alarms, the fit error before -> after, the unexplained regions
@@ -13,6 +13,8 @@ alarms and the slowest campaign.  The populations are solved by ``--workers`` pr
 (default: as ``sbcore diagnose``, one per core, at most 4).  The
 recordings of the time-integrated (nonlinear) truths take a minute or two each to
 simulate: ``--cache`` keeps them between runs.  ``--json`` writes every row.
+``--suite ladder_holdout`` runs the held-out multi-effect suite
+(tests/diagnosis/ladder_holdout.py, not tuned on) instead of the tuning suite.
 """
 
 from __future__ import annotations
@@ -28,13 +30,18 @@ from pathlib import Path
 SUITE = Path(__file__).resolve().parents[1] / "tests" / "diagnosis" / "ladder_suite.py"
 
 
-def _suite():
-    spec = importlib.util.spec_from_file_location("diagnosis_ladder_suite", SUITE)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    return module
+def _suite(name: str = "ladder_suite"):
+    """``tests/diagnosis/<name>.py``, imported as a module of the test package loaded from
+    its folder (its relative imports resolve there; the tree is not installed)."""
+    package = "diagnosis_suites"
+    if package not in sys.modules:
+        spec = importlib.util.spec_from_file_location(
+            package, SUITE.parent / "__init__.py", submodule_search_locations=[str(SUITE.parent)])
+        assert spec is not None and spec.loader is not None
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[package] = module
+        spec.loader.exec_module(module)
+    return importlib.import_module(f"{package}.{name}")
 
 
 def _tree_cpu_s() -> float:
@@ -57,7 +64,7 @@ def main(argv: list[str]) -> int:
     from sbcore.fitting.nonlinear import set_population_workers
 
     args = list(argv)
-    cache, out, shard, workers = None, None, (0, 1), None
+    cache, out, shard, workers, suite_name = None, None, (0, 1), None, "ladder_suite"
     while args and args[0].startswith("--"):
         opt, val, args = args[0], args[1], args[2:]
         if opt == "--workers":
@@ -66,11 +73,13 @@ def main(argv: list[str]) -> int:
             cache = Path(val)
         elif opt == "--json":
             out = Path(val)
+        elif opt == "--suite":
+            suite_name = val
         elif opt == "--shard":
             k, n = val.split("/")
             shard = (int(k), int(n))
     set_population_workers(workers)  # as the command line does
-    suite = _suite()
+    suite = _suite(suite_name)
     cases = [c for c in suite.CASES if not args or any(a in c.name for a in args)]
     cases = cases[shard[0]::shard[1]]
     rows = []

@@ -35,6 +35,7 @@ __all__ = [
     "save_damper",
     "damper_from_dict",
     "damper_to_dict",
+    "embedded_damper",
     "validate_damper",
 ]
 
@@ -56,6 +57,25 @@ def _damping(rd: _Reader, value: Any, path: str) -> DampingLaw:
     if law == "inverse_frequency":
         return InverseFrequencyDamping(rd.number(d, "eta_i_rad_s", path, nonnegative=True))
     raise rd.fail(f"{path}.law", f"unknown damping law {law!r} (use 'constant' or 'inverse_frequency')")
+
+
+def embedded_damper(data: Any, field: str, *, source: str | None,
+                    error: type[InputError] = InputError) -> Damper:
+    """A model stored inside another file (a diagnosis report, a GUI project) at ``field``.
+
+    Its :class:`ModelError` is re-raised as ``error`` at the dotted field inside the outer
+    file (``effects[2].model_after.arms[0].cable``), a model nested too deeply for the
+    parser likewise.
+    """
+    try:
+        return damper_from_dict(data, source=source)
+    except ModelError as err:
+        inner = err.field or ""
+        raise error(err.message, file=source, line=err.line,
+                    field=f"{field}.{inner}" if inner else field) from None
+    except RecursionError:
+        raise error("is not a damper model: JSON nested too deeply", file=source,
+                    field=field or None) from None
 
 
 def damper_from_dict(data: Any, source: str | os.PathLike[str] | None = None) -> Damper:

@@ -28,11 +28,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..atomic import write_json_atomic, write_text_atomic
-from ..errors import InputError, ModelError
+from ..errors import InputError
 from ..fitting.problem import FORCE
 from ..jsonfile import FieldReader, read_json_file
 from ..model import Damper
-from ..modelfile import damper_from_dict, damper_to_dict
+from ..modelfile import damper_to_dict, embedded_damper
 
 if TYPE_CHECKING:
     from .decide import CandidateResult
@@ -204,15 +204,8 @@ class ReportModels:
 
 
 def _model(rd: FieldReader, data: Any, field: str) -> Damper:
-    """A model inside a report: its :class:`ModelError` re-raised at ``field``."""
-    try:
-        return damper_from_dict(rd.obj(data, field), source=rd.source)
-    except ModelError as err:
-        inner = err.field or ""
-        raise rd.error(err.message, file=rd.source, line=err.line,
-                       field=f"{field}.{inner}" if inner else field) from None
-    except RecursionError:
-        raise rd.fail(field, "is not a damper model: JSON nested too deeply") from None
+    """A model inside a report (:func:`~sbcore.modelfile.embedded_damper`)."""
+    return embedded_damper(rd.obj(data, field), field, source=rd.source, error=rd.error)
 
 
 def report_models(data: Any, source: str | os.PathLike[str] | None = None, *,

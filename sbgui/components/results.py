@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from sbcore.model import Damper
-from sbcore.modelfile import damper_from_dict, damper_to_dict
+from sbcore.modelfile import damper_to_dict
 
 from .json_reader import JsonReader
 
@@ -122,15 +122,10 @@ class FitRecord:
 
 
 def model_from_json(rd: JsonReader, data: Any, field: str) -> Damper:
-    """A model inside a project: its :class:`ModelError` becomes ``rd.error`` at ``field``."""
-    from sbcore.errors import ModelError
+    """A model inside a project (:func:`sbcore.modelfile.embedded_damper`)."""
+    from sbcore.modelfile import embedded_damper
 
-    try:
-        return damper_from_dict(rd.obj(data, field), source=rd.file)
-    except ModelError as err:
-        inner = err.field or ""
-        raise rd.error(err.message, file=rd.file, line=err.line,
-                       field=f"{field}.{inner}" if inner else field) from None
+    return embedded_damper(rd.obj(data, field), field, source=rd.file, error=rd.error)
 
 
 @dataclass(frozen=True)
