@@ -144,20 +144,29 @@ def combined_balance(adopted: HarmonicBalance, other: HarmonicBalance | None
     return replace(adopted, early_jumps=False) if adopted.early_jumps else adopted
 
 
-def fixed_reference_generalisation(campaign: Campaign, cblocks: Sequence[np.ndarray],
-                                   blocks: Sequence[np.ndarray], held: Sequence[int],
-                                   train_masks: Sequence[np.ndarray]) -> Generalisation:
+def reference_generalisation(campaign: Campaign, current: FittedModel,
+                             blocks: Sequence[np.ndarray], held: Sequence[int],
+                             train_masks: Sequence[np.ndarray], cancel: threading.Event
+                             ) -> Generalisation:
     """A candidate on top of a nonlinear model: its held-out chi-square against the
-    current model's as fitted to all the data (not refitted without them — a check that
-    favours the current model — because a harmonic-balance refit per fold is too slow).
-    ``cblocks``: the current model's residual blocks on ``campaign``."""
+    current model's polished on the same training rows (the candidate's search: a short
+    polish, :data:`NONLINEAR_SEARCH`, from the values fitted to all data).
+
+    Judged against the current model as fitted to *all* the data, held-out rows
+    included, the check favoured it: with the strand friction of friction + cubic
+    converged on all data, the cubic spring fitted on a third of the steps of three levels
+    predicted the held-out level worse (chi-square 490 against 405) although it lowered
+    BIC by hundreds.  ``blocks``: the candidate's residual blocks on ``campaign``."""
     if held:
-        scheme = "held-out amplitude levels (against the model so far)"
+        scheme = "held-out amplitude levels (against the model so far refitted without them)"
         held_mask = [np.full(c.size, c.recording in held) for c in campaign.channels]
     else:
-        scheme = "held-out steps (against the model so far)"
+        scheme = "held-out steps (against the model so far refitted without them)"
         held_mask = [~np.asarray(m, bool) for m in train_masks]
-    cb = chi2(cblocks, held_mask)
+    train = campaign.rows_subset([np.asarray(m, bool) for m in train_masks])
+    reference = refit(current, train, polish_evaluations=NONLINEAR_SEARCH.max_polish_evaluations,
+                      cancel=cancel)
+    cb = chi2(reference.blocks(campaign.rows_subset(held_mask)))
     cc = chi2(blocks, held_mask)
     return Generalisation(scheme, 1, cb, cc, int(cc < cb))
 
@@ -341,7 +350,8 @@ class Diagnoser:
         curves, blocks = f.curves_and_blocks(campaign)
         full = f.with_chi2(chi2(blocks), campaign.n_residuals)
         if baseline.damper.nonlinear:
-            g = fixed_reference_generalisation(campaign, bblocks, blocks, held, masks)
+            g = reference_generalisation(campaign, baseline, blocks, held, masks,
+                                         self._cancel)
         else:
             g = nonlinear_generalisation(campaign, baseline, blocks, fit_recs, held, masks,
                                          self._cancel)
@@ -561,7 +571,7 @@ class Diagnoser:
         chosen = cands[best_i] if best_i is not None else None
         own = chosen.fit.problem.harmonic_balance if chosen is not None else None
         if chosen is not None and best_i is not None and (screen is not None or isinstance(
-                own, HarmonicBalance) and not own.early_jumps and number > 1):
+                own, HarmonicBalance)):
             # a confirmed step, or a nonlinear effect fitted on top of earlier effects by
             # the short search on a third of the steps: converged on all data before the
             # next step builds on it (the next step's candidates would otherwise be
