@@ -16,9 +16,10 @@ The spread is fitted, not fixed: how gradually a real cable's strands begin to s
 (over a factor of 4 or of 20 in curvature) is a property of the cable, and a law of
 the wrong width leaves a misfit of several times the noise over the resonance that the
 next steps of the model building would read as a further effect (the bundled demo's
-truth, a four-slider law spread over a factor of 20, was fitted to 8.5 % with the
-former fixed spread (0.5, 1, 2) and then needed no further effect to reach its 3.7 %
-noise floor once the spread was fitted).
+truth, a four-slider law spread over a factor of 20: with the former fixed spread (0.5,
+1, 2) its three effects left 8.5 % error, reduced chi-square 4.06, and a fourth step
+was tried in vain; with the spread fitted, 2.9, they reach 3.6 %, reduced chi-square
+0.95, the noise floor).
 """
 
 from __future__ import annotations
