@@ -272,4 +272,7 @@ TEST_SELECTION = (
     "qa_law_long_shaker", "qa_arm_soft_cam5_stub_out_of_band", "qa_arm_pair_shaker",
     "qa_friction_long_cam5_5sliders", "qa_friction_pair_cam2", "qa_cubic_short_cam5_rotation",
     "qa_cubic_short_shaker",
+    # a spurious 1 g sensor mass after a cubic spring left unconverged by its short search
+    # (now every adopted nonlinear effect is converged, sbcore.diagnosis.ladder)
+    "qa_cubic_long_cam3_midnode_soft",
 )

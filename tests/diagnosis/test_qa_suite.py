@@ -35,6 +35,7 @@ def test_qa_verdict(case: QACase) -> None:
         assert d.best is None
         return
     assert d.verdict == case.expected, d.explanation
+    assert list(d.effects) == [case.expected], d.explanation  # one effect, nothing extra
     assert d.best is not None
     excess_baseline = d.baseline.reduced_chi2 - 1.0
     excess_best = max(d.best.fit.reduced_chi2 - 1.0, 0.0)
