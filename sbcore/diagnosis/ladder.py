@@ -624,10 +624,13 @@ class Diagnoser:
         blocks on ``campaign``."""
         best = f
         judged: tuple[list[dict[str, np.ndarray]], list[np.ndarray]] | None = None
+        errors: Mapping[str, float] | None = None  # of the last linearisation
         for k in range(times):
             screen = f.linearised(campaign)
             g = refit(f.as_model(screen), campaign, polish_evaluations=SCREEN_POLISH,
                       standard_errors=rtol is not None or k == times - 1, cancel=self._cancel)
+            if any(np.isfinite(v) for v in g.standard_errors.values()):
+                errors = g.standard_errors
             f = g.as_model(hb)
             curves, blocks = f.curves_and_blocks(campaign)
             f = f.with_chi2(chi2(blocks), campaign.n_residuals)
@@ -638,6 +641,10 @@ class Diagnoser:
                 break  # converged (or no longer improving)
         if judged is None:  # the start itself: judged here
             judged = best.curves_and_blocks(campaign)
+        if errors is not None and not any(np.isfinite(v) for v in best.standard_errors.values()):
+            # the start stayed best (no iterate improved on it): the standard errors of the
+            # last linearisation, polished from it, are its own to first order
+            best = replace(best, result=replace(best.result, standard_errors=dict(errors)))
         return best, judged[0], judged[1]
 
     def _converged(self, c: CandidateResult, campaign: Campaign, hb: HarmonicBalance,
