@@ -11,28 +11,16 @@ verdict, the time of each stage and the total wall time of :func:`sbcore.diagnos
 
 from __future__ import annotations
 
-import importlib.util
 import sys
 import time
-from pathlib import Path
 
-SUITE = Path(__file__).resolve().parents[1] / "tests" / "diagnosis" / "suite.py"
-
-
-def _suite():
-    """The suite module, loaded from its file (the test tree is not an installed package)."""
-    spec = importlib.util.spec_from_file_location("diagnosis_suite", SUITE)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    return module
+import diagnosis_suites
 
 
 def main(argv: list[str]) -> int:
     from sbcore.diagnosis import diagnose
 
-    CASES = _suite().CASES  # noqa: N806
+    CASES = diagnosis_suites.suite("suite").CASES  # noqa: N806
 
     print(f"{'campaign':32s} {'recs':>4s} {'points':>6s} {'verdict':20s} {'ok':3s} "
           f"{'err_before':>10s} {'err_after':>9s} {'chi2_before':>11s} {'chi2_after':>10s} "

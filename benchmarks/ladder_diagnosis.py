@@ -19,7 +19,6 @@ simulate: ``--cache`` keeps them between runs.  ``--json`` writes every row.
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import sys
 import time
@@ -27,21 +26,7 @@ from collections import defaultdict
 from dataclasses import asdict
 from pathlib import Path
 
-SUITE = Path(__file__).resolve().parents[1] / "tests" / "diagnosis" / "ladder_suite.py"
-
-
-def _suite(name: str = "ladder_suite"):
-    """``tests/diagnosis/<name>.py``, imported as a module of the test package loaded from
-    its folder (its relative imports resolve there; the tree is not installed)."""
-    package = "diagnosis_suites"
-    if package not in sys.modules:
-        spec = importlib.util.spec_from_file_location(
-            package, SUITE.parent / "__init__.py", submodule_search_locations=[str(SUITE.parent)])
-        assert spec is not None and spec.loader is not None
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[package] = module
-        spec.loader.exec_module(module)
-    return importlib.import_module(f"{package}.{name}")
+import diagnosis_suites
 
 
 def _tree_cpu_s() -> float:
@@ -79,7 +64,7 @@ def main(argv: list[str]) -> int:
             k, n = val.split("/")
             shard = (int(k), int(n))
     set_population_workers(workers)  # as the command line does
-    suite = _suite(suite_name)
+    suite = diagnosis_suites.suite(suite_name)
     cases = [c for c in suite.CASES if not args or any(a in c.name for a in args)]
     cases = cases[shard[0]::shard[1]]
     rows = []

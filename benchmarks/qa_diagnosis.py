@@ -14,25 +14,13 @@ per effect and rig.
 from __future__ import annotations
 
 import csv
-import importlib.util
 import sys
 import tempfile
 import time
 from collections import defaultdict
-from pathlib import Path
 
+import diagnosis_suites
 import numpy as np
-
-QA = Path(__file__).resolve().parents[1] / "tests" / "diagnosis" / "qa_suite.py"
-
-
-def _qa():
-    spec = importlib.util.spec_from_file_location("diagnosis_qa_suite", QA)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    return module
 
 
 def curve_ratios(curves_csv: str, noise: float) -> tuple[float, float, float, float]:
@@ -65,7 +53,7 @@ def main(argv: list[str]) -> int:
     if args and args[0] == "--shard":
         k, n = args[1].split("/")
         shard, args = (int(k), int(n)), args[2:]
-    cases = [c for c in _qa().QA_CASES if not args or any(a in c.name for a in args)]
+    cases = [c for c in diagnosis_suites.suite("qa_suite").QA_CASES if not args or any(a in c.name for a in args)]
     cases = cases[shard[0]::shard[1]]
     print(f"{'campaign':36s} {'rig':6s} {'truth':19s} {'verdict':19s} ok  "
           f"{'err before->after':>17s} {'raw x':>6s} {'excess x':>8s} {'chi2 b->a':>13s} "
