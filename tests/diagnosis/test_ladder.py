@@ -10,6 +10,8 @@ The whole suite runs in ``benchmarks/ladder_diagnosis.py``.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from sbcore.diagnosis import diagnose
@@ -18,6 +20,16 @@ from sbcore.diagnosis.decide import CHI2_EXPLAINED
 from .ladder_suite import CASES, TEST_SELECTION, LadderCase, score
 
 _SELECTED = [c for c in CASES if c.name in TEST_SELECTION]
+#: recordings of the selected campaigns that take minutes to simulate (exact time
+#: integration of friction), as the suite's own cache writes them: a folder per campaign
+#: named by the digest of everything that defines its recordings (LadderCase.key), so a
+#: changed campaign is simulated afresh
+CACHE = Path(__file__).resolve().parent / "ladder_cache"
+
+
+def _recordings(case: LadderCase):
+    cached = (CACHE / f"{case.name}-{case.key()}").is_dir()
+    return case.recordings(CACHE if cached else None)
 
 
 def test_selection_exists() -> None:
@@ -27,7 +39,7 @@ def test_selection_exists() -> None:
 @pytest.mark.slow
 @pytest.mark.parametrize("case", [pytest.param(c, id=c.name) for c in _SELECTED])
 def test_ladder_verdict(case: LadderCase) -> None:
-    d = diagnose(case.model, case.recordings(), seed=1)
+    d = diagnose(case.model, _recordings(case), seed=1)
     report = d.to_dict()
     s = score(case, report)
     assert s.correct, (s, d.headline, [u.description for u in d.unexplained[:3]])
