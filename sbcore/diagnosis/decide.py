@@ -106,6 +106,7 @@ __all__ = [
     "channels_explained",
     "decide",
     "enough_data",
+    "excess_share",
     "fallback_needed",
     "folds",
     "generalisation",
@@ -250,6 +251,12 @@ def ranking(candidates: Sequence[CandidateResult]) -> list[int]:
     return sorted(range(len(candidates)), key=lambda i: candidates[i].bic)
 
 
+def excess_share(reference_chi2: float, reduced_chi2: float) -> float:
+    """Fraction of a reference model's excess reduced chi-square (``reference_chi2 - 1``)
+    that a model of reduced chi-square ``reduced_chi2`` removes (:data:`EXCESS_GAIN`)."""
+    return (reference_chi2 - reduced_chi2) / (reference_chi2 - 1.0)
+
+
 def channels_explained(campaign: Campaign, blocks: Sequence[np.ndarray]) -> bool:
     """Every channel of every recording within its noise: its reduced chi-square (of
     the residual ``blocks``, one per ``campaign.channels``) at most :data:`CHI2_EXPLAINED`,
@@ -302,7 +309,7 @@ def decide(baseline: FittedModel, candidates: Sequence[CandidateResult], *,
                    candidates[i].effect != candidates[leader].effect),
                   None) if leader is not None else None
     chi2_b = baseline.reduced_chi2
-    if chi2_b <= CHI2_EXPLAINED if explained is None else explained:
+    if (chi2_b <= CHI2_EXPLAINED) if explained is None else explained:
         return Decision("none", None, leader, runner,
                         f"the baseline already explains the recordings within their noise "
                         f"(reduced chi-square {chi2_b:.2f} <= {CHI2_EXPLAINED})")
@@ -324,7 +331,7 @@ def decide(baseline: FittedModel, candidates: Sequence[CandidateResult], *,
                         f"{c.hypothesis.label} removes only {100 * c.region_gain:.0f} % of the "
                         f"excess misfit where the model disagrees with the data")
     chi2_r = ref.reduced_chi2
-    gain = (chi2_r - c.fit.reduced_chi2) / (chi2_r - 1.0)
+    gain = excess_share(chi2_r, c.fit.reduced_chi2)
     if gain < EXCESS_GAIN:
         why = (f"{c.hypothesis.label} explains only {100 * gain:.0f} % of the misfit "
                f"beyond the noise (reduced chi-square {chi2_r:.2f} -> "

@@ -176,7 +176,7 @@ def ladder_words(steps: Sequence[Any], last: Decision, final: FittedModel) -> st
                  if g is not None else "")
         alone = ("; alone it explains less than half of the misfit beyond the noise "
                  "(adopted provisionally, kept because the steps after it explain the rest)"
-                 if getattr(s.decision, "provisional", False) else "")
+                 if s.decision.provisional else "")
         lines.append(f"  {s.number}. {c.hypothesis.label}: error {100 * s.error_before:.1f} % "
                      f"-> {100 * s.error_after:.1f} %, delta BIC {c.delta_bic:.1f}, reduced "
                      f"chi-square {s.reduced_chi2_before:.2f} -> {c.fit.reduced_chi2:.2f}{folds}"

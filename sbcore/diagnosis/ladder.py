@@ -39,6 +39,7 @@ from .decide import (
     channels_explained,
     decide,
     enough_data,
+    excess_share,
     fallback_needed,
     generalisation,
     level_test,
@@ -66,7 +67,7 @@ from .unexplained import (
     unexplained_regions,
 )
 
-__all__ = ["MAX_STEPS", "Diagnoser", "combined_balance", "excess_share", "kept_steps",
+__all__ = ["MAX_STEPS", "Diagnoser", "combined_balance", "kept_steps",
            "model_so_far", "Diagnosis", "DiagnosisOptions", "DiagnosisProgress",
            "Step", "diagnose", "diagnose_iter", "keep_free"]
 
@@ -102,12 +103,6 @@ def nonlinear_fixed(h: Hypothesis) -> Hypothesis:
     return replace(h, free=free)
 
 
-def excess_share(reference_chi2: float, step: Step) -> float:
-    """Fraction of the engineer's model's excess reduced chi-square (``reference_chi2 -
-    1``) removed by the model after ``step``."""
-    return (reference_chi2 - step.candidate.fit.reduced_chi2) / (reference_chi2 - 1.0)
-
-
 def kept_steps(steps: Sequence[Step], reference_chi2: float) -> int:
     """How many of ``steps`` the diagnosis keeps: up to the last one after which the model
     explains :data:`~.decide.EXCESS_GAIN` of the engineer's model's excess misfit (a
@@ -115,7 +110,8 @@ def kept_steps(steps: Sequence[Step], reference_chi2: float) -> int:
     after it carry the share there; a step adopted outright has)."""
     for k in range(len(steps), 0, -1):
         if not steps[k - 1].decision.provisional or \
-                excess_share(reference_chi2, steps[k - 1]) >= EXCESS_GAIN:
+                excess_share(reference_chi2, steps[k - 1].candidate.fit.reduced_chi2) \
+                >= EXCESS_GAIN:
             return k
     return 0
 
@@ -157,13 +153,14 @@ def reference_generalisation(campaign: Campaign, current: FittedModel,
     converged on all data, the cubic spring fitted on a third of the steps of three levels
     predicted the held-out level worse (chi-square 490 against 405) although it lowered
     BIC by hundreds.  ``blocks``: the candidate's residual blocks on ``campaign``."""
+    train_masks = [np.asarray(m, bool) for m in train_masks]
     if held:
         scheme = "held-out amplitude levels (against the model so far refitted without them)"
         held_mask = [np.full(c.size, c.recording in held) for c in campaign.channels]
     else:
         scheme = "held-out steps (against the model so far refitted without them)"
-        held_mask = [~np.asarray(m, bool) for m in train_masks]
-    train = campaign.rows_subset([np.asarray(m, bool) for m in train_masks])
+        held_mask = [~m for m in train_masks]
+    train = campaign.rows_subset(train_masks)
     reference = refit(current, train, polish_evaluations=NONLINEAR_SEARCH.max_polish_evaluations,
                       cancel=cancel)
     cb = chi2(reference.blocks(campaign.rows_subset(held_mask)))
@@ -333,8 +330,7 @@ class Diagnoser:
                    else self._linear_search(len(h.starts)),
                    cancel=self._cancel)
 
-    def _fit_nonlinear(self, h: Hypothesis, campaign: Campaign, baseline: FittedModel,
-                       bblocks: Sequence[np.ndarray]
+    def _fit_nonlinear(self, h: Hypothesis, campaign: Campaign, baseline: FittedModel
                        ) -> tuple[FittedModel, list[dict[str, np.ndarray]], list[np.ndarray],
                                   Generalisation]:
         """Fit on the extreme (and middle) levels, every third step; judge on all."""
@@ -441,18 +437,18 @@ class Diagnoser:
             dropped = steps[keep:]
             why = (f"{' and '.join(st.candidate.hypothesis.label for st in dropped)} "
                    f"{'together ' if len(dropped) > 1 else ''}explain only "
-                   f"{100 * excess_share(baseline.reduced_chi2, dropped[-1]):.0f} % of the "
+                   f"{100 * excess_share(baseline.reduced_chi2, dropped[-1].candidate.fit.reduced_chi2):.0f} % of the "
                    f"misfit beyond the noise (needed {100 * EXCESS_GAIN:.0f} %)")
             last = Decision("none", None, None, None, why)
             steps = steps[:keep]
-            if not steps:
-                decision0 = replace(decision0, verdict="none", best=None, provisional=False,
-                                    reason=why)
             if steps:
                 st = steps[-1]
-                current, ccurves, cerror = st.candidate.fit, [dict(c) for c in st.curves], st.error_after
+                current, cerror = st.candidate.fit, st.error_after
+                ccurves = [dict(c) for c in st.curves]
             else:
                 current, ccurves, cerror = baseline, bcurves, berror
+                decision0 = replace(decision0, verdict="none", best=None, provisional=False,
+                                    reason=why)
         unexplained = unexplained_regions(residual_channels(campaign, ccurves))
         if steps:
             verdict = steps[0].effect
@@ -564,27 +560,20 @@ class Diagnoser:
                                screens=screens)
             cands[order[0]] = replace(c, generalisation=g)
             timings[f"step {number} holdout"] = time.perf_counter() - t
+        # a later step is searched only when the model so far does not explain the data
+        # (the loop's stop rule, Diagnoser._explains), whatever its reduced chi-square
         decision = decide(current, cands, reference=reference, provisional=True,
-                          explained=self._explains(current, campaign, cblocks)
-                          if number > 1 else None)
+                          explained=False if number > 1 else None)
         best_i = decision.best
-        chosen = cands[best_i] if best_i is not None else None
-        own = chosen.fit.problem.harmonic_balance if chosen is not None else None
-        if chosen is not None and best_i is not None and (screen is not None or isinstance(
-                own, HarmonicBalance)):
-            # a confirmed step, or a nonlinear effect fitted on top of earlier effects by
-            # the short search on a third of the steps: converged on all data before the
-            # next step builds on it (the next step's candidates would otherwise be
-            # credited with what their polish of the earlier parameters gains — an added
-            # arm left unconverged by the friction step was "improved" by a 3 g sensor
-            # mass).  Not a first step: friction converged alone absorbs part of a cubic
-            # spring the next step must find (friction + cubic: found with the short fit,
-            # missed after converging — a rule set on the ladder suite)
+        if best_i is not None and isinstance(cands[best_i].fit.problem.harmonic_balance,
+                                             HarmonicBalance):
+            # a confirmed step, or a nonlinear effect fitted by the short search on a third
+            # of the steps: converged on all data before the next step builds on it (the
+            # next step's candidates would otherwise be credited with what their polish of
+            # the earlier parameters gains: a 3 g sensor mass after friction + arm, a 1 g
+            # one after a cubic spring)
             t = time.perf_counter()
-            cands[best_i] = self._converged(
-                chosen, campaign, hb if isinstance(hb, HarmonicBalance) else own,  # type: ignore[arg-type]
-                current,
-                loc, cblocks)
+            cands[best_i] = self._converged(cands[best_i], campaign, current, loc, cblocks)
             timings[f"step {number} converge"] = time.perf_counter() - t
         return cands, loc, decision
 
@@ -647,16 +636,14 @@ class Diagnoser:
             best = replace(best, result=replace(best.result, standard_errors=dict(errors)))
         return best, judged[0], judged[1]
 
-    def _converged(self, c: CandidateResult, campaign: Campaign, hb: HarmonicBalance,
-                   current: FittedModel, loc: Localisation, cblocks: Sequence[np.ndarray]
-                   ) -> CandidateResult:
-        """The adopted confirmed candidate ``c`` re-linearised until converged
-        (:data:`ADOPTED_RELINEARISATIONS`, :data:`RELINEARISATION_RTOL`): the model the
-        next step builds on (in its own harmonic balance: a second nonlinear effect's
-        may differ from the model so far's ``hb``)."""
-        own = c.fit.problem.harmonic_balance
-        if isinstance(own, HarmonicBalance):
-            hb = own
+    def _converged(self, c: CandidateResult, campaign: Campaign, current: FittedModel,
+                   loc: Localisation, cblocks: Sequence[np.ndarray]) -> CandidateResult:
+        """The adopted harmonic-balance candidate ``c`` (confirmed, or a nonlinear effect)
+        re-linearised until converged (:data:`ADOPTED_RELINEARISATIONS`,
+        :data:`RELINEARISATION_RTOL`) in its own harmonic balance (a second nonlinear
+        effect's may differ from the model so far's): the model the next step builds on."""
+        hb = c.fit.problem.harmonic_balance
+        assert isinstance(hb, HarmonicBalance)
         f, curves, blocks = self._relinearised(
             c.fit, campaign, hb, ADOPTED_RELINEARISATIONS - RELINEARISATIONS,
             RELINEARISATION_RTOL)
@@ -720,7 +707,7 @@ class Diagnoser:
             th = time.perf_counter()
             g: Generalisation | None = None
             if h.nonlinear:
-                f, curves, blocks, g = self._fit_nonlinear(h, campaign, baseline, bblocks)
+                f, curves, blocks, g = self._fit_nonlinear(h, campaign, baseline)
             else:
                 f = self._fit(h, campaign, screen)
                 curves, blocks = f.curves_and_blocks(campaign)

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from sbcore.model import Damper
-from sbcore.modelfile import damper_to_dict
+from sbcore.modelfile import damper_to_dict, embedded_damper
 
 from .json_reader import JsonReader
 
@@ -123,8 +123,6 @@ class FitRecord:
 
 def model_from_json(rd: JsonReader, data: Any, field: str) -> Damper:
     """A model inside a project (:func:`sbcore.modelfile.embedded_damper`)."""
-    from sbcore.modelfile import embedded_damper
-
     return embedded_damper(rd.obj(data, field), field, source=rd.file, error=rd.error)
 
 

@@ -21,8 +21,9 @@ from sbcore.diagnosis.decide import (
     EXCESS_GAIN,
     channels_explained,
     decide,
+    excess_share,
 )
-from sbcore.diagnosis.ladder import excess_share, kept_steps
+from sbcore.diagnosis.ladder import kept_steps
 
 
 def _model(chi2: float, n: int = 2000, p: int = 3):
@@ -79,7 +80,7 @@ def test_kept_steps(chi2s, provisional, kept) -> None:
     steps = [_step(c, p) for c, p in zip(chi2s, provisional, strict=True)]
     assert kept_steps(steps, 500.0) == kept
     if steps:
-        share = excess_share(500.0, steps[0])
+        share = excess_share(500.0, steps[0].candidate.fit.reduced_chi2)
         assert share == pytest.approx((500.0 - chi2s[0]) / 499.0)
         assert (share >= EXCESS_GAIN) == (chi2s[0] < 250.5)
 
