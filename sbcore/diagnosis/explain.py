@@ -94,7 +94,7 @@ def explain(baseline: FittedModel, baseline_error: float, candidates: Sequence[C
     else:
         out.append("No band of any channel departs from the model by more than the noise.")
     if decision.verdict == "none":
-        out.append(f"Verdict: no missing physics is reported, because {decision.reason}.")
+        out.append(f"Verdict: no effect of the catalogue is claimed, because {decision.reason}.")
         if decision.leader is not None:
             c = candidates[decision.leader]
             out.append(f"The best extension tried was {c.hypothesis.label} "
@@ -122,8 +122,15 @@ def explain(baseline: FittedModel, baseline_error: float, candidates: Sequence[C
 
 
 def headline(verdict: str, steps: Sequence[Any], baseline_error: float, final_error: float,
-             unexplained: Sequence[Any], baseline_chi2: float, final_chi2: float) -> str:
-    """The finding in a test engineer's words: what was found, where, how big, how sure."""
+             unexplained: Sequence[Any], baseline_chi2: float, final_chi2: float, *,
+             chain: bool = False) -> str:
+    """The finding in a test engineer's words: what was found, where, how big, how sure
+    (``chain``: a ``none`` that needed the measurement chains' small errors,
+    :mod:`.chain`)."""
+    if verdict == "none" and chain:
+        return (f"The model explains the recordings within their noise once each channel's "
+                f"measurement chain is allowed a small delay and gain drift (fit error "
+                f"{100 * baseline_error:.1f} %): nothing of the damper is missing.")
     if verdict == "none":
         return (f"The model explains the recordings within their noise (fit error "
                 f"{100 * baseline_error:.1f} %): nothing is missing.")

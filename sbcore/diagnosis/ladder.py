@@ -28,10 +28,12 @@ from ..parameters import parameter_names
 from ..recordings import SteppedSine
 from . import effects
 from .campaign import Campaign, make_campaign
+from .chain import chain_allowance
 from .decide import (
     CHI2_EXPLAINED,
     DELTA_BIC,
     EXCESS_GAIN,
+    FLAG_SIGMA,
     NONLINEAR_ENOUGH,
     CandidateResult,
     Decision,
@@ -59,8 +61,10 @@ from .evidence import (
 )
 from .explain import explain, headline, ladder_words, noise_words
 from .fits import Cancelled, FittedModel, chi2, fit, refit
+from .imitation import band_consistency, lacked_part
 from .result import Diagnosis, Step
 from .unexplained import (
+    UnexplainedRegion,
     baseline_explains,
     diffuse_regions,
     residual_channels,
@@ -114,6 +118,16 @@ def kept_steps(steps: Sequence[Step], reference_chi2: float) -> int:
                 >= EXCESS_GAIN:
             return k
     return 0
+
+
+def _after(steps: Sequence[Step], baseline: FittedModel,
+           bcurves: Sequence[Mapping[str, np.ndarray]], berror: float
+           ) -> tuple[FittedModel, list[dict[str, np.ndarray]], float]:
+    """The model after ``steps`` (the baseline if none): its fit, curves and fit error."""
+    if not steps:
+        return baseline, [dict(c) for c in bcurves], berror
+    st = steps[-1]
+    return st.candidate.fit, [dict(c) for c in st.curves], st.error_after
 
 
 def model_so_far(current: FittedModel) -> Damper:
@@ -439,21 +453,34 @@ class Diagnoser:
                    f"{'together ' if len(dropped) > 1 else ''}explain only "
                    f"{100 * excess_share(baseline.reduced_chi2, dropped[-1].candidate.fit.reduced_chi2):.0f} % of the "
                    f"misfit beyond the noise (needed {100 * EXCESS_GAIN:.0f} %)")
-            last = Decision("none", None, None, None, why)
-            steps = steps[:keep]
-            if steps:
-                st = steps[-1]
-                current, cerror = st.candidate.fit, st.error_after
-                ccurves = [dict(c) for c in st.curves]
-            else:
-                current, ccurves, cerror = baseline, bcurves, berror
+            steps, last = steps[:keep], Decision("none", None, None, None, why)
+            current, ccurves, cerror = _after(steps, baseline, bcurves, berror)
+            if not steps:
                 decision0 = replace(decision0, verdict="none", best=None, provisional=False,
                                     reason=why)
         unexplained = unexplained_regions(residual_channels(campaign, ccurves))
+        t = time.perf_counter()
+        imitated = yield from self._imitated(steps, campaign, current, unexplained)
+        timings["imitation"] = time.perf_counter() - t
+        if imitated is not None:  # a sensor mass that something outside the catalogue imitates
+            keep, why = imitated
+            steps, last = steps[:keep], Decision("none", None, None, None, why)
+            current, ccurves, cerror = _after(steps, baseline, bcurves, berror)
+            if not steps:
+                decision0 = replace(decision0, verdict="none", best=None, provisional=False,
+                                    reason=why)
+            unexplained = unexplained_regions(residual_channels(campaign, ccurves))
+        chain = None
         if steps:
             verdict = steps[0].effect
         elif baseline_explains(baseline.reduced_chi2) or not decision0.judged:
             verdict, unexplained = "none", ()
+        elif (chain := chain_allowance(residual_channels(campaign, ccurves), baseline.p,
+                                       CHI2_EXPLAINED, FLAG_SIGMA)).explains:
+            # a null whose baseline misses the data only by its measurement chains' errors
+            verdict, unexplained = "none", ()
+            decision0 = replace(decision0, verdict="none", best=None, provisional=False,
+                                reason=f"{decision0.reason}; and {chain.words()}")
         else:
             verdict = "unexplained"
             if not unexplained:  # no band stands out: the misfit is spread out
@@ -466,13 +493,49 @@ class Diagnoser:
             text += "\n\n" + ladder_words(steps, last, current)
         text += noise_words(campaign)
         head = headline(verdict, steps, berror, cerror, unexplained, baseline.reduced_chi2,
-                        current.reduced_chi2)
+                        current.reduced_chi2, chain=chain is not None and chain.explains)
         best0 = steps[0].candidate if steps else None
         self._result = Diagnosis(verdict, baseline, berror, tuple(all_cands), best0,
                                  decision0, loc0, campaign, text, tuple(bcurves),
                                  tuple(ccurves), timings, self.seed, False, tuple(steps),
                                  unexplained, head, current, cerror)
         yield DiagnosisProgress("done", 1.0, f"verdict: {verdict}")
+
+    def _imitated(self, steps: Sequence[Step], campaign: Campaign, current: FittedModel,
+                  regions: Sequence[UnexplainedRegion]
+                  ) -> Generator[DiagnosisProgress, None, tuple[int, str] | None]:
+        """The first sensor-mass step that physics outside the catalogue imitates
+        (:mod:`.imitation`), as (number of steps kept, the reason in words), or ``None``.
+        The steps after it were built on it and go with it."""
+        masses = [k for k, st in enumerate(steps) if st.effect == "sensor_mass"]
+        if not masses:
+            return None
+        first = steps[masses[0]].candidate.hypothesis.label
+        part = lacked_part(regions)
+        if part is not None:
+            return masses[0], (
+                f"{first} withdrawn: the data have a resonance near {part.resonance_hz:.1f} Hz "
+                f"that the model lacks ({'the clamp force' if part.channel == 'force' else part.channel} "
+                f"in {part.dataset} and other channels). A part with its own resonance acts "
+                f"below it as a mass where it sits; a sensor's mass cannot be told from it")
+        if isinstance(current.problem.harmonic_balance, HarmonicBalance):
+            # the bands of a nonlinear model differ in amplitude too, and the form error of
+            # the catalogue's law with it: a real 20 g mass beside five-slider friction
+            # refits to 21 g below the middle and 5 g above (holdout, friction5+mass)
+            return None
+        yield DiagnosisProgress("imitation", 0.96, "checking that each sensor mass is the "
+                                "same below and above the middle of the band")
+        for k in masses:
+            name = steps[k].candidate.hypothesis.own[0]
+            bc = band_consistency(campaign, current, name, self._cancel)
+            if not bc.consistent:
+                return k, (
+                    f"{steps[k].candidate.hypothesis.label} withdrawn: refitted below "
+                    f"{bc.split_hz:.0f} Hz it is {1e3 * bc.low.value:.1f} g, above "
+                    f"{1e3 * bc.high.value:.1f} g. An accelerometer's mass is the same at "
+                    f"every frequency; what acts as a mass in one part of the band only is "
+                    f"something else (the base's motion, a part with its own resonance)")
+        return None
 
     def _search(self, campaign: Campaign, current: FittedModel,
                 ccurves: Sequence[Mapping[str, np.ndarray]], cblocks: Sequence[np.ndarray],
