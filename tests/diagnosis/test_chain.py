@@ -1,0 +1,90 @@
+"""The measurement chains' small errors (sbcore.diagnosis.chain): a right model seen through
+a delayed, drifting chain is explained; beyond the bounds, or a resonance, it is not.
+
+Exact figures: the residual is built as ``data = model x chain x noise`` with a seeded rng,
+so the fitted delay and slope are known and the chi-square after them is the noise's.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sbcore.diagnosis.chain import MAX_DELAY_S, MAX_GAIN_SLOPE, chain_allowance
+from sbcore.diagnosis.decide import CHI2_EXPLAINED, FLAG_SIGMA
+from sbcore.diagnosis.unexplained import ChannelResidual
+
+F = np.linspace(5.0, 80.0, 150)
+SIG_MAG, SIG_PH = 0.01, np.deg2rad(0.5)
+
+
+def _model() -> np.ndarray:
+    w, wn, z = 2 * np.pi * F, 2 * np.pi * 20.0, 0.03
+    return wn**2 / (wn**2 - w**2 + 2j * z * wn * w)
+
+
+def _channel(rng: np.random.Generator, *, delay: float = 0.0, slope: float = 0.0,
+             extra: np.ndarray | None = None, name: str = "acc") -> ChannelResidual:
+    m = _model()
+    chain = (1 + slope * np.log(F / 20.0)) * np.exp(-2j * np.pi * F * delay)
+    noise = np.exp(SIG_MAG * rng.standard_normal(F.size) + 1j * SIG_PH * rng.standard_normal(F.size))
+    data = m * chain * noise * (1.0 if extra is None else extra)
+    return ChannelResidual("rec0", name, F, data, m, SIG_MAG, SIG_PH)
+
+
+def _allow(chs: list[ChannelResidual]):
+    return chain_allowance(chs, 2, CHI2_EXPLAINED, FLAG_SIGMA)
+
+
+def test_a_delay_and_a_gain_drift_within_bounds_are_the_chain() -> None:
+    rng = np.random.default_rng(3)
+    raw = _channel(rng, delay=1e-4, slope=0.01)
+    assert (raw.chi2_terms().sum() / (2 * F.size)) > 5  # far beyond the noise as it is
+    a = _allow([raw, _channel(rng, delay=5e-5, name="force")])
+    assert a.explains and a.reduced_chi2 < 1.2
+    c = a.channels[0]
+    assert c.delay_s == pytest.approx(1e-4, abs=1e-5)
+    assert c.gain_slope == pytest.approx(0.01, abs=2e-3)
+    assert "0.10 ms" in a.words() and "nothing of the damper is missing" in a.words()
+
+
+def test_beyond_the_bounds_it_is_not_the_chain() -> None:
+    rng = np.random.default_rng(4)
+    a = _allow([_channel(rng, delay=5e-4), _channel(rng, name="b")])
+    assert not a.explains
+    assert a.channels[0].delay_s == pytest.approx(MAX_DELAY_S)   # clipped at the bound
+    b = _allow([_channel(rng, slope=0.08)])
+    assert not b.explains and b.channels[0].gain_slope == pytest.approx(MAX_GAIN_SLOPE)
+
+
+def test_a_resonance_is_not_absorbed() -> None:
+    rng = np.random.default_rng(5)
+    w, wr = 2 * np.pi * F, 2 * np.pi * 40.0
+    part = 1 + 0.05 * wr**2 / (wr**2 - w**2 + 2j * 0.03 * wr * w) - 0.05  # a 5 % bump at 40 Hz
+    a = _allow([_channel(rng, extra=part)])
+    assert not a.explains
+
+
+def test_one_channel_beyond_its_noise_is_enough_to_refuse() -> None:
+    rng = np.random.default_rng(6)
+    good = [_channel(rng, name=f"s{i}") for i in range(12)]
+    bad = _channel(rng, delay=4e-4, name="late")
+    a = _allow(good + [bad])
+    assert a.reduced_chi2 < CHI2_EXPLAINED * 1.5 and not a.explains
+    assert _allow(good).explains
+
+
+@pytest.mark.parametrize("name", ["hold2_null_stiff_delay", "hold2_null_long_floor"])
+def test_nulls_through_imperfect_chains_are_none(name: str) -> None:
+    """Two nulls of the second holdout that ended ``unexplained`` (baseline reduced
+    chi-square 1.46 and 1.26; regression campaigns now, tuned on)."""
+    from sbcore.diagnosis import diagnose
+
+    from . import ladder_holdout2
+
+    case = next(c for c in ladder_holdout2.CASES if c.name == name)
+    d = diagnose(case.model, case.recordings(), seed=1)
+    assert d.baseline.reduced_chi2 > CHI2_EXPLAINED
+    assert d.verdict == "none" and not d.unexplained and not d.effects
+    assert "measurement chain" in d.headline
+    assert "nothing of the damper is missing" in d.explanation
