@@ -249,6 +249,8 @@ RELINEARISATION_RTOL = 1e-3
 #: evaluations) of a polish against a linearisation: screening fits, confirmations and
 #: their held-out refits
 SCREEN_POLISH = 10
+#: ... of the model so far started at a later step's leader (``Diagnoser._without_own``)
+WITHOUT_OWN_POLISH = 30
 
 
 def region_gain(loc: Localisation, before: Sequence[np.ndarray], after: Sequence[np.ndarray]
@@ -604,6 +606,20 @@ class Diagnoser:
             cands = yield from self._confirm(campaign, current, loc, cands, hb, timings,
                                              number, cblocks)
         order = [i for i in ranking(cands) if not cands[i].screening]
+        if number > 1 and order and cands[order[0]].delta_bic < DELTA_BIC:
+            # the leader's polish re-fits every earlier parameter too: the model so far,
+            # started at the leader's optimum without its own parameters and polished, is
+            # the reference of this step's gains where it is the better (an arm's geometry
+            # converging further was credited to a 3 g sensor mass after arm, friction and
+            # a real mass: holdout, the triple on the stiff pair)
+            t = time.perf_counter()
+            if screen is None and isinstance(hb, HarmonicBalance):
+                screen = self._linearised(current, campaign)
+            alone = self._without_own(cands[order[0]], current, campaign, screen)
+            timings[f"step {number} without its own"] = time.perf_counter() - t
+            if alone is not None and alone.bic < current.bic:
+                shift = current.bic - alone.bic
+                cands = [replace(c, delta_bic=c.delta_bic + shift) for c in cands]
         if order and cands[order[0]].delta_bic < DELTA_BIC and \
                 cands[order[0]].generalisation is None:
             c = cands[order[0]]
@@ -639,6 +655,31 @@ class Diagnoser:
             cands[best_i] = self._converged(cands[best_i], campaign, current, loc, cblocks)
             timings[f"step {number} converge"] = time.perf_counter() - t
         return cands, loc, decision
+
+    def _without_own(self, c: CandidateResult, current: FittedModel, campaign: Campaign,
+                     screen: EquivalentLinear | None) -> FittedModel | None:
+        """The model so far started at candidate ``c``'s optimum (``c``'s values of the
+        parameters it shares with the model so far) and polished: what ``c``'s fit gains
+        without its own parameters.  A harmonic-balance model so far is polished against
+        its linearisation ``screen`` (its nonlinear parameters held at ``c``'s values) and
+        judged by harmonic balance, as a confirmation's first round.  ``None`` where the
+        model so far has a parameter ``c`` lacks."""
+        layout = current.problem.layout
+        values = c.fit.fitted_values
+        if any(co.recording is not None or co.name not in values for co in layout.coordinates):
+            return None
+        z = layout.to_search(np.array([values[co.name] for co in layout.coordinates]))
+        start = replace(current, result=replace(current.result, z=z))
+        hb = current.problem.harmonic_balance
+        if not isinstance(hb, HarmonicBalance):
+            return refit(start, campaign, cancel=self._cancel)
+        if c.fit.problem.harmonic_balance == hb:
+            # frozen at the leader's own solution (its held-out check's, remembered)
+            screen = self._linearised(c.fit, campaign)
+        assert screen is not None
+        g = refit(start.nonlinear_fixed().as_model(screen), campaign,
+                  polish_evaluations=WITHOUT_OWN_POLISH, cancel=self._cancel).as_model(hb)
+        return g.with_chi2(chi2(g.blocks(campaign)), campaign.n_residuals)
 
     @staticmethod
     def _explains(current: FittedModel, campaign: Campaign, cblocks: Sequence[np.ndarray]
