@@ -458,6 +458,27 @@ def folds(campaign: Campaign) -> tuple[str, list[list[np.ndarray]]]:
 SCREEN_REFIT = 5
 
 
+def within_training_band(campaign: Campaign, fold: Sequence[np.ndarray]) -> list[np.ndarray]:
+    """The held-out steps of ``fold`` (per channel entry) that the steps it leaves for
+    training cover: channels that some training recording has, inside the frequency
+    range of the training steps.  A held-out recording is predicted where the others can
+    speak for it.  Beyond them a model refitted on the rest extrapolates from parameters
+    the training data leave free: a clamp force recorded only by the shaker is predicted
+    from cam recordings that never saw the other arm it carries, and the shaker's modes
+    above 17 Hz from cam levels up to 17 Hz, where a sensor's mass and the cable's
+    stiffness trade off (real 12-30 g masses refitted so predicted their held-out shaker
+    recording 60-800 times worse than the baseline and were refused; third holdout)."""
+    train = [(c.channel, c.frequency_hz[~m]) for c, m in zip(campaign.channels, fold, strict=True)]
+    train = [(name, f) for name, f in train if f.size]
+    if not train:
+        return list(fold)
+    seen = {name for name, _ in train}
+    lo = min(float(f.min()) for _, f in train)
+    hi = max(float(f.max()) for _, f in train)
+    return [m & (c.frequency_hz >= lo) & (c.frequency_hz <= hi) if c.channel in seen
+            else np.zeros_like(m) for c, m in zip(campaign.channels, fold, strict=True)]
+
+
 def held_at_fitted(model: FittedModel, names: Collection[str]) -> FittedModel:
     """``model`` with its shared coordinates named ``names`` no longer searched: held at
     their fitted values (linear ones set in the model, nonlinear ones fixed), so that a
@@ -507,7 +528,7 @@ def generalisation(campaign: Campaign, baseline: FittedModel, candidate: FittedM
     better = 0
     for fold in fs:
         train = campaign.rows_subset([~m for m in fold])
-        test = campaign.rows_subset(fold)
+        test = campaign.rows_subset(within_training_band(campaign, fold))
         if screens is None:
             rb = refit(baseline, train, cancel=cancel)
             rc = refit(candidate, train, cancel=cancel)
