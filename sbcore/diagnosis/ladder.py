@@ -120,14 +120,21 @@ def kept_steps(steps: Sequence[Step], reference_chi2: float) -> int:
     return 0
 
 
-def _after(steps: Sequence[Step], baseline: FittedModel,
-           bcurves: Sequence[Mapping[str, np.ndarray]], berror: float
-           ) -> tuple[FittedModel, list[dict[str, np.ndarray]], float]:
-    """The model after ``steps`` (the baseline if none): its fit, curves and fit error."""
-    if not steps:
-        return baseline, [dict(c) for c in bcurves], berror
-    st = steps[-1]
-    return st.candidate.fit, [dict(c) for c in st.curves], st.error_after
+def _truncated(steps: Sequence[Step], keep: int, why: str, first: Decision,
+               baseline: FittedModel, bcurves: Sequence[Mapping[str, np.ndarray]],
+               berror: float
+               ) -> tuple[list[Step], Decision, Decision,
+                          tuple[FittedModel, list[dict[str, np.ndarray]], float]]:
+    """The ladder cut to its first ``keep`` steps for the reason ``why``: the steps, the
+    stopping decision, the first step's decision (``none`` when no step is left) and the
+    model after them (the baseline if none: its fit, curves and fit error)."""
+    kept = list(steps[:keep])
+    last = Decision("none", None, None, None, why)
+    if not kept:
+        first = replace(first, verdict="none", best=None, provisional=False, reason=why)
+        return kept, last, first, (baseline, [dict(c) for c in bcurves], berror)
+    st = kept[-1]
+    return kept, last, first, (st.candidate.fit, [dict(c) for c in st.curves], st.error_after)
 
 
 def model_so_far(current: FittedModel) -> Damper:
@@ -455,22 +462,16 @@ class Diagnoser:
                    f"{'together ' if len(dropped) > 1 else ''}explain only "
                    f"{100 * excess_share(baseline.reduced_chi2, dropped[-1].candidate.fit.reduced_chi2):.0f} % of the "
                    f"misfit beyond the noise (needed {100 * EXCESS_GAIN:.0f} %)")
-            steps, last = steps[:keep], Decision("none", None, None, None, why)
-            current, ccurves, cerror = _after(steps, baseline, bcurves, berror)
-            if not steps:
-                decision0 = replace(decision0, verdict="none", best=None, provisional=False,
-                                    reason=why)
+            steps, last, decision0, (current, ccurves, cerror) = _truncated(
+                steps, keep, why, decision0, baseline, bcurves, berror)
         unexplained = unexplained_regions(residual_channels(campaign, ccurves))
         t = time.perf_counter()
         imitated = yield from self._imitated(steps, campaign, current, unexplained)
         timings["imitation"] = time.perf_counter() - t
         if imitated is not None:  # a sensor mass that something outside the catalogue imitates
             keep, why = imitated
-            steps, last = steps[:keep], Decision("none", None, None, None, why)
-            current, ccurves, cerror = _after(steps, baseline, bcurves, berror)
-            if not steps:
-                decision0 = replace(decision0, verdict="none", best=None, provisional=False,
-                                    reason=why)
+            steps, last, decision0, (current, ccurves, cerror) = _truncated(
+                steps, keep, why, decision0, baseline, bcurves, berror)
             unexplained = unexplained_regions(residual_channels(campaign, ccurves))
         chain = None
         if steps:
