@@ -14,10 +14,14 @@ misfit).  Two checks of the final model tell them apart from a real sensor mass:
 * **the same mass at every frequency** (:func:`band_consistency`): an accelerometer is
   far stiffer than the damper, so its mass is the same below and above the middle of the
   tested band.  The final model is refitted on each half; masses that differ by more than
-  :data:`BAND_REL` and :data:`BAND_SIGMA` standard errors are not a sensor's.
+  :data:`BAND_REL` and :data:`BAND_SIGMA` standard errors are not a sensor's.  A clamp's
+  rotational stiffness likewise (:data:`CONSTANT_PROPERTY`): a part with its own
+  resonance on a weight was taken for a clamp spring of 4300 N m/rad, which refitted above
+  20 Hz went to its bound, rigid.
 
-Both are applied to the ladder's sensor-mass steps only (:mod:`.ladder`): a real mass
-leaves no resonance of its own and fits both halves alike.  The second only to a linear
+The first is applied to the ladder's sensor-mass steps, the second to its sensor-mass and
+clamp-spring steps (:mod:`.ladder`): a real mass or spring leaves no resonance of its own
+and fits both halves alike (real clamp springs of the suites 0-6 % apart).  The second only to a linear
 final model: the halves of a harmonic-balance model differ in amplitude too, and the form
 error of the catalogue's nonlinear law differs with it.
 """
@@ -34,7 +38,7 @@ from .campaign import Campaign
 from .fits import FittedModel, refit
 from .unexplained import UnexplainedRegion
 
-__all__ = ["BAND_REL", "BAND_SIGMA", "BandConsistency", "BandEstimate", "band_consistency",
+__all__ = ["BAND_REL", "BAND_SIGMA", "CONSTANT_PROPERTY", "BandConsistency", "BandEstimate", "band_consistency",
            "lacked_part", "split_frequency"]
 
 #: masses of the two halves differing by more than this fraction of the larger ...
@@ -43,6 +47,12 @@ BAND_REL = 0.5
 BAND_SIGMA = 4.0
 #: least-squares iterations of a half-band refit
 BAND_REFIT = 40
+#: effects whose own parameter is a property the same at every frequency: id -> (its
+#: words, the unit reported, the factor to it)
+CONSTANT_PROPERTY: dict[str, tuple[str, str, float]] = {
+    "sensor_mass": ("An accelerometer's mass", "g", 1e3),
+    "clamp_compliance": ("A clamp's rotational stiffness", "N m/rad", 1.0),
+}
 #: patterns of a region seen in more than one channel (:mod:`.unexplained`)
 STRUCTURAL_PATTERNS = ("every_channel", "some_channels")
 

@@ -61,7 +61,7 @@ from .evidence import (
 )
 from .explain import explain, headline, ladder_words, noise_words
 from .fits import Cancelled, FittedModel, chi2, fit, refit
-from .imitation import band_consistency, lacked_part
+from .imitation import CONSTANT_PROPERTY, band_consistency, lacked_part
 from .result import Diagnosis, Step
 from .unexplained import (
     UnexplainedRegion,
@@ -507,37 +507,38 @@ class Diagnoser:
     def _imitated(self, steps: Sequence[Step], campaign: Campaign, current: FittedModel,
                   regions: Sequence[UnexplainedRegion]
                   ) -> Generator[DiagnosisProgress, None, tuple[int, str] | None]:
-        """The first sensor-mass step that physics outside the catalogue imitates
-        (:mod:`.imitation`), as (number of steps kept, the reason in words), or ``None``.
-        The steps after it were built on it and go with it."""
+        """The first sensor-mass or clamp-spring step that physics outside the catalogue
+        imitates (:mod:`.imitation`), as (number of steps kept, the reason in words), or
+        ``None``.  The steps after it were built on it and go with it."""
         masses = [k for k, st in enumerate(steps) if st.effect == "sensor_mass"]
-        if not masses:
-            return None
-        first = steps[masses[0]].candidate.hypothesis.label
-        part = lacked_part(regions)
+        part = lacked_part(regions) if masses else None
         if part is not None:
+            first = steps[masses[0]].candidate.hypothesis.label
             return masses[0], (
                 f"{first} withdrawn: the data have a resonance near {part.resonance_hz:.1f} Hz "
                 f"that the model lacks ({'the clamp force' if part.channel == 'force' else part.channel} "
                 f"in {part.dataset} and other channels). A part with its own resonance acts "
                 f"below it as a mass where it sits; a sensor's mass cannot be told from it")
-        if isinstance(current.problem.harmonic_balance, HarmonicBalance):
+        constant = [k for k, st in enumerate(steps) if st.effect in CONSTANT_PROPERTY]
+        if not constant or isinstance(current.problem.harmonic_balance, HarmonicBalance):
             # the bands of a nonlinear model differ in amplitude too, and the form error of
             # the catalogue's law with it: a real 20 g mass beside five-slider friction
             # refits to 21 g below the middle and 5 g above (holdout, friction5+mass)
             return None
-        yield DiagnosisProgress("imitation", 0.96, "checking that each sensor mass is the "
-                                "same below and above the middle of the band")
-        for k in masses:
-            name = steps[k].candidate.hypothesis.own[0]
-            bc = band_consistency(campaign, current, name, self._cancel)
+        yield DiagnosisProgress("imitation", 0.96, "checking that each sensor mass and clamp "
+                                "spring is the same below and above the middle of the band")
+        for k in constant:
+            st = steps[k]
+            bc = band_consistency(campaign, current, st.candidate.hypothesis.own[0],
+                                  self._cancel)
             if not bc.consistent:
+                what, unit, scale = CONSTANT_PROPERTY[st.effect]
                 return k, (
-                    f"{steps[k].candidate.hypothesis.label} withdrawn: refitted below "
-                    f"{bc.split_hz:.0f} Hz it is {1e3 * bc.low.value:.1f} g, above "
-                    f"{1e3 * bc.high.value:.1f} g. An accelerometer's mass is the same at "
-                    f"every frequency; what acts as a mass in one part of the band only is "
-                    f"something else (the base's motion, a part with its own resonance)")
+                    f"{st.candidate.hypothesis.label} withdrawn: refitted below "
+                    f"{bc.split_hz:.0f} Hz it is {scale * bc.low.value:.4g} {unit}, above "
+                    f"{scale * bc.high.value:.4g} {unit}. {what} is the same at every "
+                    f"frequency; what acts so in one part of the band only is something else "
+                    f"(the base's motion, a part with its own resonance)")
         return None
 
     def _search(self, campaign: Campaign, current: FittedModel,

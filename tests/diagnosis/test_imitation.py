@@ -1,14 +1,17 @@
-"""Physics outside the catalogue that imitates a sensor's mass (sbcore.diagnosis.imitation).
+"""Physics outside the catalogue that imitates a sensor's mass or a clamp spring
+(sbcore.diagnosis.imitation).
 
 The two campaigns of the second held-out suite (tests/diagnosis/ladder_holdout2.py) that
 the diagnosis once took for a sensor mass — a resonant part on the long arm's weight, base
-rocking of the exciter under the soft pair — are now regression campaigns: those rules
-were made to answer them, so they tune, they do not prove (the third holdout does).  A real
+rocking of the exciter under the soft pair — and the third holdout's part taken for a
+clamp spring are now regression campaigns: the rules were made to answer them, so they
+tune, they do not prove.  A real
 mass must stay, and fit both halves of the band alike.
 """
 
 from __future__ import annotations
 
+import re
 import threading
 
 import numpy as np
@@ -26,7 +29,7 @@ from sbcore.diagnosis.imitation import (
 from sbcore.diagnosis.unexplained import UnexplainedRegion
 from sbcore.parameters import with_parameters
 
-from . import ladder_holdout2
+from . import ladder_holdout2, ladder_holdout3
 from . import ladder_suite as L
 from .qa_suite import _detuned, short_right
 
@@ -64,17 +67,21 @@ def test_band_consistency_needs_a_large_difference_beyond_its_errors() -> None:
     assert d.relative_difference > BAND_REL and not d.consistent
 
 
-_HOLD2 = {c.name: c for c in ladder_holdout2.CASES}
+_CASES = {c.name: c for c in ladder_holdout2.CASES + ladder_holdout3.CASES}
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["hold2_outside_resonant_part_long_weight",
-                                  "hold2_outside_base_rocking_soft"])
-def test_an_imitated_sensor_mass_is_withdrawn(name: str) -> None:
-    case = _HOLD2[name]
+@pytest.mark.parametrize(("name", "label"), [
+    ("hold2_outside_resonant_part_long_weight", "mass of sensor"),
+    ("hold2_outside_base_rocking_soft", "mass of sensor"),
+    # a part at 18 Hz on the stiff pair's heavy weight, once a 4300 N m/rad clamp spring
+    ("hold3_outside_part_stiff_weight_18hz", "rotational clamp spring"),
+])
+def test_an_imitated_sensor_mass_or_clamp_spring_is_withdrawn(name: str, label: str) -> None:
+    case = _CASES[name]
     d = diagnose(case.model, case.recordings(), seed=1)
     assert d.verdict == "unexplained" and not d.effects, d.explanation[-400:]
-    assert "mass of sensor" in d.explanation and "withdrawn" in d.explanation
+    assert re.search(f"{label}( [a-z0-9_]+)? withdrawn", d.explanation)
     assert d.unexplained
     if case.expect.band_hz is not None:
         assert any(u.overlaps(*case.expect.band_hz) for u in d.unexplained)
