@@ -10,6 +10,7 @@ import numpy as np
 from .decide import CandidateResult, Decision
 from .evidence import Localisation, Mismatch
 from .fits import FittedModel
+from .unexplained import channel_words
 
 __all__ = ["explain", "describe_parameters", "noise_words"]
 
@@ -67,7 +68,7 @@ def noise_words(campaign: Any) -> str:
              for c, n in zip(campaign.channels, campaign.noise, strict=True) if n.floor > 0]
     if not found:
         return ""
-    what = "; ".join(f"{'the clamp force' if ch == 'force' else ch} in {lab} "
+    what = "; ".join(f"{channel_words(ch)} in {lab} "
                      f"{100 * rel:.2f} %" for lab, ch, rel in found)
     return (f"\n\nNoise: besides the relative noise, an additive noise floor was found "
             f"(white, independent of the reading; its size per component relative to the "
@@ -153,7 +154,7 @@ def headline(verdict: str, steps: Sequence[Any], baseline_error: float, final_er
                      f"alone or together, removes the difference.")
     if unexplained:
         u = unexplained[0]
-        what = "the clamp force" if u.channel == "force" else u.channel
+        what = channel_words(u.channel)
         where = f"{what} in {u.dataset}, {u.f_low_hz:.1f}-{u.f_high_hz:.1f} Hz"
         if u.pattern == "one_channel":
             why = "one channel alone: suspect its transducer, cable or mounting"

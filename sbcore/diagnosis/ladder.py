@@ -66,6 +66,7 @@ from .result import Diagnosis, Step
 from .unexplained import (
     UnexplainedRegion,
     baseline_explains,
+    channel_words,
     diffuse_regions,
     residual_channels,
     unexplained_regions,
@@ -464,7 +465,8 @@ class Diagnoser:
                    f"misfit beyond the noise (needed {100 * EXCESS_GAIN:.0f} %)")
             steps, last, decision0, (current, ccurves, cerror) = _truncated(
                 steps, keep, why, decision0, baseline, bcurves, berror)
-        unexplained = unexplained_regions(residual_channels(campaign, ccurves))
+        channels = residual_channels(campaign, ccurves)
+        unexplained = unexplained_regions(channels)
         t = time.perf_counter()
         imitated = yield from self._imitated(steps, campaign, current, unexplained)
         timings["imitation"] = time.perf_counter() - t
@@ -472,14 +474,15 @@ class Diagnoser:
             keep, why = imitated
             steps, last, decision0, (current, ccurves, cerror) = _truncated(
                 steps, keep, why, decision0, baseline, bcurves, berror)
-            unexplained = unexplained_regions(residual_channels(campaign, ccurves))
+            channels = residual_channels(campaign, ccurves)
+            unexplained = unexplained_regions(channels)
         chain = None
         if steps:
             verdict = steps[0].effect
         elif baseline_explains(baseline.reduced_chi2) or not decision0.judged:
             verdict, unexplained = "none", ()
-        elif (chain := chain_allowance(residual_channels(campaign, ccurves), baseline.p,
-                                       CHI2_EXPLAINED, FLAG_SIGMA)).explains:
+        elif (chain := chain_allowance(channels, baseline.p, CHI2_EXPLAINED,
+                                       FLAG_SIGMA)).explains:
             # a null whose baseline misses the data only by its measurement chains' errors
             verdict, unexplained = "none", ()
             decision0 = replace(decision0, verdict="none", best=None, provisional=False,
@@ -487,7 +490,7 @@ class Diagnoser:
         else:
             verdict = "unexplained"
             if not unexplained:  # no band stands out: the misfit is spread out
-                unexplained = diffuse_regions(residual_channels(campaign, ccurves),
+                unexplained = diffuse_regions(channels,
                                               CHI2_EXPLAINED)
         timings["total"] = time.perf_counter() - t_start
         text = explain(baseline, berror, list(steps[0].candidates) if steps else all_cands,
@@ -516,8 +519,7 @@ class Diagnoser:
             first = steps[masses[0]].candidate.hypothesis.label
             return masses[0], (
                 f"{first} withdrawn: the data have a resonance near {part.resonance_hz:.1f} Hz "
-                f"that the model lacks ({'the clamp force' if part.channel == 'force' else part.channel} "
-                f"in {part.dataset} and other channels). A part with its own resonance acts "
+                f"that the model lacks ({channel_words(part.channel)} in {part.dataset} and other channels). A part with its own resonance acts "
                 f"below it as a mass where it sits; a sensor's mass cannot be told from it")
         constant = [k for k, st in enumerate(steps) if st.effect in CONSTANT_PROPERTY]
         if not constant or isinstance(current.problem.harmonic_balance, HarmonicBalance):
@@ -663,9 +665,11 @@ class Diagnoser:
         """The model so far started at candidate ``c``'s optimum (``c``'s values of the
         parameters it shares with the model so far) and polished: what ``c``'s fit gains
         without its own parameters.  A harmonic-balance model so far is polished against
-        its linearisation ``screen`` (its nonlinear parameters held at ``c``'s values) and
-        judged by harmonic balance, as a confirmation's first round.  ``None`` where the
-        model so far has a parameter ``c`` lacks."""
+        a linearisation — ``c``'s own where ``c`` has the same harmonic balance (frozen at
+        its optimum, and the one its held-out check uses), else the model so far's,
+        ``screen`` — its nonlinear parameters held at ``c``'s values, and judged by
+        harmonic balance, as a confirmation's first round.  ``None`` where the model so
+        far has a parameter ``c`` lacks."""
         layout = current.problem.layout
         values = c.fit.fitted_values
         if any(co.recording is not None or co.name not in values for co in layout.coordinates):

@@ -37,6 +37,7 @@ __all__ = [
     "ChannelResidual",
     "Pattern",
     "UnexplainedRegion",
+    "channel_words",
     "diffuse_regions",
     "unexplained_regions",
 ]
@@ -57,6 +58,11 @@ RESONANCE_PHASE_DEG = 8.0
 
 Pattern = Literal["one_channel", "every_channel", "some_channels", "single_channel_recording",
                   "echo"]
+
+
+def channel_words(channel: str) -> str:
+    """A channel as a test engineer names it: the sensor's name, or "the clamp force"."""
+    return "the clamp force" if channel == "force" else channel
 
 
 @dataclass(frozen=True)
@@ -274,7 +280,7 @@ def _delay_ms(ch: ChannelResidual, mask: np.ndarray) -> float | None:
 def _words(ch: ChannelResidual, run: _Run, pattern: str, resonance: float | None,
            shifted: tuple[float, float, float] | None, delay: float | None,
            magnitude: float, phase: float) -> str:
-    what = "the clamp force" if ch.channel == "force" else ch.channel
+    what = channel_words(ch.channel)
     parts = []
     if abs(magnitude) >= 0.01:
         side = "above" if magnitude > 0 else "below"
@@ -414,7 +420,7 @@ def diffuse_regions(channels: Sequence[ChannelResidual], chi2_per_point: float
         mag = float(np.expm1(z.real[int(np.argmax(np.abs(z.real)))]))
         ph = float(np.rad2deg(z.imag[int(np.argmax(np.abs(z.imag)))]))
         excess = float(terms.sum() - n)
-        what = "the clamp force" if ch.channel == "force" else ch.channel
+        what = channel_words(ch.channel)
         text = (f"{what} in {ch.dataset}, {f.min():.1f}-{f.max():.1f} Hz: a misfit spread over "
                 f"the whole band ({terms.sum() / n:.1f} times the noise variance; up to "
                 f"{100 * abs(mag):.0f} % in magnitude, {abs(ph):.0f} degrees in phase) that "
