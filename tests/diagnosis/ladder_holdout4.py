@@ -48,6 +48,7 @@ from sbcore.recordings import SteppedSine, load_steppedsine, save_steppedsine
 
 from . import ladder_suite as L
 from .exact_beam import exact_response
+from .qa_suite import _only
 
 __all__ = ["CASES", "LabErrors", "score", "simulate"]
 
@@ -251,12 +252,6 @@ def light() -> Damper:
                    _arm("q", "left", 0.11, 3.5, 0.42, 0.8, 0.018, 2.2e-3, law)),
                   (Sensor("p_wt", "p", 0.095), Sensor("q_cab", "q", 0.05),
                    Sensor("q_wt", "q", 0.13)))
-
-
-def _only(d: Damper, arm: str) -> Damper:
-    return replace(d, name=f"{d.name} ({arm} only)",
-                   arms=tuple(a for a in d.arms if a.name == arm),
-                   sensors=tuple(s for s in d.sensors if s.arm == arm))
 
 
 def _law(d: Damper, law: Any) -> Damper:

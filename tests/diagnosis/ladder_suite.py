@@ -55,6 +55,8 @@ from sbcore.modelfile import load_damper
 from sbcore.parameters import with_parameters
 from sbcore.recordings import SteppedSine, load_steppedsine, save_steppedsine
 
+from .suite import detuned, half
+
 __all__ = [
     "AirDamping", "BaseRocking", "ChannelArtefact", "ErrorModel", "Expectation", "LadderCase",
     "LadderTruth", "Rig", "ResonantPart", "CASES", "CaseScore", "score", "simulate_rig",
@@ -562,21 +564,6 @@ def _demo_truth_module():
 
 def full_damper() -> Damper:
     return load_damper(SAMPLES / "sample_damper.json")
-
-
-def half(d: Damper) -> Damper:
-    arm = d.arms[0]
-    return replace(d, name=f"{d.name} (half)", arms=(arm,),
-                   sensors=tuple(s for s in d.sensors if s.arm == arm.name))
-
-
-def detuned(d: Damper, factor: float = 1.1) -> Damper:
-    """The model's cable values off the truth (the baseline fit has to find them)."""
-    values = {}
-    for a in d.arms:
-        values[f"{a.name}.bending_stiffness_Nm2"] = a.cable.bending_stiffness_Nm2 * factor
-        values[f"{a.name}.{a.cable.damping.coefficient_name}"] = a.cable.damping.coefficient / factor
-    return with_parameters(d, values)
 
 
 def _constant_law(d: Damper, eta: float) -> Damper:

@@ -30,10 +30,13 @@ from sbcore.model import (
     InverseFrequencyDamping,
     Sensor,
     Weight,
+    half_model,
 )
 from sbcore.parameters import with_parameters
 from sbcore.recordings import SteppedSine
 from sbcore.testing import CamTest, Noise, ShakerTest, Truth, simulate_campaign
+
+from .suite import detuned as _detuned
 
 __all__ = ["QA_CASES", "QACase", "TEST_SELECTION"]
 
@@ -125,17 +128,7 @@ def soft_pair() -> Damper:
 
 def _only(damper: Damper, arm: str) -> Damper:
     """One arm of ``damper`` with its sensors (the other arm is the missing one)."""
-    return replace(damper, name=f"{damper.name} ({arm} only)",
-                   arms=tuple(a for a in damper.arms if a.name == arm),
-                   sensors=tuple(s for s in damper.sensors if s.arm == arm))
-
-
-def _detuned(d: Damper, factor: float = 1.1) -> Damper:
-    values = {}
-    for a in d.arms:
-        values[f"{a.name}.bending_stiffness_Nm2"] = a.cable.bending_stiffness_Nm2 * factor
-        values[f"{a.name}.{a.cable.damping.coefficient_name}"] = a.cable.damping.coefficient / factor
-    return with_parameters(d, values)
+    return replace(half_model(damper, arm), name=f"{damper.name} ({arm} only)")
 
 
 def _cams(levels: Sequence[float], direction: str = "up") -> tuple[CamTest, ...]:

@@ -24,6 +24,7 @@ from sbcore.model import (
     InverseFrequencyDamping,
     Sensor,
     Weight,
+    half_model,
 )
 from sbcore.modelfile import load_damper
 from sbcore.parameters import with_parameters
@@ -43,9 +44,7 @@ def sample_damper() -> Damper:
 
 def half(damper: Damper) -> Damper:
     """The first arm of ``damper`` with its sensors only (the paper's half model)."""
-    arm = damper.arms[0]
-    return replace(damper, name=f"{damper.name} (half)", arms=(arm,),
-                   sensors=tuple(s for s in damper.sensors if s.arm == arm.name))
+    return replace(half_model(damper, damper.arms[0].name), name=f"{damper.name} (half)")
 
 
 def compact_damper() -> Damper:
@@ -97,13 +96,17 @@ class Case:
         return simulate_campaign(self.truth, self.tests, rng=self.seed, noise=self.noise)
 
 
-def _detuned(d: Damper, factor: float = 1.12) -> Damper:
+def detuned(d: Damper, factor: float = 1.1) -> Damper:
     """The model's cable values off the truth (the baseline fit has to find them)."""
     values = {}
     for a in d.arms:
         values[f"{a.name}.bending_stiffness_Nm2"] = a.cable.bending_stiffness_Nm2 * factor
         values[f"{a.name}.{a.cable.damping.coefficient_name}"] = a.cable.damping.coefficient / factor
     return with_parameters(d, values)
+
+
+def _detuned(d: Damper, factor: float = 1.12) -> Damper:
+    return detuned(d, factor)
 
 
 def _sensors_on_small(damper: Damper) -> Damper:
