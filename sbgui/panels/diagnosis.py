@@ -248,6 +248,7 @@ class DiagnosisPanel(QWidget):
     def refresh(self) -> None:
         view = self._project.diagnosis
         self.apply_button.setEnabled(view is not None and view.best_model is not None)
+        self._label_apply(view)
         if view is None:
             self.verdict.setText("No diagnosis yet")
             self.headline.setText("")
@@ -262,6 +263,17 @@ class DiagnosisPanel(QWidget):
         else:
             self._show(view)
         self._draw_curves(view)
+
+    def _label_apply(self, view: DiagnosisView | None) -> None:
+        # with no effect adopted, Apply adds no physics: it takes the refitted values
+        if view is not None and not view.steps:
+            self.apply_button.setText("Apply refitted values")
+            self.apply_button.setToolTip("No physics was found to add: merge the baseline "
+                                         "model's refitted values into the model; undoable")
+        else:
+            self.apply_button.setText("Apply to model")
+            self.apply_button.setToolTip("Merge the ticked steps' physics into the model as "
+                                         "it is now (a conflict asks); undoable")
 
     def _show(self, view: DiagnosisView) -> None:
         if view.verdict == "none":

@@ -25,7 +25,9 @@ def test_run_diagnosis_and_apply(make_window, half_model, campaign, qtbot) -> No
     assert panel.candidates.rowCount() == len(view.candidates) > 0
     assert panel.explanation.toPlainText().startswith(view.explanation[:40])
     assert panel.progress.value() == 100
+    # nothing to add: Apply says that it takes the refitted values only
     assert panel.apply_button.isEnabled()
+    assert panel.apply_button.text() == "Apply refitted values"
     panel.apply_button.click()
     assert project.damper == view.best_model
     project.undo()

@@ -132,7 +132,7 @@ def test_apply_diagnosis_with_a_nonlinear_best_model(make_window, small_model, s
     project.set_diagnosis(replace(view, best_model=best))
     panel = window.diagnosis_panel
     window.tabs.setCurrentWidget(panel)
-    assert panel.apply_button.isEnabled()
+    assert panel.apply_button.isEnabled() and panel.apply_button.text() == "Apply to model"
     panel.apply_button.click()
     assert project.damper.nonlinear == (FRICTION,)
     qtbot.wait(20)
