@@ -14,6 +14,17 @@ The ladder asks it only where no effect was adopted and the baseline does not ex
 the data (:mod:`.ladder`): ``none`` then, with the chain's figures in words, instead of
 ``unexplained``.  A one-channel artefact beyond these bounds (a 0.5 ms delay, a mounting
 resonance, a high-pass filter's phase lead) stays unexplained.
+
+**Noise larger than estimated.**  The noise is estimated robustly from the recordings
+(:mod:`sbcore.quality`): heavy-tailed reading errors or a few outliers make the true
+noise larger than that estimate, and a right model then misses "beyond the noise" — by
+white noise.  A model's misfit is smooth in frequency (it spans a resonance's width,
+several steps), noise is not; :func:`smooth_excess` separates the two with a running
+mean.  Where what is left after the chain's errors is white (:data:`WHITE_SMOOTH`,
+:data:`WHITE_SMOOTH_CHANNEL`) the null is one too.  On the suites, the nulls that needed
+this left 0.015-0.031 per point smooth (0.13 at most in a channel); every part the model
+lacks, base rocking, air damping and one-channel artefact left 0.66 or more (1.5 or more
+in its worst channel).
 """
 
 from __future__ import annotations
@@ -26,13 +37,21 @@ import numpy as np
 from ..fitting.problem import MAX_GAIN_PHASE_DEG, MAX_GAIN_REL
 from .unexplained import ChannelResidual
 
-__all__ = ["MAX_DELAY_S", "MAX_GAIN_SLOPE", "ChainAllowance", "ChannelChain",
-           "chain_allowance"]
+__all__ = ["MAX_DELAY_S", "MAX_GAIN_SLOPE", "SMOOTH_WINDOW", "WHITE_SMOOTH",
+           "WHITE_SMOOTH_CHANNEL", "ChainAllowance", "ChannelChain", "chain_allowance",
+           "smooth_excess"]
 
 #: a channel's delay at most [s] (an anti-aliasing filter's group delay, channel skew)
 MAX_DELAY_S = 2e-4
 #: a channel's gain drift at most, relative per e-fold of frequency
 MAX_GAIN_SLOPE = 0.02
+#: steps of the running mean that separates a smooth misfit from noise (smooth_excess)
+SMOOTH_WINDOW = 5
+#: what is left is noise when its smooth part is at most this per point (the misfit's rms
+#: below 0.45 of the noise's) over the campaign ...
+WHITE_SMOOTH = 0.2
+#: ... and at most this in every channel of every recording (0.7 of the noise's)
+WHITE_SMOOTH_CHANNEL = 0.5
 #: parameters of a channel's chain (gain, phase, delay, slope)
 CHAIN_PARAMETERS = 4
 
@@ -50,6 +69,9 @@ class ChannelChain:
         Relative gain change per e-fold of frequency.
     chi2, points : float, int
         Chi-square of the residual after the chain errors, and its real residuals.
+    smooth_chi2 : float
+        The part of ``chi2`` that is smooth in frequency (:func:`smooth_excess`): a
+        misfit of the model, not noise.
     """
 
     dataset: str
@@ -58,6 +80,7 @@ class ChannelChain:
     gain_slope: float
     chi2: float
     points: int
+    smooth_chi2: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -71,23 +94,39 @@ class ChainAllowance:
         Over the campaign, counting ``model_parameters`` and :data:`CHAIN_PARAMETERS` per
         channel of each recording as fitted.
     explains : bool
-        Reduced chi-square at most ``chi2_explained`` and no channel beyond its noise.
+        Reduced chi-square at most ``chi2_explained`` and no channel beyond its noise, or
+        what is left is noise (``white``).
+    smooth_per_point : float
+        The smooth part of the chi-square (:attr:`ChannelChain.smooth_chi2`) per real
+        residual over the campaign: the model's misfit in units of the noise variance.
+    white : bool
+        The residual left is noise, larger than estimated: its smooth part is at most
+        :data:`WHITE_SMOOTH` per point over the campaign and :data:`WHITE_SMOOTH_CHANNEL`
+        in every channel.
     """
 
     channels: tuple[ChannelChain, ...]
     reduced_chi2: float
     explains: bool
+    smooth_per_point: float = 0.0
+    white: bool = False
 
     def words(self) -> str:
         """The largest delay and gain slope it took, in words."""
         d = max(self.channels, key=lambda c: abs(c.delay_s))
         s = max(self.channels, key=lambda c: abs(c.gain_slope))
-        return (f"the recordings differ from the model only as small errors of the "
-                f"measurement chains would make them (a delay of up to {1e3 * abs(d.delay_s):.2f} "
-                f"ms, on {d.channel} in {d.dataset}; a gain drift of up to "
-                f"{100 * abs(s.gain_slope):.1f} % per e-fold of frequency, on {s.channel} in "
-                f"{s.dataset}; reduced chi-square {self.reduced_chi2:.2f} with them): "
-                f"nothing of the damper is missing")
+        text = (f"the recordings differ from the model only as small errors of the "
+                f"measurement chains would make them (a delay of up to "
+                f"{1e3 * abs(d.delay_s):.2f} ms, on {d.channel} in {d.dataset}; a gain drift "
+                f"of up to {100 * abs(s.gain_slope):.1f} % per e-fold of frequency, on "
+                f"{s.channel} in {s.dataset}; reduced chi-square {self.reduced_chi2:.2f} with "
+                f"them)")
+        if self.reduced_chi2 > 1.0 and self.white:
+            text += (f" and as noise somewhat larger than estimated from the recordings "
+                     f"(heavier-tailed, or a few outliers): the part of what is left that is "
+                     f"smooth in frequency, as a missing effect would make it, is "
+                     f"{100 * self.smooth_per_point:.0f} % of the noise variance")
+        return text + ": nothing of the damper is missing"
 
 
 def _bounded_line(y: np.ndarray, w: np.ndarray, x: np.ndarray, offset_bound: float,
@@ -117,8 +156,32 @@ def _channel(ch: ChannelResidual) -> ChannelChain:
     c, lead = _bounded_line(z.imag, wp, omega, np.deg2rad(MAX_GAIN_PHASE_DEG), MAX_DELAY_S)
     rm = (z.real - a - slope * lf) * wm
     rp = (z.imag - c - lead * omega) * wp
+    order = np.argsort(f, kind="stable")
     return ChannelChain(ch.dataset, ch.channel, -lead, slope,
-                        float(np.sum(rm**2) + np.sum(rp**2)), 2 * f.size)
+                        float(np.sum(rm**2) + np.sum(rp**2)), 2 * f.size,
+                        smooth_excess(rm[order]) + smooth_excess(rp[order]))
+
+
+def smooth_excess(r: np.ndarray, window: int = SMOOTH_WINDOW) -> float:
+    """The chi-square of the part of the weighted residual ``r`` (in frequency order)
+    that is smooth over ``window`` steps.
+
+    A running mean over ``window`` steps keeps ``1 / window`` of white noise's power and
+    nearly all of a misfit that changes slowly from step to step (a model's misfit spans
+    a resonance's width, several steps).  With ``S`` the running mean's power and ``T``
+    the residual's, the misfit's is ``(S - T / window) / (1 - 1 / window)`` (clipped at
+    0).  Noise heavier-tailed than the estimate assumed, or outliers, inflate ``T`` but
+    not this: a lone spike spreads into ``window`` steps of a ``window``-th of its size.
+    """
+    n = r.size
+    if n < 2 * window:
+        return float(np.sum(r**2))  # too short to tell: all of it counts
+    kernel = np.ones(window) / window
+    s = np.convolve(r, kernel, mode="valid")
+    inner = r[window // 2: n - window // 2]  # the steps the running mean covers
+    S, T = float(np.sum(s**2)), float(np.sum(inner**2))
+    share = max(S - T / window, 0.0) / (1.0 - 1.0 / window)
+    return share * n / inner.size
 
 
 def chain_allowance(channels: Sequence[ChannelResidual], model_parameters: int,
@@ -134,4 +197,8 @@ def chain_allowance(channels: Sequence[ChannelResidual], model_parameters: int,
     each = all(not (c.chi2 > chi2_explained * (c.points - CHAIN_PARAMETERS)
                     and c.chi2 - c.points > flag_sigma * np.sqrt(2.0 * c.points))
                for c in fitted)
-    return ChainAllowance(fitted, reduced, bool(fitted) and reduced <= chi2_explained and each)
+    smooth = sum(c.smooth_chi2 for c in fitted) / n if n else float("inf")
+    white = bool(fitted) and smooth <= WHITE_SMOOTH and all(
+        c.smooth_chi2 <= WHITE_SMOOTH_CHANNEL * c.points for c in fitted)
+    bounded = bool(fitted) and reduced <= chi2_explained and each
+    return ChainAllowance(fitted, reduced, bounded or white, smooth, white)

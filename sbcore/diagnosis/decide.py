@@ -12,7 +12,10 @@ Decision (:func:`decide`), in this order:
   Raftery's "very strong" evidence is a drop of 10).
 - :data:`HELDOUT_MARGIN`: refitted without each held-out part, the candidate must
   predict the held-out data with a chi-square lower than the baseline's by this much,
-  and better in at least half of the folds.
+  and better in at least half of the folds.  The folds leave out one recording each;
+  where they cannot hold :data:`FOLDS_SEE_GAIN` of the candidate's gain (it lies in a
+  channel only one recording has), they leave out interleaved frequency bands of every
+  recording instead (:func:`folds_see_gain`).
 - :data:`REGION_GAIN`: it must remove this fraction of the baseline's excess chi-square
   in the regions the localisation flagged ...
 - :data:`EXCESS_GAIN`: ... and this fraction of the excess reduced chi-square overall
@@ -86,6 +89,7 @@ __all__ = [
     "FALLBACK_CHI2",
     "FALLBACK_GAIN",
     "FLAG_CHI2",
+    "FOLDS_SEE_GAIN",
     "FLAG_SIGMA",
     "FREQUENCY_TREND_REL",
     "HELDOUT_MARGIN",
@@ -108,7 +112,9 @@ __all__ = [
     "enough_data",
     "excess_share",
     "fallback_needed",
+    "band_folds",
     "folds",
+    "folds_see_gain",
     "generalisation",
     "level_test",
     "nonlinear_generalisation",
@@ -149,8 +155,10 @@ class Generalisation:
     Attributes
     ----------
     scheme : str
-        ``"leave one recording out"``, ``"held-out frequency bands"``, ``"held-out
-        amplitude levels"`` or ``"held-out steps"``.
+        ``"leave one recording out"``, ``"held-out frequency bands"`` (one recording),
+        ``"held-out frequency bands of every recording"`` (the recordings left out could
+        not test the candidate, :func:`folds_see_gain`), ``"held-out amplitude levels"``
+        or ``"held-out steps"``.
     folds : int
     baseline_chi2, candidate_chi2 : float
         Total chi-square of the held-out data, each model refitted without them.
@@ -443,6 +451,12 @@ def folds(campaign: Campaign) -> tuple[str, list[list[np.ndarray]]]:
     if n_rec >= 2:
         return "leave one recording out", [
             [np.full(c.size, c.recording == r) for c in campaign.channels] for r in range(n_rec)]
+    return "held-out frequency bands", band_folds(campaign)
+
+
+def band_folds(campaign: Campaign) -> list[list[np.ndarray]]:
+    """Four folds of interleaved frequency bands of every channel entry (each band a
+    sixteenth of the entry's steps, at least two)."""
     out = []
     for k in range(4):
         fold = []
@@ -451,8 +465,27 @@ def folds(campaign: Campaign) -> tuple[str, list[list[np.ndarray]]]:
             w = max(2, c.size // 16)
             fold.append((rank // w) % 4 == k)
         out.append(fold)
-    return "held-out frequency bands", out
+    return out
 
+
+def folds_see_gain(campaign: Campaign, baseline: FittedModel, candidate: FittedModel,
+                   tests: Sequence[Sequence[np.ndarray]]) -> bool:
+    """Do the held-out steps ``tests`` (per fold, per channel entry) hold at least
+    :data:`FOLDS_SEE_GAIN` of what ``candidate`` gains on ``baseline`` fitted to all the
+    data?  Not when the gain lies in a channel only one recording has (the clamp force
+    of the only shaker recording, which an added arm on a rigid clamp changes alone):
+    leaving out that recording predicts it only where the others speak for it
+    (:func:`within_training_band`), so no fold can test the candidate there."""
+    bb, bc = baseline.blocks(campaign), candidate.blocks(campaign)
+    union = [np.logical_or.reduce([t[i] for t in tests]) for i in range(len(bb))]
+    total = chi2(bb) - chi2(bc)
+    return total <= 0 or chi2(bb, union) - chi2(bc, union) >= FOLDS_SEE_GAIN * total
+
+
+#: the share of a candidate's gain the left-out recordings must hold, else the held-out
+#: check leaves out frequency bands of every recording instead (:func:`folds_see_gain`)
+FOLDS_SEE_GAIN = 0.5
+BANDS_OF_EVERY_RECORDING = "held-out frequency bands of every recording"
 
 #: least-squares iterations of a held-out refit against a linearisation
 SCREEN_REFIT = 5
@@ -524,11 +557,16 @@ def generalisation(campaign: Campaign, baseline: FittedModel, candidate: FittedM
     if held:
         baseline, candidate = held_at_fitted(baseline, held), held_at_fitted(candidate, held)
     scheme, fs = folds(campaign)
+    tests = [within_training_band(campaign, fold) for fold in fs]
+    if scheme == "leave one recording out" and \
+            not folds_see_gain(campaign, baseline, candidate, tests):
+        scheme, fs = BANDS_OF_EVERY_RECORDING, band_folds(campaign)
+        tests = [within_training_band(campaign, fold) for fold in fs]
     tb = tc = 0.0
     better = 0
-    for fold in fs:
+    for fold, held_out in zip(fs, tests, strict=True):
         train = campaign.rows_subset([~m for m in fold])
-        test = campaign.rows_subset(within_training_band(campaign, fold))
+        test = campaign.rows_subset(held_out)
         if screens is None:
             rb = refit(baseline, train, cancel=cancel)
             rc = refit(candidate, train, cancel=cancel)

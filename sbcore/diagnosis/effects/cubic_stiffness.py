@@ -5,8 +5,8 @@ end node (the weight's attachment), to the clamp: ``f = k3 x^3``, hardening for
 ``k3 > 0``, softening for ``k3 < 0`` (``<arm>.cubic_k3_N_per_m3``).  The coefficient is
 searched in units of the dimensionless ratio ``3/4 k3 X^2 / k_lin``, the relative
 stiffness change at the largest measured deflection X (``k_lin = 3 EI / L^3``), so that
-one bound (:data:`MIN_RATIO`..:data:`MAX_RATIO`) serves every damper; the cables share
-one ratio (the other arms' coefficients are tied to the first's in proportion).  Solved
+one bound (:data:`MIN_RATIO`..:data:`MAX_RATIO`) serves every damper; each cable whose
+deflection is measured has its own ratio.  Solved
 by harmonic balance with one harmonic (the describing function ``k + 3/4 k3 X^2``), with
 early jumps (:mod:`sbcore.fitting.branches`): where a resonance overhangs, a reading may
 be in either of the two stable states.
@@ -58,7 +58,7 @@ def extend(damper: Damper, k3_N_per_m3: float, arm: str | None = None) -> Damper
 def hypotheses(damper: Damper, base_free: Sequence[FitParameter], campaign: Campaign
                ) -> tuple[Hypothesis, ...]:
     """One hypothesis: a cubic spring at the end of every cable whose deflection is
-    measured (one shared ratio); every cable when no arm carries a recorded sensor.
+    measured (a ratio each); every cable when no arm carries a recorded sensor.
 
     An arm without a recorded sensor has no measured deflection to scale its ratio by
     (a guessed one can make its spring absurdly stiff and the balance diverge).
@@ -68,14 +68,15 @@ def hypotheses(damper: Damper, base_free: Sequence[FitParameter], campaign: Camp
     measured = {s.arm for s in damper.sensors if s.name in recorded}
     if measured:
         scale = {arm: v for arm, v in scale.items() if arm in measured}
-    arms = list(scale)
-    first, s0 = _name(arms[0]), scale[arms[0]]
-    own = FitParameter(first, MIN_RATIO * s0, MAX_RATIO * s0, value=0.0, scale=s0)
-    ties = tuple(FitParameter(_name(a), tied_to=first, ratio=scale[a] / s0) for a in arms[1:])
+    # each measured cable its own ratio: the strands of two arms' cables need not stiffen
+    # alike (a shared ratio forced the hardening of one arm onto the other, whose sensor
+    # showed none, and fitted neither; fourth holdout), started alike
+    own = tuple(FitParameter(_name(a), MIN_RATIO * s, MAX_RATIO * s, value=0.0, scale=s)
+                for a, s in scale.items())
     return (Hypothesis(
         effect=EFFECT, label="cubic stiffness at the cable end", damper=damper,
-        free=tuple(base_free) + (own,) + ties, own=(first,),
-        starts=tuple({first: r * s0} for r in _RATIO_STARTS),
+        free=tuple(base_free) + own, own=tuple(p.name for p in own),
+        starts=tuple({_name(a): r * s for a, s in scale.items()} for r in _RATIO_STARTS),
         # a hardening spring makes resonances overhang: where the model has two stable
         # states at a step, the reading may be in either (the jump may come early)
         harmonic_balance=HarmonicBalance(early_jumps=True),
