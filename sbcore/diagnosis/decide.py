@@ -13,9 +13,9 @@ Decision (:func:`decide`), in this order:
 - :data:`HELDOUT_MARGIN`: refitted without each held-out part, the candidate must
   predict the held-out data with a chi-square lower than the baseline's by this much,
   and better in at least half of the folds.  The folds leave out one recording each;
-  where they cannot hold :data:`FOLDS_SEE_GAIN` of the candidate's gain (it lies in a
-  channel only one recording has), they leave out interleaved frequency bands of every
-  recording instead (:func:`folds_see_gain`).
+  for an arm added on a rigid clamp that gains :data:`FOLDS_SEE_GAIN` or more in
+  channels only one recording has (the shaker's clamp force), they leave out interleaved
+  frequency bands of every recording instead (:func:`folds_see_gain`).
 - :data:`REGION_GAIN`: it must remove this fraction of the baseline's excess chi-square
   in the regions the localisation flagged ...
 - :data:`EXCESS_GAIN`: ... and this fraction of the excess reduced chi-square overall
@@ -468,22 +468,34 @@ def band_folds(campaign: Campaign) -> list[list[np.ndarray]]:
     return out
 
 
-def folds_see_gain(campaign: Campaign, baseline: FittedModel, candidate: FittedModel,
-                   tests: Sequence[Sequence[np.ndarray]]) -> bool:
-    """Do the held-out steps ``tests`` (per fold, per channel entry) hold at least
-    :data:`FOLDS_SEE_GAIN` of what ``candidate`` gains on ``baseline`` fitted to all the
-    data?  Not when the gain lies in a channel only one recording has (the clamp force
-    of the only shaker recording, which an added arm on a rigid clamp changes alone):
-    leaving out that recording predicts it only where the others speak for it
-    (:func:`within_training_band`), so no fold can test the candidate there."""
+def folds_see_gain(campaign: Campaign, baseline: FittedModel, candidate: FittedModel
+                   ) -> bool:
+    """Can leaving out one recording at a time test ``candidate``?
+
+    Not for an arm added on a rigid clamp when at least :data:`FOLDS_SEE_GAIN` of what it
+    gains on ``baseline`` (both fitted to all the data) lies in channels only one
+    recording has.  Such an arm moves none of the sensors, which sit on the other arm;
+    it changes the clamp force alone, and a campaign records that in its shaker recording
+    only.  Leaving out that recording predicts it only where the others speak for it
+    (:func:`within_training_band`), and there they never do.  Every other effect of the
+    catalogue (and an arm on a pitching clamp) changes the sensors too, whose held-out
+    recordings do test it: a sensor mass gaining in the force of the only shaker
+    recording stays judged by them (interleaved bands would test it by interpolation
+    only; first holdout, friction with an arm on the soft pair)."""
+    if len(candidate.damper.arms) <= len(baseline.damper.arms) or \
+            candidate.damper.clamp.pitching:
+        return True
+    owners: dict[str, set[int]] = {}
+    for c in campaign.channels:
+        owners.setdefault(c.channel, set()).add(c.recording)
+    lone = [np.full(c.size, len(owners[c.channel]) == 1) for c in campaign.channels]
     bb, bc = baseline.blocks(campaign), candidate.blocks(campaign)
-    union = [np.logical_or.reduce([t[i] for t in tests]) for i in range(len(bb))]
     total = chi2(bb) - chi2(bc)
-    return total <= 0 or chi2(bb, union) - chi2(bc, union) >= FOLDS_SEE_GAIN * total
+    return total <= 0 or chi2(bb, lone) - chi2(bc, lone) < FOLDS_SEE_GAIN * total
 
 
-#: the share of a candidate's gain the left-out recordings must hold, else the held-out
-#: check leaves out frequency bands of every recording instead (:func:`folds_see_gain`)
+#: the share of a candidate's gain in channels only one recording has from which the
+#: held-out check leaves out frequency bands of every recording (:func:`folds_see_gain`)
 FOLDS_SEE_GAIN = 0.5
 BANDS_OF_EVERY_RECORDING = "held-out frequency bands of every recording"
 
@@ -559,7 +571,7 @@ def generalisation(campaign: Campaign, baseline: FittedModel, candidate: FittedM
     scheme, fs = folds(campaign)
     tests = [within_training_band(campaign, fold) for fold in fs]
     if scheme == "leave one recording out" and \
-            not folds_see_gain(campaign, baseline, candidate, tests):
+            not folds_see_gain(campaign, baseline, candidate):
         scheme, fs = BANDS_OF_EVERY_RECORDING, band_folds(campaign)
         tests = [within_training_band(campaign, fold) for fold in fs]
     tb = tc = 0.0

@@ -4,7 +4,8 @@ wanting, which it tunes now:
 * An added arm on a rigid clamp changes only the clamp force, and only the shaker
   recording has that channel: leaving one recording out can never test it there
   (:func:`sbcore.diagnosis.decide.folds_see_gain`), so the held-out check leaves out
-  frequency bands of every recording instead.  The light pair's missing arm, clamp
+  frequency bands of every recording instead — for such an arm only (a sensor mass that
+  gained in that force alone was a false alarm with bands; first holdout).  The light pair's missing arm, clamp
   spring and sensor mass (one campaign) ended ``unexplained`` with nothing adopted.
 * A cubic spring on one arm of a damper whose sensors see both arms was never found: the
   hypothesis tied both cables to one stiffness ratio.
@@ -20,15 +21,11 @@ import pytest
 
 from sbcore.diagnosis import diagnose
 from sbcore.diagnosis.campaign import make_campaign
-from sbcore.diagnosis.decide import (
-    BANDS_OF_EVERY_RECORDING,
-    folds,
-    folds_see_gain,
-    within_training_band,
-)
+from sbcore.diagnosis.decide import BANDS_OF_EVERY_RECORDING, folds_see_gain
 from sbcore.diagnosis.effects.base import baseline_parameters
 from sbcore.diagnosis.effects.cubic_stiffness import hypotheses
 from sbcore.nonlinear import CubicStiffness
+from sbcore.parameters import with_parameters
 
 from . import ladder_holdout4 as H4
 from . import ladder_suite as L
@@ -36,31 +33,35 @@ from .qa_suite import stiff_pair
 
 
 class _Blocks:
-    """A stand-in for a fitted model: its weighted residual blocks only."""
+    """A stand-in for a fitted model: its damper and weighted residual blocks only."""
 
-    def __init__(self, blocks):
+    def __init__(self, damper, blocks):
+        self.damper = damper
         self._blocks = blocks
 
     def blocks(self, campaign):
         return self._blocks
 
 
-def test_a_gain_in_the_only_recording_with_a_channel_is_unseen_by_its_folds() -> None:
-    sp = stiff_pair()
+def test_only_an_arm_on_a_rigid_clamp_gaining_in_the_lone_force_is_unseen() -> None:
+    sp = stiff_pair()                                     # two arms, rigid clamp
+    one = replace(sp, arms=sp.arms[:1])
     rng = np.random.default_rng(5)
-    recs = [L.simulate_rig(L.LadderTruth(sp), rig, L.QUIET, (), rng, sp.sensor_names)
+    recs = [L.simulate_rig(L.LadderTruth(one), rig, L.QUIET, (), rng, one.sensor_names)
             for rig in (L.cam(0.5), L.cam(1.2), L.shaker(120))]
-    campaign = make_campaign(sp, recs)
-    _, fs = folds(campaign)
-    tests = [within_training_band(campaign, f) for f in fs]
+    campaign = make_campaign(one, recs)                   # the force in the shaker only
     base = [np.full(c.size, 3.0) for c in campaign.channels]
     force_only = [np.where(c.channel == "force", 1.0, 3.0) * np.ones(c.size)
                   for c in campaign.channels]
     sensors = [np.where(c.channel == "force", 3.0, 1.0) * np.ones(c.size)
                for c in campaign.channels]
-    assert not folds_see_gain(campaign, _Blocks(base), _Blocks(force_only), tests)
-    assert folds_see_gain(campaign, _Blocks(base), _Blocks(sensors), tests)
-    assert folds_see_gain(campaign, _Blocks(base), _Blocks(base), tests)  # no gain at all
+    b = _Blocks(one, base)
+    assert not folds_see_gain(campaign, b, _Blocks(sp, force_only))
+    assert folds_see_gain(campaign, b, _Blocks(sp, sensors))
+    assert folds_see_gain(campaign, b, _Blocks(sp, base))           # no gain at all
+    pitching = with_parameters(sp, {"clamp.rotational_stiffness_Nm_per_rad": 500.0})
+    assert folds_see_gain(campaign, b, _Blocks(pitching, force_only))  # moves the sensors
+    assert folds_see_gain(campaign, b, _Blocks(one, force_only))    # not an added arm
 
 
 def _case(name: str) -> L.LadderCase:
