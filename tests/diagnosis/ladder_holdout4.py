@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import hashlib
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -44,7 +43,7 @@ from sbcore.model import (
 )
 from sbcore.nonlinear import CubicStiffness, StrandFriction
 from sbcore.parameters import with_parameters
-from sbcore.recordings import SteppedSine, load_steppedsine, save_steppedsine
+from sbcore.recordings import SteppedSine
 
 from . import ladder_suite as L
 from .exact_beam import exact_response
@@ -192,22 +191,10 @@ class Holdout4Case(L.LadderCase):
                   a.cable.bending_stiffness_Nm2 * self.stiffness_drift[i] for a in d.arms}
         return replace(self.truth, damper=with_parameters(d, values))
 
-    def recordings(self, cache: Path | None = None) -> list[SteppedSine]:
-        folder = None if cache is None else cache / f"{self.name}-{self.key()}"
-        if folder is not None and folder.is_dir():
-            files = sorted(folder.glob("rec*.csv"))
-            if len(files) == len(self.rigs):
-                return [load_steppedsine(p) for p in files]
-        rng = np.random.default_rng(self.seed)
-        names = self.sensors if self.sensors is not None else self.model.sensor_names
-        recs = [simulate(self._truth_for(i), r, self.lab, self.artefacts, rng, names)
+    def simulate(self, rng: np.random.Generator, sensors: tuple[str, ...]
+                 ) -> list[SteppedSine]:
+        return [simulate(self._truth_for(i), r, self.lab, self.artefacts, rng, sensors)
                 for i, r in enumerate(self.rigs)]
-        if folder is not None:
-            folder.mkdir(parents=True, exist_ok=True)
-            for i, r in enumerate(recs):
-                save_steppedsine(r, folder / f"rec{i:02d}_{r.test}.csv")
-            recs = [load_steppedsine(p) for p in sorted(folder.glob("rec*.csv"))]
-        return recs
 
 
 def score(case: L.LadderCase, report: Any) -> L.CaseScore:

@@ -457,6 +457,13 @@ class LadderCase:
                                self.sensors, self.files, self.model.sensor_names)).encode())
         return h.hexdigest()[:12]
 
+    def simulate(self, rng: np.random.Generator, sensors: tuple[str, ...]
+                 ) -> list[SteppedSine]:
+        """Every rig's recording of the truth (:func:`simulate_rig`)."""
+        assert self.truth is not None
+        return [simulate_rig(self.truth, r, self.errors, self.artefacts, rng, sensors)
+                for r in self.rigs]
+
     def recordings(self, cache: Path | None = None) -> list[SteppedSine]:
         """The campaign's recordings (deterministic); cached in ``cache`` if given."""
         if self.files:
@@ -466,11 +473,9 @@ class LadderCase:
             files = sorted(folder.glob("rec*.csv"))
             if len(files) == len(self.rigs):
                 return [load_steppedsine(p) for p in files]
-        assert self.truth is not None
         rng = np.random.default_rng(self.seed)
         names = self.sensors if self.sensors is not None else self.model.sensor_names
-        recs = [simulate_rig(self.truth, r, self.errors, self.artefacts, rng, names)
-                for r in self.rigs]
+        recs = self.simulate(rng, tuple(names))
         if folder is not None:
             folder.mkdir(parents=True, exist_ok=True)
             for i, r in enumerate(recs):
