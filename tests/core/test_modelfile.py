@@ -59,7 +59,16 @@ def _set(d: dict, path: str, value):
         d[int(last) if last.isdigit() else last] = value
 
 
-_DELETE = object()
+
+class _Deleted:
+    """Marks a field to delete (a stable repr: parametrize ids must not change between
+    runs, or pytest-xdist's workers collect different tests)."""
+
+    def __repr__(self) -> str:
+        return "<deleted>"
+
+
+_DELETE = _Deleted()
 
 BAD = [
     ("format", "sbcore-damper/2", "format", "unknown format"),

@@ -63,7 +63,16 @@ def changed(**updates) -> dict:
     return data
 
 
-DELETE = object()
+
+class _Deleted:
+    """Marks a field to delete (a stable repr: parametrize ids must not change between
+    runs, or pytest-xdist's workers collect different tests)."""
+
+    def __repr__(self) -> str:
+        return "<deleted>"
+
+
+DELETE = _Deleted()
 
 # (id, export text, map, expected error type, line, column, field, words in the message)
 CASES = [
