@@ -19,6 +19,7 @@ import numpy as np
 import pandas as pd
 
 from ..atomic import atomic_path, write_json_atomic, write_text_atomic
+from ..jsonfile import finite_float as _num
 from ..modelfile import damper_to_dict
 from .study import StudyResult
 
@@ -26,11 +27,6 @@ __all__ = ["QUANTILES", "bands_table", "statistics", "write_study"]
 
 QUANTILES = (0.05, 0.25, 0.5, 0.75, 0.95)
 BAND_QUANTILES = (0.05, 0.5, 0.95)
-
-
-def _num(v: float) -> float | None:
-    v = float(v)
-    return v if math.isfinite(v) else None
 
 
 def statistics(result: StudyResult) -> dict[str, dict[str, Any]]:

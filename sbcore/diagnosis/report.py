@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import csv
 import io
-import math
 import os
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -31,6 +30,7 @@ from ..atomic import write_json_atomic, write_text_atomic
 from ..errors import InputError
 from ..fitting.problem import FORCE
 from ..jsonfile import FieldReader, read_json_file
+from ..jsonfile import finite_float as _num
 from ..model import Damper
 from ..modelfile import damper_to_dict, embedded_damper
 
@@ -46,11 +46,6 @@ FORMAT = "sbcore-diagnosis/2"
 FORMATS = ("sbcore-diagnosis/1", FORMAT)
 CURVE_COLUMNS = ("dataset", "channel", "frequency_hz", "data_amp", "data_phase_deg",
                  "baseline_amp", "baseline_phase_deg", "best_amp", "best_phase_deg")
-
-
-def _num(v: float) -> float | None:
-    v = float(v)
-    return v if math.isfinite(v) else None
 
 
 def _candidate(c: CandidateResult) -> dict[str, Any]:

@@ -20,6 +20,7 @@ from sbcore.parameters import (
     with_parameters,
 )
 
+from ..sentinels import DELETED as _DELETE
 from .models import asymmetric
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -60,15 +61,6 @@ def _set(d: dict, path: str, value):
 
 
 
-class _Deleted:
-    """Marks a field to delete (a stable repr: parametrize ids must not change between
-    runs, or pytest-xdist's workers collect different tests)."""
-
-    def __repr__(self) -> str:
-        return "<deleted>"
-
-
-_DELETE = _Deleted()
 
 BAD = [
     ("format", "sbcore-damper/2", "format", "unknown format"),

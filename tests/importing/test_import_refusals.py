@@ -14,6 +14,8 @@ from sbcore.errors import InputError
 from sbcore.recordings.importer import ForeignTableError, import_recording
 from sbcore.recordings.importmap import ImportMapError, import_map_from_dict
 
+from ..sentinels import DELETED as DELETE
+
 MAP = {
     "format": "sbcore-import/1",
     "header_row": 1,
@@ -64,15 +66,6 @@ def changed(**updates) -> dict:
 
 
 
-class _Deleted:
-    """Marks a field to delete (a stable repr: parametrize ids must not change between
-    runs, or pytest-xdist's workers collect different tests)."""
-
-    def __repr__(self) -> str:
-        return "<deleted>"
-
-
-DELETE = _Deleted()
 
 # (id, export text, map, expected error type, line, column, field, words in the message)
 CASES = [
