@@ -80,7 +80,7 @@ class ChannelChain:
     gain_slope: float
     chi2: float
     points: int
-    smooth_chi2: float = 0.0
+    smooth_chi2: float
 
 
 @dataclass(frozen=True)
@@ -93,9 +93,8 @@ class ChainAllowance:
     reduced_chi2 : float
         Over the campaign, counting ``model_parameters`` and :data:`CHAIN_PARAMETERS` per
         channel of each recording as fitted.
-    explains : bool
-        Reduced chi-square at most ``chi2_explained`` and no channel beyond its noise, or
-        what is left is noise (``white``).
+    bounded : bool
+        Reduced chi-square at most ``chi2_explained`` and no channel beyond its noise.
     smooth_per_point : float
         The smooth part of the chi-square (:attr:`ChannelChain.smooth_chi2`) per real
         residual over the campaign: the model's misfit in units of the noise variance.
@@ -107,9 +106,15 @@ class ChainAllowance:
 
     channels: tuple[ChannelChain, ...]
     reduced_chi2: float
-    explains: bool
-    smooth_per_point: float = 0.0
-    white: bool = False
+    bounded: bool
+    smooth_per_point: float
+    white: bool
+
+    @property
+    def explains(self) -> bool:
+        """The chain's errors explain the misfit (``bounded``), or what is left is noise
+        (``white``)."""
+        return self.bounded or self.white
 
     def words(self) -> str:
         """The largest delay and gain slope it took, in words."""
@@ -121,7 +126,7 @@ class ChainAllowance:
                 f"of up to {100 * abs(s.gain_slope):.1f} % per e-fold of frequency, on "
                 f"{s.channel} in {s.dataset}; reduced chi-square {self.reduced_chi2:.2f} with "
                 f"them)")
-        if self.reduced_chi2 > 1.0 and self.white:
+        if not self.bounded:  # explained only as noise larger than estimated
             text += (f" and as noise somewhat larger than estimated from the recordings "
                      f"(heavier-tailed, or a few outliers): the part of what is left that is "
                      f"smooth in frequency, as a missing effect would make it, is "
@@ -201,4 +206,4 @@ def chain_allowance(channels: Sequence[ChannelResidual], model_parameters: int,
     white = bool(fitted) and smooth <= WHITE_SMOOTH and all(
         c.smooth_chi2 <= WHITE_SMOOTH_CHANNEL * c.points for c in fitted)
     bounded = bool(fitted) and reduced <= chi2_explained and each
-    return ChainAllowance(fitted, reduced, bounded or white, smooth, white)
+    return ChainAllowance(fitted, reduced, bounded, smooth, white)

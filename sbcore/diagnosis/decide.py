@@ -13,7 +13,7 @@ Decision (:func:`decide`), in this order:
 - :data:`HELDOUT_MARGIN`: refitted without each held-out part, the candidate must
   predict the held-out data with a chi-square lower than the baseline's by this much,
   and better in at least half of the folds.  The folds leave out one recording each;
-  for an arm added on a rigid clamp that gains :data:`FOLDS_SEE_GAIN` or more in
+  for an arm added on a rigid clamp that gains :data:`LONE_CHANNEL_GAIN` or more in
   channels only one recording has (the shaker's clamp force), they leave out interleaved
   frequency bands of every recording instead (:func:`folds_see_gain`).
 - :data:`REGION_GAIN`: it must remove this fraction of the baseline's excess chi-square
@@ -89,10 +89,10 @@ __all__ = [
     "FALLBACK_CHI2",
     "FALLBACK_GAIN",
     "FLAG_CHI2",
-    "FOLDS_SEE_GAIN",
     "FLAG_SIGMA",
     "FREQUENCY_TREND_REL",
     "HELDOUT_MARGIN",
+    "LONE_CHANNEL_GAIN",
     "LEVEL_TEST_FACTOR",
     "LEVEL_TEST_MIN",
     "LEVEL_TEST_SHARE",
@@ -104,15 +104,16 @@ __all__ = [
     "REGION_GAIN",
     "SAME_RESONANCE_SPREAD",
     "TREND_CORRELATION",
+    "BANDS_OF_EVERY_RECORDING",
     "CandidateResult",
     "Decision",
     "Generalisation",
+    "band_folds",
     "channels_explained",
     "decide",
     "enough_data",
     "excess_share",
     "fallback_needed",
-    "band_folds",
     "folds",
     "folds_see_gain",
     "generalisation",
@@ -127,6 +128,9 @@ __all__ = [
 CHI2_EXPLAINED = 1.25
 DELTA_BIC = -10.0
 HELDOUT_MARGIN = 10.0
+#: an added arm gaining this share or more in channels only one recording has is held
+#: out by frequency bands (:func:`folds_see_gain`)
+LONE_CHANNEL_GAIN = 0.5
 REGION_GAIN = 0.3
 EXCESS_GAIN = 0.5
 # -- search of the candidates -----------------------------------------------------------
@@ -472,8 +476,8 @@ def folds_see_gain(campaign: Campaign, baseline: FittedModel, candidate: FittedM
                    ) -> bool:
     """Can leaving out one recording at a time test ``candidate``?
 
-    Not for an arm added on a rigid clamp when at least :data:`FOLDS_SEE_GAIN` of what it
-    gains on ``baseline`` (both fitted to all the data) lies in channels only one
+    Not for an arm added on a rigid clamp when at least :data:`LONE_CHANNEL_GAIN` of what
+    it gains on ``baseline`` (both fitted to all the data) lies in channels only one
     recording has.  Such an arm moves none of the sensors, which sit on the other arm;
     it changes the clamp force alone, and a campaign records that in its shaker recording
     only.  Leaving out that recording predicts it only where the others speak for it
@@ -491,12 +495,10 @@ def folds_see_gain(campaign: Campaign, baseline: FittedModel, candidate: FittedM
     lone = [np.full(c.size, len(owners[c.channel]) == 1) for c in campaign.channels]
     bb, bc = baseline.blocks(campaign), candidate.blocks(campaign)
     total = chi2(bb) - chi2(bc)
-    return total <= 0 or chi2(bb, lone) - chi2(bc, lone) < FOLDS_SEE_GAIN * total
+    return total <= 0 or chi2(bb, lone) - chi2(bc, lone) < LONE_CHANNEL_GAIN * total
 
 
-#: the share of a candidate's gain in channels only one recording has from which the
-#: held-out check leaves out frequency bands of every recording (:func:`folds_see_gain`)
-FOLDS_SEE_GAIN = 0.5
+#: the scheme of :func:`generalisation` when :func:`folds_see_gain` says no
 BANDS_OF_EVERY_RECORDING = "held-out frequency bands of every recording"
 
 #: least-squares iterations of a held-out refit against a linearisation
@@ -569,11 +571,10 @@ def generalisation(campaign: Campaign, baseline: FittedModel, candidate: FittedM
     if held:
         baseline, candidate = held_at_fitted(baseline, held), held_at_fitted(candidate, held)
     scheme, fs = folds(campaign)
-    tests = [within_training_band(campaign, fold) for fold in fs]
     if scheme == "leave one recording out" and \
             not folds_see_gain(campaign, baseline, candidate):
         scheme, fs = BANDS_OF_EVERY_RECORDING, band_folds(campaign)
-        tests = [within_training_band(campaign, fold) for fold in fs]
+    tests = [within_training_band(campaign, fold) for fold in fs]
     tb = tc = 0.0
     better = 0
     for fold, held_out in zip(fs, tests, strict=True):

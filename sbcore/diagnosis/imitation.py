@@ -21,9 +21,9 @@ misfit).  Two checks of the final model tell them apart from a real sensor mass:
 
 The first is applied to the ladder's sensor-mass steps, the second to its sensor-mass and
 clamp-spring steps (:mod:`.ladder`): a real mass or spring leaves no resonance of its own
-and fits both halves alike (real clamp springs of the suites 0-6 % apart).  The second only to a linear
-final model: the halves of a harmonic-balance model differ in amplitude too, and the form
-error of the catalogue's nonlinear law differs with it.
+and fits both halves alike (real clamp springs of the suites 0-6 % apart).  The second
+only to a linear final model: the halves of a harmonic-balance model differ in amplitude
+too, and the form error of the catalogue's nonlinear law differs with it.
 """
 
 from __future__ import annotations
@@ -38,8 +38,8 @@ from .campaign import Campaign
 from .fits import FittedModel, refit
 from .unexplained import UnexplainedRegion
 
-__all__ = ["BAND_REL", "BAND_SIGMA", "CONSTANT_PROPERTY", "BandConsistency", "BandEstimate", "band_consistency",
-           "lacked_part", "split_frequency"]
+__all__ = ["BAND_REL", "BAND_SIGMA", "CONSTANT_PROPERTY", "BandConsistency", "BandEstimate",
+           "band_consistency", "lacked_part", "split_frequency"]
 
 #: masses of the two halves differing by more than this fraction of the larger ...
 BAND_REL = 0.5

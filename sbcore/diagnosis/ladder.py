@@ -490,8 +490,7 @@ class Diagnoser:
         else:
             verdict = "unexplained"
             if not unexplained:  # no band stands out: the misfit is spread out
-                unexplained = diffuse_regions(channels,
-                                              CHI2_EXPLAINED)
+                unexplained = diffuse_regions(channels, CHI2_EXPLAINED)
         timings["total"] = time.perf_counter() - t_start
         text = explain(baseline, berror, list(steps[0].candidates) if steps else all_cands,
                        decision0, loc0)
@@ -519,7 +518,8 @@ class Diagnoser:
             first = steps[masses[0]].candidate.hypothesis.label
             return masses[0], (
                 f"{first} withdrawn: the data have a resonance near {part.resonance_hz:.1f} Hz "
-                f"that the model lacks ({channel_words(part.channel)} in {part.dataset} and other channels). A part with its own resonance acts "
+                f"that the model lacks ({channel_words(part.channel)} in {part.dataset} and "
+                f"other channels). A part with its own resonance acts "
                 f"below it as a mass where it sits; a sensor's mass cannot be told from it")
         constant = [k for k, st in enumerate(steps) if st.effect in CONSTANT_PROPERTY]
         if not constant or isinstance(current.problem.harmonic_balance, HarmonicBalance):

@@ -128,8 +128,7 @@ class DiagnosisPanel(QWidget):
         self.apply_button = QPushButton("Apply to model")
         self.apply_button.setObjectName("apply_diagnosis")
         self.apply_button.clicked.connect(self._apply)
-        self.apply_button.setToolTip("Merge the ticked steps' physics into the model as it is "
-                                     "now (a conflict asks); undoable")
+        self._label_apply(None)
         self.status = QLabel("")
         self.status.setWordWrap(True)
         self.progress = QProgressBar()

@@ -121,7 +121,7 @@ def exact_response(damper: Damper, f_hz: np.ndarray, extras: Sequence[Extra] = (
     rhs = np.zeros((nf, N), complex)
     u0 = -1.0 / omega**2  # clamp translation per unit base acceleration
     theta_base = -rocking / omega**2  # base rotation (rocking) per unit base acceleration
-    root_rows: list[tuple[np.ndarray, np.ndarray]] = []  # (D[0] of the first stretch, dofs)
+    root_rows: list[np.ndarray] = []  # each arm's root row of its first stretch's D
 
     def point(arm_i: int, position_m: float) -> np.ndarray:
         """Row giving the absolute deflection at a point (a node or on the weight)."""
@@ -145,7 +145,6 @@ def exact_response(damper: Damper, f_hz: np.ndarray, extras: Sequence[Extra] = (
                                        cable.mass_per_length_kg_m, omega)
             if j == 0:
                 # root: w = u0 (prescribed), th = direction x clamp rotation
-                free = [s0, s0 + 1]
                 Z[:, s0:s0 + 2, s0:s0 + 2] += D[:, 2:, 2:]
                 rhs[:, s0:s0 + 2] -= D[:, 2:, 0] * u0[:, None]
                 if clamp is not None:
@@ -155,7 +154,7 @@ def exact_response(damper: Damper, f_hz: np.ndarray, extras: Sequence[Extra] = (
                     rhs[:, clamp] -= arm.direction * D[:, 1, 0] * u0
                 elif rocking:
                     rhs[:, s0:s0 + 2] -= D[:, 2:, 1] * (arm.direction * theta_base)[:, None]
-                root_rows.append((D[:, 0, :], np.array(free)))
+                root_rows.append(D[:, 0, :])
             else:
                 g = np.arange(s0 + 2 * (j - 1), s0 + 2 * (j + 1))
                 Z[:, g[:, None], g[None, :]] += D
@@ -189,12 +188,12 @@ def exact_response(damper: Damper, f_hz: np.ndarray, extras: Sequence[Extra] = (
     x = np.linalg.solve(Z, rhs[..., None])[..., 0]
     acc = {s.name: -omega**2 * (x @ point(arm_index[s.arm], s.position_m))
            for s in damper.sensors}
+    # the force transducer is under the clamp: the clamp's own inertia (its translation is
+    # the base's) plus the shear each cable's root takes from it
     force = damper.clamp.mass_kg * np.ones(nf, complex)
-    for (arm, _, s0), (d0, _free) in zip(layout, root_rows, strict=True):
+    for (arm, _, s0), d0 in zip(layout, root_rows, strict=True):
         th0 = (arm.direction * x[:, clamp] if clamp is not None
                else arm.direction * theta_base if rocking else np.zeros(nf))
         force = force + d0[:, 0] * u0 + d0[:, 1] * th0 + d0[:, 2] * x[:, s0] \
             + d0[:, 3] * x[:, s0 + 1]
-    # the force transducer is under the clamp: the clamp's own inertia is per unit base
-    # acceleration (its translation is the base's)
     return acc, force

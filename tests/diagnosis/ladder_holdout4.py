@@ -25,7 +25,6 @@ Run it with ``benchmarks/ladder_diagnosis.py --suite ladder_holdout4``.
 
 from __future__ import annotations
 
-import hashlib
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -176,11 +175,9 @@ class Holdout4Case(L.LadderCase):
     lab: LabErrors = field(default_factory=LabErrors)
     stiffness_drift: tuple[float, ...] = ()
 
-    def key(self) -> str:
-        h = hashlib.sha1(repr((self.truth, self.rigs, self.lab, self.artefacts, self.seed,
-                               self.sensors, self.stiffness_drift,
-                               self.model.sensor_names, "exact")).encode())
-        return h.hexdigest()[:12]
+    def defining(self) -> tuple[Any, ...]:
+        return (self.truth, self.rigs, self.lab, self.artefacts, self.seed, self.sensors,
+                self.stiffness_drift, self.model.sensor_names, "exact")
 
     def _truth_for(self, i: int) -> L.LadderTruth:
         assert self.truth is not None

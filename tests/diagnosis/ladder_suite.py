@@ -451,11 +451,14 @@ class LadderCase:
     def slow_to_simulate(self) -> bool:
         return bool(self.truth is not None and self.truth.nonlinearities)
 
+    def defining(self) -> tuple[Any, ...]:
+        """Everything that defines the recordings."""
+        return (self.truth, self.rigs, self.errors, self.artefacts, self.seed, self.sensors,
+                self.files, self.model.sensor_names)
+
     def key(self) -> str:
-        """A digest of everything that defines the recordings (cache key)."""
-        h = hashlib.sha1(repr((self.truth, self.rigs, self.errors, self.artefacts, self.seed,
-                               self.sensors, self.files, self.model.sensor_names)).encode())
-        return h.hexdigest()[:12]
+        """A digest of :meth:`defining` (cache key)."""
+        return hashlib.sha1(repr(self.defining()).encode()).hexdigest()[:12]
 
     def simulate(self, rng: np.random.Generator, sensors: tuple[str, ...]
                  ) -> list[SteppedSine]:

@@ -6,10 +6,10 @@ end node (the weight's attachment), to the clamp: ``f = k3 x^3``, hardening for
 searched in units of the dimensionless ratio ``3/4 k3 X^2 / k_lin``, the relative
 stiffness change at the largest measured deflection X (``k_lin = 3 EI / L^3``), so that
 one bound (:data:`MIN_RATIO`..:data:`MAX_RATIO`) serves every damper; each cable whose
-deflection is measured has its own ratio.  Solved
-by harmonic balance with one harmonic (the describing function ``k + 3/4 k3 X^2``), with
-early jumps (:mod:`sbcore.fitting.branches`): where a resonance overhangs, a reading may
-be in either of the two stable states.
+deflection is measured has its own ratio.  Solved by harmonic balance with one harmonic
+(the describing function ``k + 3/4 k3 X^2``), with early jumps
+(:mod:`sbcore.fitting.branches`): where a resonance overhangs, a reading may be in either
+of the two stable states.
 """
 
 from __future__ import annotations
