@@ -228,9 +228,12 @@ class Solve:
                 except RuntimeError:
                     pass  # cancelled before the initial population: keep the start
         elif not self.stopped:
-            c0 = self._cost(self._z0)
-            j = int(np.argmin(c0))
-            self._best_z, self._best_cost = self._z0[j].copy(), float(c0[j])
+            try:
+                c0 = self._cost(self._z0)
+                j = int(np.argmin(c0))
+                self._best_z, self._best_cost = self._z0[j].copy(), float(c0[j])
+            except (_Cancelled, EvaluationCancelled):
+                pass  # cancelled while the starts were evaluated: keep the first start
         z = self._best_z
         weighted = problem
         if o.polish and not self.stopped:

@@ -252,3 +252,30 @@ def test_cancel_stops_within_one_frequency(monkeypatch):
     assert result.cancelled and result.generations == 0
     assert sweeps[0] == 3  # no solve after the cancel, no standard errors computed
     assert all(np.isnan(v) for v in result.standard_errors.values())
+
+
+def test_cancel_while_the_starts_are_evaluated_ends_the_fit_cleanly(monkeypatch):
+    """A polish-only fit (no GA, as the diagnosis' refits) cancelled during the evaluation
+    of its starts ends as cancelled with the start, instead of raising out of the job (a
+    cancel at that moment was an error dialog in the GUI)."""
+    import threading
+
+    from sbcore.fitting import make_problem, solve
+    from sbcore.fitting.nonlinear import EvaluationCancelled
+    from sbcore.fitting.problem import Problem
+
+    recs = _campaign([CubicStiffness("large", -5e6)], eccentricities=(1.5,))
+    problem = make_problem(_start(), recs, LIN + [FitParameter(K3, -3e7, 3e7)],
+                           model="harmonic_balance")
+    cancel = threading.Event()
+    calls = [0]
+
+    def cancelled_meanwhile(self, X, stop=None):
+        calls[0] += 1
+        cancel.set()  # the user pressed Cancel while the sweeps ran
+        raise EvaluationCancelled
+
+    monkeypatch.setattr(Problem, "cost", cancelled_meanwhile)
+    result = solve(problem, options=FitOptions(generations=0), seed=1, cancel=cancel).run()
+    assert result.cancelled and calls[0] == 1
+    assert np.allclose(result.z, problem.layout.start_points(())[0])
