@@ -238,14 +238,18 @@ def read_uff_transmissibility(path: str | Path) -> TransmissibilitySet:
     for s in sets:
         if s.get("func_type") not in (0, 4, 5):
             continue
-        other = np.asarray(s["x"], dtype=float)
+        other = np.asarray(s.get("x", ()), dtype=float)
         if other.shape != x.shape or not np.allclose(other, x, rtol=1e-6, atol=0):
             raise RecordingError(f"data set '{s.get('rsp_ent_name')}' has another abscissa",
                                  file=p)
         name = str(s.get("rsp_ent_name") or "").strip()
         if not name or name == "NONE":
             name = f"node{s.get('rsp_node')}"
-        values = np.asarray(s["data"])[order]
+        values = np.asarray(s.get("data", ()))
+        if values.shape != x.shape:  # a truncated or damaged data set
+            raise RecordingError(f"data set '{name}' has {values.size} values for "
+                                 f"{x.size} frequencies", file=p)
+        values = values[order]
         if s.get("func_type") == 0:
             if name == "reference":
                 base = np.real(values).astype(float)

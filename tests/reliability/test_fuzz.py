@@ -14,7 +14,7 @@ import os
 from pathlib import Path
 
 import numpy as np
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from sbcore.cli import main
@@ -185,6 +185,8 @@ def _uff_bytes(kind: str, tmp_path: Path) -> bytes:
        junk=st.one_of(st.binary(max_size=20), st.sampled_from(
            [b"five", b"    -1\n", b"eccentricity_mm=five;", b"\n", b"9" * 30, b"nan"])),
        replace=st.booleans())
+# found by this test in CI: a data set with more frequencies than values (IndexError)
+@example(kind="frf", position=557414, junk=b"9" * 30, replace=False)
 def test_uff_bytes_raise_only_recording_error(kind, position, junk, replace, tmp_path):
     data = _uff_bytes(kind, tmp_path)
     i = position % len(data)
