@@ -10,7 +10,7 @@ module only says *which* problem and with which search settings; it has no engin
 from __future__ import annotations
 
 import threading
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -148,23 +148,32 @@ class FittedModel:
         """The same fit with its nonlinear parameters fixed at their values (for a fit
         against a linearisation: with them free, it could reshape the frozen describing
         functions in ways the harmonic balance cannot follow)."""
+        damper = self.problem.layout.damper
+        return self._fixed(lambda name: is_nonlinear_name(damper, name))
+
+    def only_free(self, names: Collection[str]) -> FittedModel:
+        """The same fit with every parameter but ``names`` fixed at its value."""
+        return self._fixed(lambda name: name not in names)
+
+    def _fixed(self, fixed: Callable[[str], bool]) -> FittedModel:
+        """The same fit with the parameters named ``fixed`` held at their values."""
         layout = self.problem.layout
         x = self._x
         params: list[FitParameter] = []
-        linear_x: list[float] = []
+        free_x: list[float] = []
         for c, v in zip(layout.coordinates, x, strict=True):
             if c.recording is not None:
                 raise ValueError("per-recording parameters are not frozen here")
-            if is_nonlinear_name(layout.damper, c.name):
+            if fixed(c.name):
                 params.append(FitParameter(c.name, free=False, value=float(v)))
             else:
                 params.append(FitParameter(c.name, c.lower, c.upper, value=float(v),
                                            scale=c.scale))
-                linear_x.append(float(v))
+                free_x.append(float(v))
         params += [FitParameter(n, free=False, value=v) for n, v in layout.nonlinear_fixed]
         params += [FitParameter(n, tied_to=t, ratio=r) for n, t, r in layout.ties]
         new = resolve_parameters(layout.damper, params, layout.recording_labels)
-        z = new.to_search(np.asarray(linear_x))
+        z = new.to_search(np.asarray(free_x))
         return replace(self, problem=replace(self.problem, layout=new),
                        result=replace(self.result, z=z, layout=new))
 

@@ -13,8 +13,10 @@ misfit).  Two checks of the final model tell them apart from a real sensor mass:
   sensor mass found beside it may be that part below its resonance and is not claimed;
 * **the same mass at every frequency** (:func:`band_consistency`): an accelerometer is
   far stiffer than the damper, so its mass is the same below and above the middle of the
-  tested band.  The final model is refitted on each half; masses that differ by more than
-  :data:`BAND_REL` and :data:`BAND_SIGMA` standard errors are not a sensor's.  A clamp's
+  tested band.  The final model is refitted on each half with the mass alone free (and,
+  where the model still misses the data, :data:`MISSES_CHI2`, with every parameter free
+  too); masses that differ by more than :data:`BAND_REL` and :data:`BAND_SIGMA` standard
+  errors are not a sensor's.  A clamp's
   rotational stiffness likewise (:data:`CONSTANT_PROPERTY`): a part with its own
   resonance on a weight was taken for a clamp spring of 4300 N m/rad, which refitted above
   20 Hz went to its bound, rigid.
@@ -38,8 +40,8 @@ from .campaign import Campaign
 from .fits import FittedModel, refit
 from .unexplained import UnexplainedRegion
 
-__all__ = ["BAND_REL", "BAND_SIGMA", "CONSTANT_PROPERTY", "BandConsistency", "BandEstimate",
-           "band_consistency", "lacked_part", "split_frequency"]
+__all__ = ["BAND_REL", "BAND_SIGMA", "CONSTANT_PROPERTY", "MISSES_CHI2", "BandConsistency",
+           "BandEstimate", "band_consistency", "lacked_part", "split_frequency"]
 
 #: masses of the two halves differing by more than this fraction of the larger ...
 BAND_REL = 0.5
@@ -47,6 +49,15 @@ BAND_REL = 0.5
 BAND_SIGMA = 4.0
 #: least-squares iterations of a half-band refit
 BAND_REFIT = 40
+#: a final model whose reduced chi-square exceeds this still misses the data, and its
+#: halves are refitted with every parameter free as well: the misfit of an imitation
+#: leaves the other parameters room to move with it (base rocking imitating 105 g held
+#: the same in both halves and free went to 109 g and 1 g; its model 5.9).  A model at or
+#: below it fits, and free halves only trade a real property against the others (a real
+#: 30 g mass beside the damping law and a clamp spring: free 29 g and 10 g, held 30 g
+#: and 29 g; its model 1.25).  Real properties' models in the suites 0.8-1.5,
+#: imitations' 5.9-25.
+MISSES_CHI2 = 3.0
 #: effects whose own parameter is a property the same at every frequency: id -> (its
 #: words, the unit reported, the factor to it)
 CONSTANT_PROPERTY: dict[str, tuple[str, str, float]] = {
@@ -110,17 +121,29 @@ def split_frequency(campaign: Campaign) -> float:
 
 
 def band_consistency(campaign: Campaign, model: FittedModel, parameter: str,
-                     cancel: threading.Event) -> BandConsistency:
-    """Linear ``model`` refitted on the steps below and above :func:`split_frequency`,
-    every parameter free; ``parameter``'s two values compared."""
+                     cancel: threading.Event, *, alone: bool = False) -> BandConsistency:
+    """Linear ``model`` refitted on the steps below and above :func:`split_frequency`;
+    ``parameter``'s two values compared.
+
+    Every parameter is free in each half, or with ``alone`` only ``parameter`` (the rest
+    held at ``model``'s values: a property the rest of a model that explains the data
+    needs the same at every frequency, however the halves alone would trade it against
+    the others).
+
+    Raises
+    ------
+    ValueError
+        ``alone`` on a model with per-recording parameters.
+    """
     split = split_frequency(campaign)
+    start = model.only_free({parameter}) if alone else model
     out = []
     for low in (True, False):
         masks = [(c.frequency_hz < split) if low else (c.frequency_hz >= split)
                  for c in campaign.channels]
         band = campaign.rows_subset(masks)
         f = np.concatenate([c.frequency_hz for c in band.channels])
-        r = refit(model, band, polish_evaluations=BAND_REFIT, standard_errors=True,
+        r = refit(start, band, polish_evaluations=BAND_REFIT, standard_errors=True,
                   cancel=cancel)
         out.append(BandEstimate((float(f.min()), float(f.max())), float(r.values[parameter]),
                                 float(r.standard_errors.get(parameter, np.nan)),

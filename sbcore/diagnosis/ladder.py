@@ -61,7 +61,7 @@ from .evidence import (
 )
 from .explain import explain, headline, ladder_words, noise_words
 from .fits import Cancelled, FittedModel, chi2, fit, refit
-from .imitation import CONSTANT_PROPERTY, band_consistency, lacked_part
+from .imitation import CONSTANT_PROPERTY, MISSES_CHI2, band_consistency, lacked_part
 from .result import Diagnosis, Step
 from .unexplained import (
     UnexplainedRegion,
@@ -529,18 +529,27 @@ class Diagnoser:
             return None
         yield DiagnosisProgress("imitation", 0.96, "checking that each sensor mass and clamp "
                                 "spring is the same below and above the middle of the band")
+        # the property alone first; every parameter free only where the model still
+        # misses the data (:data:`~.imitation.MISSES_CHI2`)
+        ways = (True, False) if current.reduced_chi2 > MISSES_CHI2 else (True,)
         for k in constant:
             st = steps[k]
-            bc = band_consistency(campaign, current, st.candidate.hypothesis.own[0],
-                                  self._cancel)
-            if not bc.consistent:
-                what, unit, scale = CONSTANT_PROPERTY[st.effect]
-                return k, (
-                    f"{st.candidate.hypothesis.label} withdrawn: refitted below "
-                    f"{bc.split_hz:.0f} Hz it is {scale * bc.low.value:.4g} {unit}, above "
-                    f"{scale * bc.high.value:.4g} {unit}. {what} is the same at every "
-                    f"frequency; what acts so in one part of the band only is something else "
-                    f"(the base's motion, a part with its own resonance)")
+            for alone in ways:
+                try:
+                    bc = band_consistency(campaign, current, st.candidate.hypothesis.own[0],
+                                          self._cancel, alone=alone)
+                except ValueError:  # per-recording parameters: not held here
+                    continue
+                if not bc.consistent:
+                    what, unit, scale = CONSTANT_PROPERTY[st.effect]
+                    how = "with the rest of the model held" if alone else \
+                        "with every parameter free"
+                    return k, (
+                        f"{st.candidate.hypothesis.label} withdrawn: refitted {how}, below "
+                        f"{bc.split_hz:.0f} Hz it is {scale * bc.low.value:.4g} {unit}, "
+                        f"above {scale * bc.high.value:.4g} {unit}. {what} is the same at "
+                        f"every frequency; what acts so in one part of the band only is "
+                        f"something else (the base's motion, a part with its own resonance)")
         return None
 
     def _search(self, campaign: Campaign, current: FittedModel,

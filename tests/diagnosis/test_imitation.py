@@ -20,6 +20,7 @@ import pytest
 from sbcore.diagnosis import diagnose
 from sbcore.diagnosis.imitation import (
     BAND_REL,
+    MISSES_CHI2,
     BandConsistency,
     BandEstimate,
     band_consistency,
@@ -29,7 +30,7 @@ from sbcore.diagnosis.imitation import (
 from sbcore.diagnosis.unexplained import UnexplainedRegion
 from sbcore.parameters import with_parameters
 
-from . import ladder_holdout2, ladder_holdout3
+from . import ladder_holdout2, ladder_holdout3, ladder_holdout5
 from . import ladder_suite as L
 from .qa_suite import _detuned, short_right
 
@@ -103,3 +104,43 @@ def test_a_real_mass_fits_both_halves_of_the_band_alike() -> None:
     assert bc.consistent and bc.relative_difference < 0.25
     assert bc.split_hz == pytest.approx(split_frequency(d.campaign)) == pytest.approx(20.0)
     assert bc.low.band_hz[1] < bc.split_hz <= bc.high.band_hz[0]
+
+
+@pytest.mark.slow
+def test_a_real_mass_beside_other_effects_is_kept_when_free_halves_trade_it() -> None:
+    """The fifth holdout's triple (a 30 g mass beside the damping law and a clamp spring;
+    a regression campaign now: this rule answers it).  Refitted with every parameter free,
+    the halves trade the mass against the others (29 g and 10 g); held, the rest of a
+    model that fits needs the same mass in both (30 g and 29 g)."""
+    case = next(c for c in ladder_holdout5.CASES if c.name == "h5_triple_law+mass+clamp_asym")
+    d = diagnose(case.model, case.recordings(), seed=1)
+    assert sorted(d.effects) == ["clamp_compliance", "damping_law", "sensor_mass"], \
+        d.explanation[-600:]
+    assert d.final is not None and d.final.reduced_chi2 <= MISSES_CHI2
+    assert d.final.fitted_values["long_wt.mass_kg"] == pytest.approx(0.03, rel=0.1)
+    free = band_consistency(d.campaign, d.final, "long_wt.mass_kg", threading.Event())
+    held = band_consistency(d.campaign, d.final, "long_wt.mass_kg", threading.Event(),
+                            alone=True)
+    assert not free.consistent and held.consistent and held.relative_difference < 0.1
+
+
+def test_only_free_holds_every_other_parameter_at_its_value() -> None:
+    from sbcore.diagnosis.campaign import make_campaign
+    from sbcore.diagnosis.fits import fit
+    from sbcore.fitting import FitOptions, FitParameter
+
+    case = next(c for c in ladder_holdout2.CASES if not c.slow_to_simulate)
+    arm = case.model.arms[0]
+    free = [FitParameter(f"{arm.name}.bending_stiffness_Nm2"),
+            FitParameter(f"{arm.name}.{arm.cable.damping.coefficient_name}")]
+    campaign = make_campaign(case.model, case.recordings())
+    m = fit(case.model, free, campaign, options=FitOptions(generations=2, population=8),
+            cancel=threading.Event())
+    held = m.only_free({free[0].name})
+    assert held.problem.layout.labels == (free[0].name,)
+    assert held.values[free[0].name] == pytest.approx(m.values[free[0].name])
+    other = held.problem.layout.damper.arms[0].cable.damping.coefficient
+    assert other == pytest.approx(m.values[free[1].name])
+    # the same model: the held values are the fitted ones
+    for a, b in zip(held.blocks(campaign), m.blocks(campaign), strict=True):
+        assert np.allclose(a, b, rtol=1e-9, atol=1e-12)
