@@ -30,7 +30,7 @@ in its worst channel).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -39,7 +39,7 @@ from .unexplained import ChannelResidual
 
 __all__ = ["MAX_DELAY_S", "MAX_GAIN_SLOPE", "SMOOTH_WINDOW", "WHITE_SMOOTH",
            "WHITE_SMOOTH_CHANNEL", "ChainAllowance", "ChannelChain", "chain_allowance",
-           "smooth_excess"]
+           "chain_corrected", "smooth_excess"]
 
 #: a channel's delay at most [s] (an anti-aliasing filter's group delay, channel skew)
 MAX_DELAY_S = 2e-4
@@ -116,16 +116,19 @@ class ChainAllowance:
         (``white``)."""
         return self.bounded or self.white
 
-    def words(self) -> str:
-        """The largest delay and gain slope it took, in words."""
+    def figures(self) -> str:
+        """The largest delay and gain slope it took, and the reduced chi-square."""
         d = max(self.channels, key=lambda c: abs(c.delay_s))
         s = max(self.channels, key=lambda c: abs(c.gain_slope))
+        return (f"a delay of up to {1e3 * abs(d.delay_s):.2f} ms, on {d.channel} in "
+                f"{d.dataset}; a gain drift of up to {100 * abs(s.gain_slope):.1f} % per "
+                f"e-fold of frequency, on {s.channel} in {s.dataset}; reduced chi-square "
+                f"{self.reduced_chi2:.2f} with them")
+
+    def words(self) -> str:
+        """The largest delay and gain slope it took, in words."""
         text = (f"the recordings differ from the model only as small errors of the "
-                f"measurement chains would make them (a delay of up to "
-                f"{1e3 * abs(d.delay_s):.2f} ms, on {d.channel} in {d.dataset}; a gain drift "
-                f"of up to {100 * abs(s.gain_slope):.1f} % per e-fold of frequency, on "
-                f"{s.channel} in {s.dataset}; reduced chi-square {self.reduced_chi2:.2f} with "
-                f"them)")
+                f"measurement chains would make them ({self.figures()})")
         if not self.bounded:  # explained only as noise larger than estimated
             text += (f" and as noise somewhat larger than estimated from the recordings "
                      f"(heavier-tailed, or a few outliers): the part of what is left that is "
@@ -150,7 +153,10 @@ def _bounded_line(y: np.ndarray, w: np.ndarray, x: np.ndarray, offset_bound: flo
     return float(a), float(b)
 
 
-def _channel(ch: ChannelResidual) -> ChannelChain:
+def _chain_fit(ch: ChannelResidual) -> tuple[np.ndarray, float, float]:
+    """The bounded chain errors fitted to ``ch``: ``ln`` of the chain's factor at every
+    step (gain and slope in the real part, phase and delay in the imaginary), the delay
+    [s] and the gain slope."""
     f = np.asarray(ch.frequency_hz, float)
     z = ch.log_ratio()
     wm = 1.0 / np.broadcast_to(np.asarray(ch.sigma_magnitude, float), f.shape)
@@ -159,12 +165,33 @@ def _channel(ch: ChannelResidual) -> ChannelChain:
     a, slope = _bounded_line(z.real, wm, lf, np.log1p(MAX_GAIN_REL), MAX_GAIN_SLOPE)
     omega = 2 * np.pi * f
     c, lead = _bounded_line(z.imag, wp, omega, np.deg2rad(MAX_GAIN_PHASE_DEG), MAX_DELAY_S)
-    rm = (z.real - a - slope * lf) * wm
-    rp = (z.imag - c - lead * omega) * wp
+    return (a + slope * lf) + 1j * (c + lead * omega), -lead, slope
+
+
+def _channel(ch: ChannelResidual) -> ChannelChain:
+    f = np.asarray(ch.frequency_hz, float)
+    factor, delay, slope = _chain_fit(ch)
+    z = ch.log_ratio() - factor
+    rm = z.real / np.broadcast_to(np.asarray(ch.sigma_magnitude, float), f.shape)
+    rp = z.imag / np.broadcast_to(np.asarray(ch.sigma_phase_rad, float), f.shape)
     order = np.argsort(f, kind="stable")
-    return ChannelChain(ch.dataset, ch.channel, -lead, slope,
+    return ChannelChain(ch.dataset, ch.channel, delay, slope,
                         float(np.sum(rm**2) + np.sum(rp**2)), 2 * f.size,
                         smooth_excess(rm[order]) + smooth_excess(rp[order]))
+
+
+def chain_corrected(channels: Sequence[ChannelResidual]) -> list[ChannelResidual]:
+    """``channels`` with each model times its channel's fitted chain errors (bounded as
+    :func:`chain_allowance`'s): what a model that is right misses of them is what the
+    chains' errors cannot make."""
+    out = []
+    for ch in channels:
+        if np.size(ch.frequency_hz) < 4:
+            out.append(ch)
+            continue
+        factor, _, _ = _chain_fit(ch)
+        out.append(replace(ch, model=np.asarray(ch.model) * np.exp(factor)))
+    return out
 
 
 def smooth_excess(r: np.ndarray, window: int = SMOOTH_WINDOW) -> float:

@@ -124,10 +124,11 @@ def explain(baseline: FittedModel, baseline_error: float, candidates: Sequence[C
 
 def headline(verdict: str, steps: Sequence[Any], baseline_error: float, final_error: float,
              unexplained: Sequence[Any], baseline_chi2: float, final_chi2: float, *,
-             chain: bool = False) -> str:
+             chain: bool = False, chain_regions: Sequence[Any] = ()) -> str:
     """The finding in a test engineer's words: what was found, where, how big, how sure
     (``chain``: a ``none`` that needed the measurement chains' small errors,
-    :mod:`.chain`)."""
+    :mod:`.chain`; ``chain_regions``: what the final model misses only as those errors
+    would make it)."""
     if verdict == "none" and chain:
         return (f"The model explains the recordings within their noise once each channel's "
                 f"measurement chain is allowed a small delay and gain drift (fit error "
@@ -167,8 +168,22 @@ def headline(verdict: str, steps: Sequence[Any], baseline_error: float, final_er
             if len(unexplained) > 1 else ""
         parts.append(f"Still unexplained: {where} — {why}{more}.")
     elif steps:
-        parts.append("Nothing is left beyond the noise.")
+        parts.append("Nothing is left beyond the noise" + (
+            " and the measurement chains' small errors." if chain_regions else "."))
+    if chain_regions:
+        parts.append(chain_region_words(chain_regions))
     return " ".join(parts)
+
+
+def chain_region_words(regions: Sequence[Any]) -> str:
+    """Regions the final model misses only as the measurement chains' small errors would
+    make them (:func:`~.chain.chain_corrected`), in words."""
+    shown = "; ".join(f"{channel_words(u.channel)} in {u.dataset}, {u.f_low_hz:.1f}-"
+                      f"{u.f_high_hz:.1f} Hz" for u in regions[:3])
+    more = f" and {len(regions) - 3} more" if len(regions) > 3 else ""
+    return (f"Where the recordings still differ ({shown}{more}) they differ as a channel's "
+            f"small delay or slow gain drift would make them (an anti-aliasing filter's "
+            f"phase, a conditioner's response): the measurement chain's, not the damper's.")
 
 
 def ladder_words(steps: Sequence[Any], last: Decision, final: FittedModel) -> str:

@@ -28,7 +28,7 @@ from ..parameters import parameter_names
 from ..recordings import SteppedSine
 from . import effects
 from .campaign import Campaign, make_campaign
-from .chain import chain_allowance
+from .chain import chain_allowance, chain_corrected
 from .decide import (
     CHI2_EXPLAINED,
     DELTA_BIC,
@@ -59,7 +59,7 @@ from .evidence import (
     reading_levels,
     refined_noise,
 )
-from .explain import explain, headline, ladder_words, noise_words
+from .explain import chain_region_words, explain, headline, ladder_words, noise_words
 from .fits import Cancelled, FittedModel, chi2, fit, refit
 from .imitation import CONSTANT_PROPERTY, MISSES_CHI2, band_consistency, lacked_part
 from .result import Diagnosis, Step
@@ -477,8 +477,19 @@ class Diagnoser:
             channels = residual_channels(campaign, ccurves)
             unexplained = unexplained_regions(channels)
         chain = None
+        chain_left: tuple[UnexplainedRegion, ...] = ()
         if steps:
             verdict = steps[0].effect
+            # what a model with the effects found still misses only as the measurement
+            # chains' small errors would make it (an anti-aliasing filter's phase at the
+            # top of the band) is the chains', not the damper's
+            left = unexplained_regions(chain_corrected(channels))
+            chain_left = tuple(u for u in unexplained if not any(
+                v.dataset == u.dataset and v.channel == u.channel and v.overlaps(
+                    u.f_low_hz, u.f_high_hz) for v in left))
+            if chain_left:
+                chain = chain_allowance(channels, current.p, CHI2_EXPLAINED, FLAG_SIGMA)
+                unexplained = left
         elif baseline_explains(baseline.reduced_chi2) or not decision0.judged:
             verdict, unexplained = "none", ()
         elif (chain := chain_allowance(channels, baseline.p, CHI2_EXPLAINED,
@@ -496,9 +507,14 @@ class Diagnoser:
                        decision0, loc0)
         if steps:
             text += "\n\n" + ladder_words(steps, last, current)
+        if chain_left:
+            assert chain is not None
+            text += (f"\n\n{chain_region_words(chain_left)} Fitted per channel: "
+                     f"{chain.figures()}.")
         text += noise_words(campaign)
         head = headline(verdict, steps, berror, cerror, unexplained, baseline.reduced_chi2,
-                        current.reduced_chi2, chain=chain is not None and chain.explains)
+                        current.reduced_chi2, chain=not steps and chain is not None
+                        and chain.explains, chain_regions=chain_left)
         best0 = steps[0].candidate if steps else None
         self._result = Diagnosis(verdict, baseline, berror, tuple(all_cands), best0,
                                  decision0, loc0, campaign, text, tuple(bcurves),

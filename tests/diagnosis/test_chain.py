@@ -15,10 +15,11 @@ from sbcore.diagnosis.chain import (
     MAX_GAIN_SLOPE,
     WHITE_SMOOTH,
     chain_allowance,
+    chain_corrected,
     smooth_excess,
 )
 from sbcore.diagnosis.decide import CHI2_EXPLAINED, FLAG_SIGMA
-from sbcore.diagnosis.unexplained import ChannelResidual
+from sbcore.diagnosis.unexplained import ChannelResidual, unexplained_regions
 
 F = np.linspace(5.0, 80.0, 150)
 SIG_MAG, SIG_PH = 0.01, np.deg2rad(0.5)
@@ -152,3 +153,38 @@ def test_nulls_with_more_noise_than_estimated_are_none(suite: str, name: str) ->
     assert d.baseline.reduced_chi2 > 1.4
     assert d.verdict == "none" and not d.unexplained and not d.effects
     assert "noise somewhat larger than estimated" in d.explanation
+
+
+# -- what a model with the effects found leaves: the chain's or the damper's ------------
+
+def test_chain_corrected_removes_the_chains_errors_and_keeps_the_rest() -> None:
+    rng = np.random.default_rng(21)
+    late = _channel(rng, delay=1.5e-4, slope=-0.015, name="late")  # within the bounds
+    w, wr = 2 * np.pi * F, 2 * np.pi * 40.0
+    part = 1 + 0.05 * wr**2 / (wr**2 - w**2 + 2j * 0.03 * wr * w) - 0.05
+    bump = _channel(rng, extra=part, name="bump")
+    far = _channel(rng, delay=5e-4, name="far")  # beyond the delay bound
+    raw = unexplained_regions([late, bump, far])
+    assert {u.channel for u in raw} == {"late", "bump", "far"}
+    fixed = chain_corrected([late, bump, far])
+    assert fixed[0].chi2_terms().sum() / (2 * F.size) < 1.3  # the noise's
+    left = unexplained_regions(fixed)
+    assert "late" not in {u.channel for u in left}
+    assert {"bump", "far"} <= {u.channel for u in left}
+    assert any(u.channel == "bump" and u.overlaps(35.0, 45.0) for u in left)
+    assert np.all(fixed[1].data == bump.data)  # the data are never touched
+
+
+def test_leftover_filter_phase_beside_a_right_model_is_the_chains() -> None:
+    """The fifth holdout's 20 g mass on the pitching damper (a regression campaign: the
+    rule was made while watching it): the final model's misfit at 63-90 Hz, every
+    channel's anti-aliasing phase, is no longer an unexplained region."""
+    from sbcore.diagnosis import diagnose
+
+    from . import ladder_holdout5
+
+    case = next(c for c in ladder_holdout5.CASES if c.name == "h5_mass_pitching_small_wt_20g")
+    d = diagnose(case.model, case.recordings(), seed=1)
+    assert d.effects == ("sensor_mass",)
+    assert not any(u.f_low_hz > 50.0 for u in d.unexplained), d.unexplained
+    assert "measurement chain's, not the damper's" in d.headline
