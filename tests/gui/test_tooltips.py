@@ -36,6 +36,11 @@ def test_hovering_a_span_field_shows_what_it_is(make_window, half_model, qtbot) 
     panel = window.span_panel
     window.tabs.setCurrentWidget(panel)
     field = panel.fields["diameter_m"]
+    QToolTip.hideText()
+    # the mouse comes in, then rests on the field: a single move to where an earlier test
+    # left the cursor sends no event, and no tooltip comes (seen once under load)
+    QTest.mouseMove(field, QPoint(1, 1))
+    qtbot.wait(50)
     QTest.mouseMove(field, QPoint(5, field.height() // 2))
-    qtbot.waitUntil(QToolTip.isVisible, timeout=3000)
+    qtbot.waitUntil(QToolTip.isVisible, timeout=5000)
     assert "outer diameter" in QToolTip.text()
