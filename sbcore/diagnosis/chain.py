@@ -1,14 +1,18 @@
 """What small errors of the measurement chain can do to a model that is right.
 
 Every channel's chain (transducer, conditioning amplifier, anti-aliasing filter, the
-acquisition's channel skew) may carry, besides a calibration error, a small delay (a
-phase lag that grows with frequency) and a gain that drifts slowly with frequency.  A
+acquisition's channel skew and channel-to-channel leakage) may carry, besides a
+calibration error, a small delay (a phase lag that grows with frequency), a gain that
+drifts slowly with frequency and cross-talk of the reference.  A
 campaign whose *baseline* misses the data beyond the noise only by such errors is a null:
 nothing of the damper is missing.  :func:`chain_allowance` refits, per channel of each
 recording, the residual of a model with a bounded complex gain, a bounded delay
-(:data:`MAX_DELAY_S`) and a bounded gain slope in log-frequency (:data:`MAX_GAIN_SLOPE`) —
-structural physics changes a response near its resonances, not as a straight line in
-frequency, so it is not absorbed — and says whether the model then explains every
+(:data:`MAX_DELAY_S`), a bounded gain slope in log-frequency (:data:`MAX_GAIN_SLOPE`) and
+a bounded cross-talk of the reference (:data:`MAX_CROSSTALK`: the reference's signal
+leaking into the channel, a small real constant added to its transmissibility, which
+matters where the response is small) — structural physics changes a response near its
+resonances, not as a straight line in frequency or a constant, so it is not absorbed —
+and says whether the model then explains every
 recording within its noise (the ladder's rule, :func:`~.decide.channels_explained`).
 The ladder asks it only where no effect was adopted and the baseline does not explain
 the data (:mod:`.ladder`): ``none`` then, with the chain's figures in words, instead of
@@ -33,11 +37,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
+from scipy.optimize import lsq_linear, minimize_scalar
 
 from ..fitting.problem import MAX_GAIN_PHASE_DEG, MAX_GAIN_REL
 from .unexplained import ChannelResidual
 
-__all__ = ["MAX_DELAY_S", "MAX_GAIN_SLOPE", "SMOOTH_WINDOW", "WHITE_SMOOTH",
+__all__ = ["MAX_CROSSTALK", "MAX_DELAY_S", "MAX_GAIN_SLOPE", "SMOOTH_WINDOW", "WHITE_SMOOTH",
            "WHITE_SMOOTH_CHANNEL", "ChainAllowance", "ChannelChain", "chain_allowance",
            "chain_corrected", "smooth_excess"]
 
@@ -52,8 +57,14 @@ SMOOTH_WINDOW = 5
 WHITE_SMOOTH = 0.2
 #: ... and at most this in every channel of every recording (0.7 of the noise's)
 WHITE_SMOOTH_CHANNEL = 0.5
-#: parameters of a channel's chain (gain, phase, delay, slope)
-CHAIN_PARAMETERS = 4
+#: the reference's cross-talk into a channel at most, relative to the channel's largest
+#: reading (-54 dB; with each channel ranged to its largest signal, a leak of this much
+#: of the reference's range adds at most this times the largest transmissibility)
+MAX_CROSSTALK = 2e-3
+#: points of the grid over the cross-talk's bound that brackets its Brent search
+CROSSTALK_GRID = 9
+#: parameters of a channel's chain (gain, phase, delay, slope, cross-talk)
+CHAIN_PARAMETERS = 5
 
 
 @dataclass(frozen=True)
@@ -67,6 +78,9 @@ class ChannelChain:
         Positive: the data lag the model.
     gain_slope : float
         Relative gain change per e-fold of frequency.
+    crosstalk : float
+        The real constant added to the channel's transmissibility, relative to its
+        largest reading (the reference leaking into it).
     chi2, points : float, int
         Chi-square of the residual after the chain errors, and its real residuals.
     smooth_chi2 : float
@@ -78,6 +92,7 @@ class ChannelChain:
     channel: str
     delay_s: float
     gain_slope: float
+    crosstalk: float
     chi2: float
     points: int
     smooth_chi2: float
@@ -117,12 +132,16 @@ class ChainAllowance:
         return self.bounded or self.white
 
     def figures(self) -> str:
-        """The largest delay and gain slope it took, and the reduced chi-square."""
+        """The largest delay, gain slope and cross-talk it took, and the reduced
+        chi-square."""
         d = max(self.channels, key=lambda c: abs(c.delay_s))
         s = max(self.channels, key=lambda c: abs(c.gain_slope))
+        x = max(self.channels, key=lambda c: abs(c.crosstalk))
         return (f"a delay of up to {1e3 * abs(d.delay_s):.2f} ms, on {d.channel} in "
                 f"{d.dataset}; a gain drift of up to {100 * abs(s.gain_slope):.1f} % per "
-                f"e-fold of frequency, on {s.channel} in {s.dataset}; reduced chi-square "
+                f"e-fold of frequency, on {s.channel} in {s.dataset}; cross-talk of the "
+                f"reference of up to {100 * abs(x.crosstalk):.2f} % of the largest reading, "
+                f"on {x.channel} in {x.dataset}; reduced chi-square "
                 f"{self.reduced_chi2:.2f} with them")
 
     def words(self) -> str:
@@ -137,60 +156,82 @@ class ChainAllowance:
         return text + ": nothing of the damper is missing"
 
 
-def _bounded_line(y: np.ndarray, w: np.ndarray, x: np.ndarray, offset_bound: float,
-                  slope_bound: float) -> tuple[float, float]:
-    """Weighted least-squares ``y ~ a + b x`` with ``|a| <= offset_bound`` and
-    ``|b| <= slope_bound`` (a clipped coefficient fixed and the other refitted)."""
-    A = np.column_stack([np.ones_like(x), x]) * w[:, None]
-    a, b = np.linalg.lstsq(A, y * w, rcond=None)[0]
-    if abs(b) > slope_bound:
-        b = float(np.clip(b, -slope_bound, slope_bound))
-        a = float(np.sum(w**2 * (y - b * x)) / np.sum(w**2))
-    if abs(a) > offset_bound:
-        a = float(np.clip(a, -offset_bound, offset_bound))
-        b = float(np.clip(np.sum(w**2 * x * (y - a)) / np.sum(w**2 * x**2),
-                          -slope_bound, slope_bound))
-    return float(a), float(b)
+def _log_ratio(data: np.ndarray, model: np.ndarray) -> np.ndarray:
+    with np.errstate(divide="ignore", invalid="ignore"):
+        z = np.log(data / model)
+    return np.where(np.isfinite(z), z, 0.0)
 
 
-def _chain_fit(ch: ChannelResidual) -> tuple[np.ndarray, float, float]:
+def _chain_fit(ch: ChannelResidual) -> tuple[np.ndarray, float, float, float]:
     """The bounded chain errors fitted to ``ch``: ``ln`` of the chain's factor at every
     step (gain and slope in the real part, phase and delay in the imaginary), the delay
-    [s] and the gain slope."""
+    [s], the gain slope and the cross-talk (absolute, in the data's units).
+
+    The data are ``model x factor + x``: for a given cross-talk ``x``,
+    ``ln((data - x) / model)`` is linear in the factor's four parameters (a bounded
+    linear least-squares solve, :func:`scipy.optimize.lsq_linear`, each parameter scaled
+    to its bound); ``x`` itself, one number, is found by a grid over its bound and a
+    bounded Brent search beside the grid's best point."""
     f = np.asarray(ch.frequency_hz, float)
-    z = ch.log_ratio()
+    data, model = np.asarray(ch.data, complex), np.asarray(ch.model, complex)
     wm = 1.0 / np.broadcast_to(np.asarray(ch.sigma_magnitude, float), f.shape)
     wp = 1.0 / np.broadcast_to(np.asarray(ch.sigma_phase_rad, float), f.shape)
     lf = np.log(f / np.exp(np.mean(np.log(f))))
-    a, slope = _bounded_line(z.real, wm, lf, np.log1p(MAX_GAIN_REL), MAX_GAIN_SLOPE)
     omega = 2 * np.pi * f
-    c, lead = _bounded_line(z.imag, wp, omega, np.deg2rad(MAX_GAIN_PHASE_DEG), MAX_DELAY_S)
-    return (a + slope * lf) + 1j * (c + lead * omega), -lead, slope
+    zero, one = np.zeros_like(f), np.ones_like(f)
+    bounds = np.array([np.log1p(MAX_GAIN_REL), MAX_GAIN_SLOPE, np.deg2rad(MAX_GAIN_PHASE_DEG),
+                       MAX_DELAY_S])
+    A = np.vstack([np.column_stack([one, lf, zero, zero]) * wm[:, None],
+                   np.column_stack([zero, zero, one, omega]) * wp[:, None]]) * bounds
+
+    def solve(x: float) -> tuple[float, np.ndarray]:
+        y = _log_ratio(data - x, model)
+        b = np.concatenate([y.real * wm, y.imag * wp])
+        u = lsq_linear(A, b, bounds=(-1.0, 1.0)).x
+        return float(np.sum((A @ u - b) ** 2)), u
+
+    finite = np.isfinite(data)
+    xb = MAX_CROSSTALK * float(np.max(np.abs(data[finite]), initial=0.0))
+    x = 0.0
+    if xb > 0:
+        grid = np.linspace(-xb, xb, CROSSTALK_GRID)
+        costs = [solve(float(g))[0] for g in grid]
+        k = int(np.argmin(costs))
+        lo, hi = grid[max(k - 1, 0)], grid[min(k + 1, grid.size - 1)]
+        best = minimize_scalar(lambda v: solve(float(v))[0], bounds=(lo, hi),
+                               method="bounded", options={"xatol": 1e-4 * xb})
+        x = float(best.x) if best.fun <= costs[k] else float(grid[k])
+    _, u = solve(x)
+    a, slope, c, lead = (u * bounds).tolist()
+    return (a + slope * lf) + 1j * (c + lead * omega), -lead, slope, x
 
 
 def _channel(ch: ChannelResidual) -> ChannelChain:
     f = np.asarray(ch.frequency_hz, float)
-    factor, delay, slope = _chain_fit(ch)
-    z = ch.log_ratio() - factor
+    factor, delay, slope, x = _chain_fit(ch)
+    data = np.asarray(ch.data, complex)
+    z = _log_ratio(data - x, np.asarray(ch.model, complex) * np.exp(factor))
     rm = z.real / np.broadcast_to(np.asarray(ch.sigma_magnitude, float), f.shape)
     rp = z.imag / np.broadcast_to(np.asarray(ch.sigma_phase_rad, float), f.shape)
     order = np.argsort(f, kind="stable")
+    largest = float(np.max(np.abs(data[np.isfinite(data)]), initial=0.0))
     return ChannelChain(ch.dataset, ch.channel, delay, slope,
+                        x / largest if largest > 0 else 0.0,
                         float(np.sum(rm**2) + np.sum(rp**2)), 2 * f.size,
                         smooth_excess(rm[order]) + smooth_excess(rp[order]))
 
 
 def chain_corrected(channels: Sequence[ChannelResidual]) -> list[ChannelResidual]:
-    """``channels`` with each model times its channel's fitted chain errors (bounded as
-    :func:`chain_allowance`'s): what a model that is right misses of them is what the
-    chains' errors cannot make."""
+    """``channels`` with each model seen through its channel's fitted chain errors
+    (bounded as :func:`chain_allowance`'s: times the factor, plus the cross-talk): what a
+    model that is right misses of them is what the chains' errors cannot make."""
     out = []
     for ch in channels:
         if np.size(ch.frequency_hz) < 4:
             out.append(ch)
             continue
-        factor, _, _ = _chain_fit(ch)
-        out.append(replace(ch, model=np.asarray(ch.model) * np.exp(factor)))
+        factor, _, _, x = _chain_fit(ch)
+        out.append(replace(ch, model=np.asarray(ch.model) * np.exp(factor) + x))
     return out
 
 

@@ -131,7 +131,8 @@ def headline(verdict: str, steps: Sequence[Any], baseline_error: float, final_er
     would make it)."""
     if verdict == "none" and chain:
         return (f"The model explains the recordings within their noise once each channel's "
-                f"measurement chain is allowed a small delay and gain drift (fit error "
+                f"measurement chain is allowed a small delay, gain drift and cross-talk of the "
+                f"reference (fit error "
                 f"{100 * baseline_error:.1f} %): nothing of the damper is missing.")
     if verdict == "none":
         return (f"The model explains the recordings within their noise (fit error "
@@ -182,8 +183,9 @@ def chain_region_words(regions: Sequence[Any]) -> str:
                       f"{u.f_high_hz:.1f} Hz" for u in regions[:3])
     more = f" and {len(regions) - 3} more" if len(regions) > 3 else ""
     return (f"Where the recordings still differ ({shown}{more}) they differ as a channel's "
-            f"small delay or slow gain drift would make them (an anti-aliasing filter's "
-            f"phase, a conditioner's response): the measurement chain's, not the damper's.")
+            f"small delay, slow gain drift or cross-talk of the reference would make them (an "
+            f"anti-aliasing filter's phase, a conditioner's response, the acquisition's "
+            f"channel-to-channel leakage): the measurement chain's, not the damper's.")
 
 
 def ladder_words(steps: Sequence[Any], last: Decision, final: FittedModel) -> str:

@@ -7,10 +7,13 @@ so the fitted delay and slope are known and the chi-square after them is the noi
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from sbcore.diagnosis.chain import (
+    MAX_CROSSTALK,
     MAX_DELAY_S,
     MAX_GAIN_SLOPE,
     WHITE_SMOOTH,
@@ -62,6 +65,26 @@ def test_beyond_the_bounds_it_is_not_the_chain() -> None:
     assert a.channels[0].delay_s == pytest.approx(MAX_DELAY_S)   # clipped at the bound
     b = _allow([_channel(rng, slope=0.08)])
     assert not b.explains and b.channels[0].gain_slope == pytest.approx(MAX_GAIN_SLOPE)
+
+
+def test_cross_talk_of_the_reference_within_its_bound_is_the_chain() -> None:
+    """The reference leaking into a channel adds a real constant to its transmissibility:
+    large where the response is small (here 25 % at 80 Hz)."""
+    rng = np.random.default_rng(8)
+    m = _model()
+    x = 0.5 * MAX_CROSSTALK * float(np.max(np.abs(m)))
+    leak = _channel(rng, delay=5e-5)
+    leak = replace(leak, data=leak.data + x)
+    assert leak.chi2_terms().sum() / (2 * F.size) > 20
+    a = _allow([leak, _channel(rng, name="b")])
+    assert a.explains and a.reduced_chi2 < 1.2
+    assert a.channels[0].crosstalk == pytest.approx(0.5 * MAX_CROSSTALK, rel=0.1)
+    assert a.channels[1].crosstalk == pytest.approx(0.0, abs=0.05 * MAX_CROSSTALK)
+    assert "cross-talk of the reference of up to 0.1" in a.figures()
+    assert "% of the largest reading, on acc in rec0" in a.figures()
+    far = replace(leak, data=leak.data + 6 * x)  # beyond the bound
+    b = _allow([far])
+    assert not b.explains and b.channels[0].crosstalk == pytest.approx(MAX_CROSSTALK)
 
 
 def test_a_resonance_is_not_absorbed() -> None:
@@ -188,3 +211,18 @@ def test_leftover_filter_phase_beside_a_right_model_is_the_chains() -> None:
     assert d.effects == ("sensor_mass",)
     assert not any(u.f_low_hz > 50.0 for u in d.unexplained), d.unexplained
     assert "measurement chain's, not the damper's" in d.headline
+
+
+def test_null_read_through_a_leaking_acquisition_is_none() -> None:
+    """The sixth holdout's null (a regression campaign since its one held-out run, where
+    it was ``unexplained``): readings made from time signals with the reference leaking
+    into every channel at -60 dB of its range; 1.7 % error, reduced chi-square 4.3."""
+    from sbcore.diagnosis import diagnose
+
+    from . import ladder_holdout6
+
+    case = next(c for c in ladder_holdout6.CASES if c.name == "h6_null_broad")
+    d = diagnose(case.model, case.recordings(), seed=1)
+    assert d.baseline.reduced_chi2 > 3.0
+    assert d.verdict == "none" and not d.unexplained and not d.effects
+    assert "cross-talk of the reference" in d.headline
