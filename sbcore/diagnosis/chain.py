@@ -44,7 +44,7 @@ from .unexplained import ChannelResidual
 
 __all__ = ["MAX_CROSSTALK", "MAX_DELAY_S", "MAX_GAIN_SLOPE", "SMOOTH_WINDOW", "WHITE_SMOOTH",
            "WHITE_SMOOTH_CHANNEL", "ChainAllowance", "ChannelChain", "chain_allowance",
-           "chain_corrected", "smooth_excess"]
+           "smooth_excess"]
 
 #: a channel's delay at most [s] (an anti-aliasing filter's group delay, channel skew)
 MAX_DELAY_S = 2e-4
@@ -117,6 +117,10 @@ class ChainAllowance:
         The residual left is noise, larger than estimated: its smooth part is at most
         :data:`WHITE_SMOOTH` per point over the campaign and :data:`WHITE_SMOOTH_CHANNEL`
         in every channel.
+    corrected : tuple of ChannelResidual
+        The channels given, each model seen through its channel's fitted chain errors
+        (times the factor, plus the cross-talk; a channel too short to fit as it was):
+        what a model that is right misses of them is what the chains' errors cannot make.
     """
 
     channels: tuple[ChannelChain, ...]
@@ -124,6 +128,7 @@ class ChainAllowance:
     bounded: bool
     smooth_per_point: float
     white: bool
+    corrected: tuple[ChannelResidual, ...]
 
     @property
     def explains(self) -> bool:
@@ -145,7 +150,7 @@ class ChainAllowance:
                 f"{self.reduced_chi2:.2f} with them")
 
     def words(self) -> str:
-        """The largest delay and gain slope it took, in words."""
+        """What the chains' errors explain, with :meth:`figures`, in words."""
         text = (f"the recordings differ from the model only as small errors of the "
                 f"measurement chains would make them ({self.figures()})")
         if not self.bounded:  # explained only as noise larger than estimated
@@ -162,16 +167,16 @@ def _log_ratio(data: np.ndarray, model: np.ndarray) -> np.ndarray:
     return np.where(np.isfinite(z), z, 0.0)
 
 
-def _chain_fit(ch: ChannelResidual) -> tuple[np.ndarray, float, float, float]:
-    """The bounded chain errors fitted to ``ch``: ``ln`` of the chain's factor at every
-    step (gain and slope in the real part, phase and delay in the imaginary), the delay
-    [s], the gain slope and the cross-talk (absolute, in the data's units).
+def _channel(ch: ChannelResidual) -> tuple[ChannelChain, np.ndarray]:
+    """The bounded chain errors fitted to ``ch``, and its model seen through them.
 
-    The data are ``model x factor + x``: for a given cross-talk ``x``,
-    ``ln((data - x) / model)`` is linear in the factor's four parameters (a bounded
-    linear least-squares solve, :func:`scipy.optimize.lsq_linear`, each parameter scaled
-    to its bound); ``x`` itself, one number, is found by a grid over its bound and a
-    bounded Brent search beside the grid's best point."""
+    The data are ``model x factor + x``, the factor's ``ln`` a gain and a slope in
+    log-frequency (real part), a phase and a delay (imaginary part), ``x`` the
+    cross-talk: for a given ``x``, ``ln((data - x) / model)`` is linear in the factor's
+    four parameters (a bounded linear least-squares solve,
+    :func:`scipy.optimize.lsq_linear`, each parameter scaled to its bound); ``x`` itself,
+    one number, is found by a grid over its bound and a bounded Brent search beside the
+    grid's best point."""
     f = np.asarray(ch.frequency_hz, float)
     data, model = np.asarray(ch.data, complex), np.asarray(ch.model, complex)
     wm = 1.0 / np.broadcast_to(np.asarray(ch.sigma_magnitude, float), f.shape)
@@ -184,55 +189,37 @@ def _chain_fit(ch: ChannelResidual) -> tuple[np.ndarray, float, float, float]:
     A = np.vstack([np.column_stack([one, lf, zero, zero]) * wm[:, None],
                    np.column_stack([zero, zero, one, omega]) * wp[:, None]]) * bounds
 
-    def solve(x: float) -> tuple[float, np.ndarray]:
+    def solve(x: float) -> tuple[np.ndarray, np.ndarray]:
+        """The factor's scaled parameters for cross-talk ``x`` and the weighted residual
+        (magnitude rows, then phase rows)."""
         y = _log_ratio(data - x, model)
         b = np.concatenate([y.real * wm, y.imag * wp])
         u = lsq_linear(A, b, bounds=(-1.0, 1.0)).x
-        return float(np.sum((A @ u - b) ** 2)), u
+        return u, b - A @ u
 
-    finite = np.isfinite(data)
-    xb = MAX_CROSSTALK * float(np.max(np.abs(data[finite]), initial=0.0))
+    def cost(x: float) -> float:
+        return float(np.sum(solve(x)[1] ** 2))
+
+    largest = float(np.max(np.abs(data[np.isfinite(data)]), initial=0.0))
+    xb = MAX_CROSSTALK * largest
     x = 0.0
     if xb > 0:
         grid = np.linspace(-xb, xb, CROSSTALK_GRID)
-        costs = [solve(float(g))[0] for g in grid]
+        costs = [cost(float(g)) for g in grid]
         k = int(np.argmin(costs))
         lo, hi = grid[max(k - 1, 0)], grid[min(k + 1, grid.size - 1)]
-        best = minimize_scalar(lambda v: solve(float(v))[0], bounds=(lo, hi),
-                               method="bounded", options={"xatol": 1e-4 * xb})
+        best = minimize_scalar(cost, bounds=(lo, hi), method="bounded",
+                               options={"xatol": 1e-4 * xb})
         x = float(best.x) if best.fun <= costs[k] else float(grid[k])
-    _, u = solve(x)
+    u, r = solve(x)
     a, slope, c, lead = (u * bounds).tolist()
-    return (a + slope * lf) + 1j * (c + lead * omega), -lead, slope, x
-
-
-def _channel(ch: ChannelResidual) -> ChannelChain:
-    f = np.asarray(ch.frequency_hz, float)
-    factor, delay, slope, x = _chain_fit(ch)
-    data = np.asarray(ch.data, complex)
-    z = _log_ratio(data - x, np.asarray(ch.model, complex) * np.exp(factor))
-    rm = z.real / np.broadcast_to(np.asarray(ch.sigma_magnitude, float), f.shape)
-    rp = z.imag / np.broadcast_to(np.asarray(ch.sigma_phase_rad, float), f.shape)
+    factor = (a + slope * lf) + 1j * (c + lead * omega)
+    rm, rp = r[:f.size], r[f.size:]
     order = np.argsort(f, kind="stable")
-    largest = float(np.max(np.abs(data[np.isfinite(data)]), initial=0.0))
-    return ChannelChain(ch.dataset, ch.channel, delay, slope,
-                        x / largest if largest > 0 else 0.0,
-                        float(np.sum(rm**2) + np.sum(rp**2)), 2 * f.size,
-                        smooth_excess(rm[order]) + smooth_excess(rp[order]))
-
-
-def chain_corrected(channels: Sequence[ChannelResidual]) -> list[ChannelResidual]:
-    """``channels`` with each model seen through its channel's fitted chain errors
-    (bounded as :func:`chain_allowance`'s: times the factor, plus the cross-talk): what a
-    model that is right misses of them is what the chains' errors cannot make."""
-    out = []
-    for ch in channels:
-        if np.size(ch.frequency_hz) < 4:
-            out.append(ch)
-            continue
-        factor, _, _, x = _chain_fit(ch)
-        out.append(replace(ch, model=np.asarray(ch.model) * np.exp(factor) + x))
-    return out
+    chain = ChannelChain(ch.dataset, ch.channel, -lead, slope,
+                         x / largest if largest > 0 else 0.0, float(np.sum(r**2)), 2 * f.size,
+                         smooth_excess(rm[order]) + smooth_excess(rp[order]))
+    return chain, model * np.exp(factor) + x
 
 
 def smooth_excess(r: np.ndarray, window: int = SMOOTH_WINDOW) -> float:
@@ -262,7 +249,10 @@ def chain_allowance(channels: Sequence[ChannelResidual], model_parameters: int,
     """Every channel's residual refitted with its chain's errors (module docstring);
     ``model_parameters``: the model's own; ``chi2_explained`` and ``flag_sigma``: the
     ladder's rule for "within the noise" (:func:`~.decide.channels_explained`)."""
-    fitted = tuple(_channel(ch) for ch in channels if np.size(ch.frequency_hz) >= 4)
+    fits = [_channel(ch) if np.size(ch.frequency_hz) >= 4 else None for ch in channels]
+    fitted = tuple(fit[0] for fit in fits if fit is not None)
+    corrected = tuple(ch if fit is None else replace(ch, model=fit[1])
+                      for ch, fit in zip(channels, fits, strict=True))
     n = sum(c.points for c in fitted)
     p = model_parameters + CHAIN_PARAMETERS * len(fitted)
     total = sum(c.chi2 for c in fitted)
@@ -274,4 +264,4 @@ def chain_allowance(channels: Sequence[ChannelResidual], model_parameters: int,
     white = bool(fitted) and smooth <= WHITE_SMOOTH and all(
         c.smooth_chi2 <= WHITE_SMOOTH_CHANNEL * c.points for c in fitted)
     bounded = bool(fitted) and reduced <= chi2_explained and each
-    return ChainAllowance(fitted, reduced, bounded, smooth, white)
+    return ChainAllowance(fitted, reduced, bounded, smooth, white, corrected)

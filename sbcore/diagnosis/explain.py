@@ -178,7 +178,7 @@ def headline(verdict: str, steps: Sequence[Any], baseline_error: float, final_er
 
 def chain_region_words(regions: Sequence[Any]) -> str:
     """Regions the final model misses only as the measurement chains' small errors would
-    make them (:func:`~.chain.chain_corrected`), in words."""
+    make them (:attr:`~.chain.ChainAllowance.corrected`), in words."""
     shown = "; ".join(f"{channel_words(u.channel)} in {u.dataset}, {u.f_low_hz:.1f}-"
                       f"{u.f_high_hz:.1f} Hz" for u in regions[:3])
     more = f" and {len(regions) - 3} more" if len(regions) > 3 else ""

@@ -28,7 +28,7 @@ from ..parameters import parameter_names
 from ..recordings import SteppedSine
 from . import effects
 from .campaign import Campaign, make_campaign
-from .chain import chain_allowance, chain_corrected
+from .chain import chain_allowance
 from .decide import (
     CHI2_EXPLAINED,
     DELTA_BIC,
@@ -483,12 +483,12 @@ class Diagnoser:
             # what a model with the effects found still misses only as the measurement
             # chains' small errors would make it (an anti-aliasing filter's phase at the
             # top of the band) is the chains', not the damper's
-            left = unexplained_regions(chain_corrected(channels))
+            chain = chain_allowance(channels, current.p, CHI2_EXPLAINED, FLAG_SIGMA)
+            left = unexplained_regions(chain.corrected)
             chain_left = tuple(u for u in unexplained if not any(
                 v.dataset == u.dataset and v.channel == u.channel and v.overlaps(
                     u.f_low_hz, u.f_high_hz) for v in left))
             if chain_left:
-                chain = chain_allowance(channels, current.p, CHI2_EXPLAINED, FLAG_SIGMA)
                 unexplained = left
         elif baseline_explains(baseline.reduced_chi2) or not decision0.judged:
             verdict, unexplained = "none", ()

@@ -18,7 +18,6 @@ from sbcore.diagnosis.chain import (
     MAX_GAIN_SLOPE,
     WHITE_SMOOTH,
     chain_allowance,
-    chain_corrected,
     smooth_excess,
 )
 from sbcore.diagnosis.decide import CHI2_EXPLAINED, FLAG_SIGMA
@@ -180,7 +179,7 @@ def test_nulls_with_more_noise_than_estimated_are_none(suite: str, name: str) ->
 
 # -- what a model with the effects found leaves: the chain's or the damper's ------------
 
-def test_chain_corrected_removes_the_chains_errors_and_keeps_the_rest() -> None:
+def test_corrected_channels_lose_the_chains_errors_and_keep_the_rest() -> None:
     rng = np.random.default_rng(21)
     late = _channel(rng, delay=1.5e-4, slope=-0.015, name="late")  # within the bounds
     w, wr = 2 * np.pi * F, 2 * np.pi * 40.0
@@ -189,7 +188,7 @@ def test_chain_corrected_removes_the_chains_errors_and_keeps_the_rest() -> None:
     far = _channel(rng, delay=5e-4, name="far")  # beyond the delay bound
     raw = unexplained_regions([late, bump, far])
     assert {u.channel for u in raw} == {"late", "bump", "far"}
-    fixed = chain_corrected([late, bump, far])
+    fixed = _allow([late, bump, far]).corrected
     assert fixed[0].chi2_terms().sum() / (2 * F.size) < 1.3  # the noise's
     left = unexplained_regions(fixed)
     assert "late" not in {u.channel for u in left}
