@@ -4,11 +4,29 @@ from __future__ import annotations
 
 from PySide6.QtCore import QPoint, Qt
 from PySide6.QtTest import QTest
+from PySide6.QtWidgets import QToolTip
 
 
 def click(widget) -> None:
     """A left click in the middle of ``widget``."""
     QTest.mouseClick(widget, Qt.MouseButton.LeftButton, pos=widget.rect().center())
+
+
+def move_in(widget, pos: QPoint, qtbot) -> None:
+    """Hide any tooltip; the mouse comes onto ``widget`` (from 6 px to the left of
+    ``pos``) and rests at ``pos``: a single move to where an earlier test left the cursor
+    sends no event, and no tooltip comes."""
+    QToolTip.hideText()
+    QTest.mouseMove(widget, pos - QPoint(6, 0))
+    qtbot.wait(50)
+    QTest.mouseMove(widget, pos)
+
+
+def hover(widget, pos: QPoint, qtbot, timeout_ms: int = 5000) -> str:
+    """:func:`move_in` and wait for a tooltip; its text."""
+    move_in(widget, pos, qtbot)
+    qtbot.waitUntil(QToolTip.isVisible, timeout=timeout_ms)
+    return QToolTip.text()
 
 
 def type_text(edit, text: str) -> None:

@@ -7,11 +7,12 @@ import json
 import math
 from pathlib import Path
 
-from PySide6.QtCore import QPoint, QPointF
-from PySide6.QtTest import QTest
+from PySide6.QtCore import QPointF
 from PySide6.QtWidgets import QToolTip
 
 from sbgui.project import Project
+
+from .interact import hover, move_in
 
 FORCE_WORDS = ("the clamp force in cam_1p5mm.csv, 9.5-12.0 Hz: lags the model as a delay of "
                "0.49 ms would; suspect the force's measurement chain")
@@ -38,13 +39,7 @@ def _hover(panel, channel: str, f_hz: float, qtbot) -> str:
     (_, _), (y0, y1) = plot.vb.viewRange()
     scene = plot.vb.mapViewToScene(QPointF(math.log10(f_hz), 0.5 * (y0 + y1)))
     pos = panel.before_after.mapFromScene(scene)
-    QToolTip.hideText()
-    vp = panel.before_after.viewport()
-    QTest.mouseMove(vp, pos - QPoint(6, 0))  # the mouse comes in, then rests on the band
-    qtbot.wait(50)
-    QTest.mouseMove(vp, pos)
-    qtbot.waitUntil(QToolTip.isVisible, timeout=3000)
-    return QToolTip.text()
+    return hover(panel.before_after.viewport(), pos, qtbot)
 
 
 def test_regions_shaded_on_the_force_plot_with_their_words(make_window, half_model,
@@ -68,13 +63,10 @@ def test_regions_shaded_on_the_force_plot_with_their_words(make_window, half_mod
     assert _hover(panel, "force", 10.7, qtbot) == FORCE_WORDS
     assert _hover(panel, "acc2", 6.5, qtbot) == ACC2_WORDS
     # outside any band: no region's words
-    QToolTip.hideText()
     plot = panel.plots["force"]
     (_, _), (y0, y1) = plot.vb.viewRange()
     pos = panel.before_after.mapFromScene(
         plot.vb.mapViewToScene(QPointF(math.log10(15.0), 0.5 * (y0 + y1))))
-    QTest.mouseMove(panel.before_after.viewport(), pos - QPoint(6, 0))
-    qtbot.wait(50)
-    QTest.mouseMove(panel.before_after.viewport(), pos)
+    move_in(panel.before_after.viewport(), pos, qtbot)
     qtbot.wait(1200)
     assert not (QToolTip.isVisible() and QToolTip.text() in (FORCE_WORDS, ACC2_WORDS))

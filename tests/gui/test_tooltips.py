@@ -6,12 +6,10 @@ from __future__ import annotations
 
 import pytest
 from PySide6.QtCore import QPoint
-from PySide6.QtTest import QTest
-from PySide6.QtWidgets import QToolTip
 
 from sbgui.project import Project
 
-from .interact import controls_without_tooltip
+from .interact import controls_without_tooltip, hover
 
 
 @pytest.mark.parametrize("page", ["span_panel", "characteristic_page"])
@@ -36,11 +34,4 @@ def test_hovering_a_span_field_shows_what_it_is(make_window, half_model, qtbot) 
     panel = window.span_panel
     window.tabs.setCurrentWidget(panel)
     field = panel.fields["diameter_m"]
-    QToolTip.hideText()
-    # the mouse comes in, then rests on the field: a single move to where an earlier test
-    # left the cursor sends no event, and no tooltip comes (seen once under load)
-    QTest.mouseMove(field, QPoint(1, 1))
-    qtbot.wait(50)
-    QTest.mouseMove(field, QPoint(5, field.height() // 2))
-    qtbot.waitUntil(QToolTip.isVisible, timeout=5000)
-    assert "outer diameter" in QToolTip.text()
+    assert "outer diameter" in hover(field, QPoint(12, field.height() // 2), qtbot)
