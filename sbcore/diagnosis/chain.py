@@ -46,8 +46,10 @@ __all__ = ["MAX_CROSSTALK", "MAX_DELAY_S", "MAX_GAIN_SLOPE", "SMOOTH_WINDOW", "W
            "WHITE_SMOOTH_CHANNEL", "ChainAllowance", "ChannelChain", "chain_allowance",
            "smooth_excess"]
 
-#: a channel's delay at most [s] (an anti-aliasing filter's group delay, channel skew)
-MAX_DELAY_S = 2e-4
+#: a channel's delay at most [s] (an anti-aliasing filter's group delay, channel skew):
+#: a second-order Butterworth filter's is sqrt(2) / (2 pi f_c), 0.3 ms for a corner at
+#: 750 Hz (0.37 of a 2 kHz acquisition's sample rate)
+MAX_DELAY_S = 3e-4
 #: a channel's gain drift at most, relative per e-fold of frequency
 MAX_GAIN_SLOPE = 0.02
 #: steps of the running mean that separates a smooth misfit from noise (smooth_excess)

@@ -21,7 +21,7 @@ from sbcore.diagnosis.chain import (
     smooth_excess,
 )
 from sbcore.diagnosis.decide import CHI2_EXPLAINED, FLAG_SIGMA
-from sbcore.diagnosis.unexplained import ChannelResidual, unexplained_regions
+from sbcore.diagnosis.unexplained import ChannelResidual, residual_channels, unexplained_regions
 
 F = np.linspace(5.0, 80.0, 150)
 SIG_MAG, SIG_PH = 0.01, np.deg2rad(0.5)
@@ -225,3 +225,21 @@ def test_null_read_through_a_leaking_acquisition_is_none() -> None:
     assert d.baseline.reduced_chi2 > 3.0
     assert d.verdict == "none" and not d.unexplained and not d.effects
     assert "cross-talk of the reference" in d.headline
+
+
+def test_null_behind_slow_anti_aliasing_filters_is_none() -> None:
+    """The fourth holdout's filters null (a regression campaign since the delay bound was
+    raised on it, where it was ``unexplained``): every channel behind its own
+    second-order anti-aliasing filter with a corner at 800-2500 Hz (a group delay of
+    0.09-0.28 ms, beyond the old 0.2 ms bound) and AC coupling at 0.1-0.3 Hz."""
+    from sbcore.diagnosis import diagnose
+
+    from . import ladder_holdout4
+
+    case = next(c for c in ladder_holdout4.CASES if c.name == "h4_null_long_filters")
+    d = diagnose(case.model, case.recordings(), seed=1)
+    assert d.baseline.reduced_chi2 > 5.0
+    assert d.verdict == "none" and not d.unexplained and not d.effects
+    assert max(abs(c.delay_s) for c in chain_allowance(
+        residual_channels(d.campaign, d.baseline_curves), d.baseline.p, CHI2_EXPLAINED,
+        FLAG_SIGMA).channels) > 2e-4
