@@ -38,8 +38,8 @@ from sbcore.parameters import with_parameters
 from sbcore.recordings import SteppedSine
 
 from . import ladder_suite as L
-from .exact_beam import exact_response
 from .ladder_holdout4 import _arm, _law, score
+from .ladder_holdout6 import _sine_fit, _truth
 from .qa_suite import _only
 
 __all__ = ["CASES", "Meter", "heavy", "range_of", "simulate", "score", "tiny"]
@@ -125,23 +125,6 @@ def _pink(rng: np.random.Generator, n: int, fs: float) -> np.ndarray:
     return y / np.std(y)
 
 
-def _lock_in(t: np.ndarray, y: np.ndarray, omega: float) -> complex:
-    """Complex amplitude ``A`` of ``Re(A exp(i omega t))`` fitted with an offset."""
-    basis = np.column_stack([np.cos(omega * t), -np.sin(omega * t), np.ones_like(t)])
-    c, *_ = np.linalg.lstsq(basis, y, rcond=None)
-    return complex(c[0], c[1])
-
-
-def _truth(truth: L.LadderTruth, f: np.ndarray, a0: np.ndarray
-           ) -> tuple[dict[str, np.ndarray], np.ndarray, bool]:
-    """Per unit base acceleration at ``f``: accelerations, force; linear or not."""
-    if truth.nonlinearities:
-        acc, force = L.truth_response(truth, f, a0)
-        return acc, force, False
-    acc, force = exact_response(truth.damper, f, truth.extras)
-    return acc, force, True
-
-
 def simulate(truth: L.LadderTruth, rig: L.Rig, meter: Meter,
              artefacts: tuple[L.ChannelArtefact, ...], rng: np.random.Generator,
              sensors: tuple[str, ...]) -> SteppedSine:
@@ -204,7 +187,7 @@ def simulate(truth: L.LadderTruth, rig: L.Rig, meter: Meter,
             # true RMS for the magnitude (the record's mean removed), lock-in for the
             # phase, referred to the scan's start
             rms = float(np.sqrt(np.mean((y - y.mean()) ** 2)))
-            z = _lock_in(t_scan, y, w_rep)
+            z = _sine_fit(t_scan, y, w_rep)
             read[n][j] = np.sqrt(2.0) * rms * np.exp(1j * np.angle(z))
     ref = read["reference"]
     phase = np.exp(-1j * np.angle(ref))
