@@ -102,3 +102,23 @@ def test_true_rms_reads_the_excitation_harmonic_as_signal():
     harmonic: never below the fundamental alone (the reference's own harmonic aside)."""
     e = _relative_errors(replace(CLEAN, harmonic=0.01), cam7(1.0))
     assert max(float(np.max(np.abs(v))) for v in e.values()) > 1e-3
+
+
+@pytest.mark.parametrize("name, effects", [
+    ("h7_triple_law+mass+clamp_heavy", ("clamp_compliance", "damping_law", "sensor_mass")),
+    ("h7_null_tiny_rough", ()),
+])
+def test_the_meters_errors_are_not_read_as_physics(name, effects):
+    """Two campaigns of the seventh holdout (regression campaigns since its one held-out
+    run, where both were right): the triple is named effect for effect, the rough
+    meter's null is ``none``."""
+    from sbcore.diagnosis import diagnose
+
+    from .ladder_holdout7 import CASES
+
+    case = next(c for c in CASES if c.name == name)
+    d = diagnose(case.model, case.recordings(), seed=1)
+    assert tuple(sorted(d.effects)) == effects
+    assert d.verdict == ("none" if not effects else d.steps[0].effect)
+    if effects:
+        assert d.final_error < 0.05 < d.baseline_error
