@@ -40,7 +40,7 @@ import numpy as np
 from scipy.optimize import lsq_linear, minimize_scalar
 
 from ..fitting.problem import MAX_GAIN_PHASE_DEG, MAX_GAIN_REL
-from .unexplained import ChannelResidual
+from .unexplained import ChannelResidual, log_ratio
 
 __all__ = ["MAX_CROSSTALK", "MAX_DELAY_S", "MAX_GAIN_SLOPE", "SMOOTH_WINDOW", "WHITE_SMOOTH",
            "WHITE_SMOOTH_CHANNEL", "ChainAllowance", "ChannelChain", "chain_allowance",
@@ -163,12 +163,6 @@ class ChainAllowance:
         return text + ": nothing of the damper is missing"
 
 
-def _log_ratio(data: np.ndarray, model: np.ndarray) -> np.ndarray:
-    with np.errstate(divide="ignore", invalid="ignore"):
-        z = np.log(data / model)
-    return np.where(np.isfinite(z), z, 0.0)
-
-
 def _channel(ch: ChannelResidual) -> tuple[ChannelChain, np.ndarray]:
     """The bounded chain errors fitted to ``ch``, and its model seen through them.
 
@@ -194,7 +188,7 @@ def _channel(ch: ChannelResidual) -> tuple[ChannelChain, np.ndarray]:
     def solve(x: float) -> tuple[np.ndarray, np.ndarray]:
         """The factor's scaled parameters for cross-talk ``x`` and the weighted residual
         (magnitude rows, then phase rows)."""
-        y = _log_ratio(data - x, model)
+        y = log_ratio(data - x, model)
         b = np.concatenate([y.real * wm, y.imag * wp])
         u = lsq_linear(A, b, bounds=(-1.0, 1.0)).x
         return u, b - A @ u

@@ -482,14 +482,16 @@ class Diagnoser:
             verdict = steps[0].effect
             # what a model with the effects found still misses only as the measurement
             # chains' small errors would make it (an anti-aliasing filter's phase at the
-            # top of the band) is the chains', not the damper's
-            chain = chain_allowance(channels, current.p, CHI2_EXPLAINED, FLAG_SIGMA)
-            left = unexplained_regions(chain.corrected)
-            chain_left = tuple(u for u in unexplained if not any(
-                v.dataset == u.dataset and v.channel == u.channel and v.overlaps(
-                    u.f_low_hz, u.f_high_hz) for v in left))
-            if chain_left:
-                unexplained = left
+            # top of the band) is the chains', not the damper's (fitted only where
+            # something is left)
+            if unexplained:
+                chain = chain_allowance(channels, current.p, CHI2_EXPLAINED, FLAG_SIGMA)
+                left = unexplained_regions(chain.corrected)
+                chain_left = tuple(u for u in unexplained if not any(
+                    v.dataset == u.dataset and v.channel == u.channel and v.overlaps(
+                        u.f_low_hz, u.f_high_hz) for v in left))
+                if chain_left:
+                    unexplained = left
         elif baseline_explains(baseline.reduced_chi2) or not decision0.judged:
             verdict, unexplained = "none", ()
         elif (chain := chain_allowance(channels, baseline.p, CHI2_EXPLAINED,

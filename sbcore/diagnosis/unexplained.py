@@ -39,6 +39,7 @@ __all__ = [
     "UnexplainedRegion",
     "channel_words",
     "diffuse_regions",
+    "log_ratio",
     "unexplained_regions",
 ]
 
@@ -63,6 +64,14 @@ Pattern = Literal["one_channel", "every_channel", "some_channels", "single_chann
 def channel_words(channel: str) -> str:
     """A channel as a test engineer names it: the sensor's name, or "the clamp force"."""
     return "the clamp force" if channel == "force" else channel
+
+
+def log_ratio(data: np.ndarray, model: np.ndarray) -> np.ndarray:
+    """``ln(data / model)`` elementwise, 0 where it is not finite (a zero or missing
+    reading)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        z = np.log(np.asarray(data, complex) / np.asarray(model, complex))
+    return np.where(np.isfinite(z), z, 0.0)
 
 
 @dataclass(frozen=True)
@@ -96,9 +105,7 @@ class ChannelResidual:
     def log_ratio(self) -> np.ndarray:
         """``ln(data / model)``: real part the relative magnitude excess of the data,
         imaginary part the data's phase lead over the model [rad]."""
-        with np.errstate(divide="ignore", invalid="ignore"):
-            z = np.log(np.asarray(self.data, complex) / np.asarray(self.model, complex))
-        return np.where(np.isfinite(z), z, 0.0)
+        return log_ratio(self.data, self.model)
 
     def chi2_terms(self) -> np.ndarray:
         """Per step, the squared noise-weighted residual (magnitude plus phase)."""
