@@ -39,7 +39,7 @@ from .exact_beam import exact_response
 from .ladder_holdout4 import _arm, _law, score
 from .qa_suite import _only
 
-__all__ = ["CASES", "Acquisition", "GainDrift", "score", "simulate"]
+__all__ = ["CASES", "Acquisition", "GainDrift", "excited", "score", "simulate"]
 
 
 @dataclass(frozen=True)
@@ -119,6 +119,30 @@ def _truth(truth: L.LadderTruth, f: np.ndarray, a0: np.ndarray
     return acc, force, True
 
 
+def excited(truth: L.LadderTruth, rig: L.Rig, f: np.ndarray, a0: np.ndarray,
+            harmonic: float, rng: np.random.Generator, sensors: tuple[str, ...]
+            ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray], np.ndarray]:
+    """The true signals at ``f`` and at ``2 f`` of every sensor (and the clamp force on a
+    rig that records it), driven by base acceleration ``a0`` with a second harmonic of
+    ``harmonic`` (of the cam's displacement, so x4 in acceleration; of the shaker's
+    acceleration) at a random phase; the harmonic's base acceleration.  A nonlinear
+    truth gives its fundamental only."""
+    h2 = harmonic * (4.0 if rig.test == "cam" else 1.0)
+    psi = rng.uniform(0, 2 * np.pi)
+    acc, force_unit, linear = _truth(truth, f, a0)
+    true1 = {n: acc[n] * a0 for n in sensors}
+    lag2 = h2 * a0 * np.exp(1j * psi)
+    true2: dict[str, np.ndarray] = {}
+    if linear:
+        acc2, force2, _ = _truth(truth, 2 * f, h2 * a0)
+        true2 = {n: acc2[n] * lag2 for n in sensors}
+    if rig.force:
+        true1["force"] = force_unit * a0
+        if linear:
+            true2["force"] = force2 * lag2
+    return true1, true2, lag2
+
+
 def simulate(truth: L.LadderTruth, rig: L.Rig, acq: Acquisition,
              artefacts: tuple[L.ChannelArtefact, ...], drift: tuple[GainDrift, ...],
              rng: np.random.Generator, sensors: tuple[str, ...]) -> SteppedSine:
@@ -129,20 +153,8 @@ def simulate(truth: L.LadderTruth, rig: L.Rig, acq: Acquisition,
     if rig.test == "cam":
         ecc += acq.eccentricity_bias + acq.eccentricity_spread * rng.uniform(-1, 1)
     a0 = rig.base_acceleration(f, ecc)
-    # second harmonic of the base acceleration (cam: of displacement, so x4 in acceleration)
-    h2 = acq.harmonic * (4.0 if rig.test == "cam" else 1.0)
-    psi = rng.uniform(0, 2 * np.pi)
-    acc, force_unit, linear = _truth(truth, f, a0)
-    if linear:
-        acc2, force2, _ = _truth(truth, 2 * f, h2 * a0)
-    names = list(sensors) + (["force"] if rig.force else [])
-    true1 = {n: acc[n] * a0 for n in sensors}
-    lag2 = h2 * a0 * np.exp(1j * psi)
-    true2 = {n: acc2[n] * lag2 for n in sensors} if linear else {}
-    if rig.force:
-        true1["force"] = force_unit * a0
-        if linear:
-            true2["force"] = force2 * lag2
+    true1, true2, lag2 = excited(truth, rig, f, a0, acq.harmonic, rng, sensors)
+    names = list(true1)
     ref1, ref2 = a0.astype(complex), lag2
 
     def chain(n: str) -> tuple[float, np.ndarray, float]:

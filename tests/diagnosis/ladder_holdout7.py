@@ -39,7 +39,7 @@ from sbcore.recordings import SteppedSine
 
 from . import ladder_suite as L
 from .ladder_holdout4 import _arm, _law, score
-from .ladder_holdout6 import _sine_fit, _truth
+from .ladder_holdout6 import _sine_fit, excited
 from .qa_suite import _only
 
 __all__ = ["CASES", "Meter", "heavy", "range_of", "simulate", "score", "tiny"]
@@ -135,20 +135,8 @@ def simulate(truth: L.LadderTruth, rig: L.Rig, meter: Meter,
     if rig.test == "cam":
         ecc += meter.eccentricity_bias + meter.eccentricity_spread * rng.uniform(-1, 1)
     a0 = rig.base_acceleration(f, ecc)
-    h2 = meter.harmonic * (4.0 if rig.test == "cam" else 1.0)
-    psi = rng.uniform(0, 2 * np.pi)
-    acc, force_unit, linear = _truth(truth, f, a0)
-    names = list(sensors) + (["force"] if rig.force else [])
-    true1 = {n: acc[n] * a0 for n in sensors}
-    lag2 = h2 * a0 * np.exp(1j * psi)
-    true2: dict[str, np.ndarray] = {}
-    if linear:
-        acc2, force2, _ = _truth(truth, 2 * f, h2 * a0)
-        true2 = {n: acc2[n] * lag2 for n in sensors}
-    if rig.force:
-        true1["force"] = force_unit * a0
-        if linear:
-            true2["force"] = force2 * lag2
+    true1, true2, lag2 = excited(truth, rig, f, a0, meter.harmonic, rng, sensors)
+    names = list(true1)
     table = 1.0 + (f / meter.table_mode_hz) ** 2
     true1["reference"] = a0 * table
     true2["reference"] = lag2 * (1.0 + (2 * f / meter.table_mode_hz) ** 2)

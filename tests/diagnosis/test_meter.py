@@ -90,7 +90,7 @@ def test_pink_noise_is_worst_at_the_low_frequencies():
     assert pink > 1.5 * white
 
 
-def test_compression_lowers_only_what_fills_the_range():
+def test_compression_changes_the_readings_by_at_most_its_size():
     e = _relative_errors(replace(CLEAN, compression=0.01), cam7(1.0))
     for v in e.values():
         assert -0.02 < np.min(v.real) and np.max(np.abs(v)) < 0.02
@@ -99,9 +99,11 @@ def test_compression_lowers_only_what_fills_the_range():
 
 def test_true_rms_reads_the_excitation_harmonic_as_signal():
     """The magnitude of a true-RMS reading includes the response to the second
-    harmonic: never below the fundamental alone (the reference's own harmonic aside)."""
+    harmonic; the phase, a lock-in's over whole periods, does not."""
     e = _relative_errors(replace(CLEAN, harmonic=0.01), cam7(1.0))
     assert max(float(np.max(np.abs(v))) for v in e.values()) > 1e-3
+    assert max(float(np.max(np.abs(np.abs(1 + v) - 1))) for v in e.values()) > 1e-2
+    assert max(float(np.max(np.abs(np.angle(1 + v)))) for v in e.values()) < 1e-3
 
 
 @pytest.mark.parametrize("name, effects", [
