@@ -40,6 +40,7 @@ import numpy as np
 from scipy.optimize import lsq_linear, minimize_scalar
 
 from ..fitting.problem import MAX_GAIN_PHASE_DEG, MAX_GAIN_REL
+from .sweep import SWEEP_PARAMETERS, RecordingSweep, sweep_fit
 from .unexplained import ChannelResidual, log_ratio
 
 __all__ = ["MAX_CROSSTALK", "MAX_DELAY_S", "MAX_GAIN_SLOPE", "SMOOTH_WINDOW", "WHITE_SMOOTH",
@@ -131,6 +132,7 @@ class ChainAllowance:
     smooth_per_point: float
     white: bool
     corrected: tuple[ChannelResidual, ...]
+    sweeps: tuple[RecordingSweep, ...] = ()
 
     @property
     def explains(self) -> bool:
@@ -144,11 +146,19 @@ class ChainAllowance:
         d = max(self.channels, key=lambda c: abs(c.delay_s))
         s = max(self.channels, key=lambda c: abs(c.gain_slope))
         x = max(self.channels, key=lambda c: abs(c.crosstalk))
+        swept = ""
+        if self.sweeps:
+            r = max(self.sweeps, key=lambda w: abs(w.rate_oct_per_min))
+            h = max(self.sweeps, key=lambda w: abs(w.shift))
+            swept = (f"; a sweep of up to {abs(r.rate_oct_per_min):.2f} octave/min "
+                     f"({'up' if r.rate_oct_per_min >= 0 else 'down'}, {r.dataset}) and "
+                     f"frequencies read off by up to {100 * abs(h.shift):.2f} % "
+                     f"({h.dataset})")
         return (f"a delay of up to {1e3 * abs(d.delay_s):.2f} ms, on {d.channel} in "
                 f"{d.dataset}; a gain drift of up to {100 * abs(s.gain_slope):.1f} % per "
                 f"e-fold of frequency, on {s.channel} in {s.dataset}; cross-talk of the "
                 f"reference of up to {100 * abs(x.crosstalk):.2f} % of the largest reading, "
-                f"on {x.channel} in {x.dataset}; reduced chi-square "
+                f"on {x.channel} in {x.dataset}{swept}; reduced chi-square "
                 f"{self.reduced_chi2:.2f} with them")
 
     def words(self) -> str:
@@ -241,16 +251,26 @@ def smooth_excess(r: np.ndarray, window: int = SMOOTH_WINDOW) -> float:
 
 
 def chain_allowance(channels: Sequence[ChannelResidual], model_parameters: int,
-                    chi2_explained: float, flag_sigma: float) -> ChainAllowance:
+                    chi2_explained: float, flag_sigma: float, *,
+                    derivatives: Sequence[tuple[np.ndarray, np.ndarray]] | None = None
+                    ) -> ChainAllowance:
     """Every channel's residual refitted with its chain's errors (module docstring);
     ``model_parameters``: the model's own; ``chi2_explained`` and ``flag_sigma``: the
-    ladder's rule for "within the noise" (:func:`~.decide.channels_explained`)."""
+    ladder's rule for "within the noise" (:func:`~.decide.channels_explained`).
+
+    ``derivatives``: per channel, the model's derivatives in log-frequency
+    (:func:`~.sweep.model_derivatives`); given, each recording's sweep (its transient and
+    a frequency read off, :mod:`.sweep`) is fitted first, and the chains on top of it."""
+    sweeps: tuple[RecordingSweep, ...] = ()
+    if derivatives is not None:
+        sweeps, swept = sweep_fit(channels, derivatives)
+        channels = swept
     fits = [_channel(ch) if np.size(ch.frequency_hz) >= 4 else None for ch in channels]
     fitted = tuple(fit[0] for fit in fits if fit is not None)
     corrected = tuple(ch if fit is None else replace(ch, model=fit[1])
                       for ch, fit in zip(channels, fits, strict=True))
     n = sum(c.points for c in fitted)
-    p = model_parameters + CHAIN_PARAMETERS * len(fitted)
+    p = model_parameters + CHAIN_PARAMETERS * len(fitted) + SWEEP_PARAMETERS * len(sweeps)
     total = sum(c.chi2 for c in fitted)
     reduced = total / (n - p) if n > p else float("inf")
     each = all(not (c.chi2 > chi2_explained * (c.points - CHAIN_PARAMETERS)
@@ -260,4 +280,4 @@ def chain_allowance(channels: Sequence[ChannelResidual], model_parameters: int,
     white = bool(fitted) and smooth <= WHITE_SMOOTH and all(
         c.smooth_chi2 <= WHITE_SMOOTH_CHANNEL * c.points for c in fitted)
     bounded = bool(fitted) and reduced <= chi2_explained and each
-    return ChainAllowance(fitted, reduced, bounded, smooth, white, corrected)
+    return ChainAllowance(fitted, reduced, bounded, smooth, white, corrected, sweeps)

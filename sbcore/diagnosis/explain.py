@@ -124,15 +124,18 @@ def explain(baseline: FittedModel, baseline_error: float, candidates: Sequence[C
 
 def headline(verdict: str, steps: Sequence[Any], baseline_error: float, final_error: float,
              unexplained: Sequence[Any], baseline_chi2: float, final_chi2: float, *,
-             chain: bool = False, chain_regions: Sequence[Any] = ()) -> str:
+             chain: bool = False, chain_regions: Sequence[Any] = (),
+             swept: bool = False) -> str:
     """The finding in a test engineer's words: what was found, where, how big, how sure
     (``chain``: a ``none`` that needed the measurement chains' small errors,
-    :mod:`.chain`; ``chain_regions``: what the final model misses only as those errors
-    would make it)."""
+    :mod:`.chain`, and ``swept`` also each recording's sweep, :mod:`.sweep`;
+    ``chain_regions``: what the final model misses only as those errors would make it)."""
     if verdict == "none" and chain:
-        return (f"The model explains the recordings within their noise once each channel's "
-                f"measurement chain is allowed a small delay, gain drift and cross-talk of the "
-                f"reference (fit error "
+        sweep = ("each recording is allowed the transient of a continuous sweep (a "
+                 "resonance read while the frequency moves) and " if swept else "")
+        return (f"The model explains the recordings within their noise once {sweep}each "
+                f"channel's measurement chain is allowed a small delay, gain drift and "
+                f"cross-talk of the reference (fit error "
                 f"{100 * baseline_error:.1f} %): nothing of the damper is missing.")
     if verdict == "none":
         return (f"The model explains the recordings within their noise (fit error "

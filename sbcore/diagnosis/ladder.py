@@ -28,7 +28,7 @@ from ..parameters import parameter_names
 from ..recordings import SteppedSine
 from . import effects
 from .campaign import Campaign, make_campaign
-from .chain import chain_allowance
+from .chain import ChainAllowance, chain_allowance
 from .decide import (
     CHI2_EXPLAINED,
     DELTA_BIC,
@@ -63,7 +63,9 @@ from .explain import chain_region_words, explain, headline, ladder_words, noise_
 from .fits import Cancelled, FittedModel, chi2, fit, refit
 from .imitation import CONSTANT_PROPERTY, MISSES_CHI2, band_consistency, lacked_part
 from .result import Diagnosis, Step
+from .sweep import model_derivatives
 from .unexplained import (
+    ChannelResidual,
     UnexplainedRegion,
     baseline_explains,
     channel_words,
@@ -106,6 +108,20 @@ def nonlinear_fixed(h: Hypothesis) -> Hypothesis:
                  if p.name in known and p.free and p.tied_to is None and p.value is not None
                  else p for p in h.free)
     return replace(h, free=free)
+
+
+def _allowance(channels: Sequence[ChannelResidual], fit: FittedModel, campaign: Campaign,
+               curves: Sequence[Mapping[str, np.ndarray]]) -> ChainAllowance:
+    """The measurement chains' allowance for ``fit`` (:func:`~.chain.chain_allowance`);
+    where the chains alone do not explain what is left, the same with each recording's
+    sweep fitted first (:mod:`.sweep`: readings taken on a continuous sweep), taken only
+    if it does (the model's derivatives cost two more evaluations, made only then)."""
+    plain = chain_allowance(channels, fit.p, CHI2_EXPLAINED, FLAG_SIGMA)
+    if plain.explains:
+        return plain
+    swept = chain_allowance(channels, fit.p, CHI2_EXPLAINED, FLAG_SIGMA,
+                            derivatives=model_derivatives(fit, campaign, curves))
+    return swept if swept.explains else plain
 
 
 def kept_steps(steps: Sequence[Step], reference_chi2: float) -> int:
@@ -485,7 +501,7 @@ class Diagnoser:
             # top of the band) is the chains', not the damper's (fitted only where
             # something is left)
             if unexplained:
-                chain = chain_allowance(channels, current.p, CHI2_EXPLAINED, FLAG_SIGMA)
+                chain = _allowance(channels, current, campaign, ccurves)
                 left = unexplained_regions(chain.corrected)
                 chain_left = tuple(u for u in unexplained if not any(
                     v.dataset == u.dataset and v.channel == u.channel and v.overlaps(
@@ -494,8 +510,7 @@ class Diagnoser:
                     unexplained = left
         elif baseline_explains(baseline.reduced_chi2) or not decision0.judged:
             verdict, unexplained = "none", ()
-        elif (chain := chain_allowance(channels, baseline.p, CHI2_EXPLAINED,
-                                       FLAG_SIGMA)).explains:
+        elif (chain := _allowance(channels, baseline, campaign, bcurves)).explains:
             # a null whose baseline misses the data only by its measurement chains' errors
             verdict, unexplained = "none", ()
             decision0 = replace(decision0, verdict="none", best=None, provisional=False,
@@ -516,7 +531,8 @@ class Diagnoser:
         text += noise_words(campaign)
         head = headline(verdict, steps, berror, cerror, unexplained, baseline.reduced_chi2,
                         current.reduced_chi2, chain=not steps and chain is not None
-                        and chain.explains, chain_regions=chain_left)
+                        and chain.explains, chain_regions=chain_left,
+                        swept=chain is not None and bool(chain.sweeps))
         best0 = steps[0].candidate if steps else None
         self._result = Diagnosis(verdict, baseline, berror, tuple(all_cands), best0,
                                  decision0, loc0, campaign, text, tuple(bcurves),
