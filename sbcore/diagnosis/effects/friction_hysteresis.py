@@ -41,6 +41,10 @@ EFFECT = "friction_hysteresis"
 SPREAD = (0.5, 1.0, 2.0)
 #: bounds of the slip fraction
 FRACTION_BOUNDS = (0.02, 0.95)
+#: bounds of another cable's own slip fraction: down to none, since its strands may not
+#: slip at all (friction in one of two equal cables: a floor of 0.02 kept the other
+#: cable slipping, and a cubic spring was then adopted to stiffen it back)
+OTHER_FRACTION_BOUNDS = (0.0, 0.95)
 #: bounds of the fitted spread ``s`` (thresholds ``kappa_s (1/s, 1, s)``): from nearly a
 #: single slider to a factor of 50 between the first and the last slip
 SPREAD_BOUNDS = (1.2, 7.0)
@@ -76,7 +80,7 @@ def hypotheses(damper: Damper, base_free: Sequence[FitParameter], campaign: Camp
            FitParameter(spread, *SPREAD_BOUNDS, value=SPREAD_STARTS[0]))
     # the other cables: the same strands (slip curvature and spread tied), but their own
     # share of slipping EI — a cable may slip far less (a shorter, stiffer arm)
-    others = tuple(FitParameter(_names(other.name)[0], *FRACTION_BOUNDS, value=0.4)
+    others = tuple(FitParameter(_names(other.name)[0], *OTHER_FRACTION_BOUNDS, value=0.4)
                    for other in damper.arms[1:])
     ties = tuple(FitParameter(n, tied_to=t) for other in damper.arms[1:]
                  for n, t in zip(_names(other.name)[1:], (curv, spread), strict=True))
