@@ -185,8 +185,7 @@ def _channel(ch: ChannelResidual) -> tuple[ChannelChain, np.ndarray]:
     grid's best point."""
     f = np.asarray(ch.frequency_hz, float)
     data, model = np.asarray(ch.data, complex), np.asarray(ch.model, complex)
-    wm = 1.0 / np.broadcast_to(np.asarray(ch.sigma_magnitude, float), f.shape)
-    wp = 1.0 / np.broadcast_to(np.asarray(ch.sigma_phase_rad, float), f.shape)
+    wm, wp = ch.weights()
     lf = np.log(f / np.exp(np.mean(np.log(f))))
     omega = 2 * np.pi * f
     zero, one = np.zeros_like(f), np.ones_like(f)

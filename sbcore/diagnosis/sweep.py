@@ -25,12 +25,16 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.optimize import lsq_linear
 
 from .unexplained import ChannelResidual, log_ratio
+
+if TYPE_CHECKING:  # the chains' allowance imports this module: no cycle at run time
+    from .campaign import Campaign
+    from .fits import FittedModel
 
 __all__ = ["MAX_RATE_OCT_PER_MIN", "MAX_SHIFT", "STEP", "SWEEP_PARAMETERS", "RecordingSweep",
            "log_derivatives", "model_derivatives", "shifted", "sweep_fit"]
@@ -64,9 +68,9 @@ class RecordingSweep:
     rate_oct_per_min: float
 
 
-def shifted(campaign: Any, factor: float) -> Any:
-    """``campaign`` (:class:`~.campaign.Campaign`) with every recording's frequencies
-    times ``factor`` (the channels' data and weights unchanged)."""
+def shifted(campaign: Campaign, factor: float) -> Campaign:
+    """``campaign`` with every recording's frequencies times ``factor`` (the channels'
+    data and weights unchanged)."""
     recs = tuple(replace(r, frequency_hz=np.asarray(r.frequency_hz, float) * factor)
                  for r in campaign.recordings)
     return replace(campaign, recordings=recs)
@@ -82,10 +86,11 @@ def log_derivatives(minus: np.ndarray, centre: np.ndarray, plus: np.ndarray,
     return d1, d2
 
 
-def model_derivatives(fit: Any, campaign: Any, curves: Sequence[Mapping[str, np.ndarray]]
+def model_derivatives(fit: FittedModel, campaign: Campaign,
+                      curves: Sequence[Mapping[str, np.ndarray]]
                       ) -> list[tuple[np.ndarray, np.ndarray]]:
     """Per channel of ``campaign``, the derivatives in log-frequency of the fitted model
-    ``fit`` (:class:`~.fits.FittedModel`; ``curves`` its curves on ``campaign``)."""
+    ``fit`` (``curves``: its curves on ``campaign``)."""
     lo = fit.curves(shifted(campaign, 1.0 - STEP))
     hi = fit.curves(shifted(campaign, 1.0 + STEP))
     out = []
@@ -115,16 +120,17 @@ def sweep_fit(channels: Sequence[ChannelResidual],
             f = np.asarray(ch.frequency_hz, float)
             model = np.asarray(ch.model, complex)
             d1, d2 = derivatives[i]
-            wm = 1.0 / np.broadcast_to(np.asarray(ch.sigma_magnitude, float), f.shape)
-            wp = 1.0 / np.broadcast_to(np.asarray(ch.sigma_phase_rad, float), f.shape)
+            wm, wp = ch.weights()
             transient = -1j * np.log(2.0) / 60.0 / (2.0 * 2 * np.pi * f) * (d2 - d1)
-            basis = np.column_stack([d1, transient]) / model[:, None]
-            y = log_ratio(np.asarray(ch.data, complex), model)
-            ok = np.isfinite(y) & np.all(np.isfinite(basis), axis=1)
-            basis, y = np.where(ok[:, None], basis, 0.0), np.where(ok, y, 0.0)
+            columns = np.column_stack([d1, transient])
+            basis = columns / model[:, None]
+            # log_ratio is 0 where it is not finite; a model of 0 leaves its row out too
+            ok = np.all(np.isfinite(basis), axis=1)
+            basis = np.where(ok[:, None], basis, 0.0)
+            y = np.where(ok, log_ratio(ch.data, model), 0.0)
             rows += [basis.real * wm[:, None], basis.imag * wp[:, None]]
             rhs += [y.real * wm, y.imag * wp]
-            terms.append((i, np.column_stack([d1, transient])))
+            terms.append((i, columns))
         A = np.vstack(rows) * bounds
         u = lsq_linear(A, np.concatenate(rhs), bounds=(-1.0, 1.0)).x
         shift, rate = (u * bounds).tolist()

@@ -107,6 +107,13 @@ class ChannelResidual:
         imaginary part the data's phase lead over the model [rad]."""
         return log_ratio(self.data, self.model)
 
+    def weights(self) -> tuple[np.ndarray, np.ndarray]:
+        """Per step, the inverse noise standard deviations of the log-magnitude and of the
+        phase."""
+        shape = np.shape(self.frequency_hz)
+        return (1.0 / np.broadcast_to(np.asarray(self.sigma_magnitude, float), shape),
+                1.0 / np.broadcast_to(np.asarray(self.sigma_phase_rad, float), shape))
+
     def chi2_terms(self) -> np.ndarray:
         """Per step, the squared noise-weighted residual (magnitude plus phase)."""
         z = self.log_ratio()

@@ -70,35 +70,31 @@ def test_a_null_swept_too_fast_for_its_sharp_resonances_is_none() -> None:
     """The eighth holdout's null swept up and down, at 0.5 octave/min and without the
     gain ripple: the chains alone leave a reduced chi-square of 7; with each recording's
     sweep fitted it is ``none``, the sweep named, each rate as run (up, down, up)."""
-    from dataclasses import replace as _replace
-
     from sbcore.diagnosis import diagnose
-    from sbcore.diagnosis import ladder as ladder_module
+    from sbcore.diagnosis.chain import chain_allowance
+    from sbcore.diagnosis.decide import CHI2_EXPLAINED, FLAG_SIGMA
+    from sbcore.diagnosis.sweep import model_derivatives
+    from sbcore.diagnosis.unexplained import residual_channels
 
     from .ladder_holdout8 import CASES
 
     case = next(c for c in CASES if c.name == "h8_null_compact_updown")
-    case = _replace(case, sweep=_replace(case.sweep, ripple_rms=0.0,
-                                         cam_octaves_per_minute=0.5,
-                                         shaker_octaves_per_minute=0.5))
-    seen = []
-    real = ladder_module.chain_allowance
-
-    def spy(*args, **kwargs):  # type: ignore[no-untyped-def]
-        out = real(*args, **kwargs)
-        seen.append(out)
-        return out
-
-    ladder_module.chain_allowance = spy  # type: ignore[assignment]
-    try:
-        d = diagnose(case.model, case.recordings(), seed=1)
-    finally:
-        ladder_module.chain_allowance = real  # type: ignore[assignment]
+    case = replace(case, sweep=replace(case.sweep, ripple_rms=0.0,
+                                       cam_octaves_per_minute=0.5,
+                                       shaker_octaves_per_minute=0.5))
+    d = diagnose(case.model, case.recordings(), seed=1)
     assert d.verdict == "none"
     assert not d.steps
     assert "continuous sweep" in d.headline and "octave/min" in d.explanation
-    assert not seen[0].explains and seen[0].reduced_chi2 > 3.0  # the chains alone
-    rates = [w.rate_oct_per_min for w in seen[-1].sweeps]
+    # the two allowances the diagnosis asked, recomputed on its baseline
+    channels = residual_channels(d.campaign, d.baseline_curves)
+    chains = chain_allowance(channels, d.baseline.p, CHI2_EXPLAINED, FLAG_SIGMA)
+    assert not chains.explains and chains.reduced_chi2 > 3.0  # the chains alone
+    swept = chain_allowance(channels, d.baseline.p, CHI2_EXPLAINED, FLAG_SIGMA,
+                            derivatives=model_derivatives(d.baseline, d.campaign,
+                                                          d.baseline_curves))
+    assert swept.explains
+    rates = [w.rate_oct_per_min for w in swept.sweeps]
     assert len(rates) == 3
     for rate, run in zip(rates, (0.5, -0.5, 0.5), strict=True):
         assert abs(rate - run) < 0.1
