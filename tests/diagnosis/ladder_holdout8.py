@@ -28,6 +28,7 @@ instantaneous frequency), then read the same way.  Linear truths come from the e
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -103,7 +104,7 @@ class SweptRig(L.Rig):
 
 
 def ripple(rng: np.random.Generator, rms: float, octaves: float
-           ) -> Any:
+           ) -> Callable[[np.ndarray], np.ndarray]:
     """A random gain ``1 + r(f)``, ``r`` smooth in log2 f (Gaussian correlation of
     ``octaves``), std ``rms``, defined from 0.5 to 1000 Hz."""
     knots = np.arange(-1.0, 10.01, octaves / 3.0)  # log2 f
@@ -119,8 +120,8 @@ def ripple(rng: np.random.Generator, rms: float, octaves: float
 
 
 def _schedule(rig: SweptRig, sweep: Sweep) -> tuple[np.ndarray, np.ndarray, float, float, float]:
-    """The sweep: time, instantaneous frequency and phase, its start and end frequency
-    and its rate [1/s in log2 f]."""
+    """The sweep: time [s], instantaneous frequency [Hz] and phase [rad], the frequency
+    it starts from [Hz] and its signed rate [octave/s]."""
     f_rep = rig.frequencies()
     lo, hi = float(f_rep.min()) / 1.12, float(f_rep.max()) * 1.12
     rate = (sweep.cam_octaves_per_minute if rig.test == "cam"
@@ -193,7 +194,6 @@ def simulate(truth: L.LadderTruth, rig: SweptRig, sweep: Sweep,
             h = unit[n] * chain(n, fk_eval)
             h[0] = h[0].real
             signals[n] = np.fft.irfft(spec * h, x.size)[: t.size]
-    read: dict[str, np.ndarray] = {}
     for n in order:
         y = signals[n]
         rg = sweep.range_margin * float(np.max(np.abs(y)))
@@ -205,8 +205,7 @@ def simulate(truth: L.LadderTruth, rig: SweptRig, sweep: Sweep,
     # passed its reported frequency
     t_rep = np.log2(f_rep / f0) / k + sweep.tachometer_lag_s
     demod = np.exp(-1j * phase)
-    for n in order:
-        read[n] = np.empty(f_rep.size, complex)
+    read = {n: np.empty(f_rep.size, complex) for n in order}
     for j in range(f_rep.size):
         sl, w = _window(t, float(t_rep[j]), float(f_rep[j]), sweep)
         for n in order:

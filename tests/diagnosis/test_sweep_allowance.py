@@ -9,6 +9,8 @@ import numpy as np
 from sbcore.diagnosis.sweep import STEP, log_derivatives, sweep_fit
 from sbcore.diagnosis.unexplained import ChannelResidual
 
+from .ladder_holdout8 import Sweep, SweptRig, _schedule, _window
+
 FN, ZETA, FS = 10.0, 0.02, 512.0
 
 
@@ -19,14 +21,15 @@ def _h(f: np.ndarray) -> np.ndarray:
 
 
 def _swept(rate: float, lag_s: float, f_rep: np.ndarray) -> np.ndarray:
-    """Readings of ``_h`` on a logarithmic sweep of ``rate`` octave/min (upward if
-    positive), exact in time (FFT of the whole sweep), a Hann-weighted demodulation over
-    8 cycles at the moment a tachometer lagging ``lag_s`` reports each frequency."""
-    k = rate / 60.0
-    lo, hi = f_rep.min() / 1.15, f_rep.max() * 1.15
-    f0 = lo if k > 0 else hi
-    t = np.arange(int(np.log2(hi / lo) / abs(k) * FS)) / FS
-    phase = 2 * np.pi * f0 * (2.0 ** (k * t) - 1) / (k * np.log(2))
+    """Readings of ``_h`` at ``f_rep`` (increasing, evenly spaced) on a logarithmic sweep
+    of ``rate`` octave/min (upward if positive), exact in time (FFT of the whole sweep),
+    a Hann-weighted demodulation over 8 cycles at the moment a tachometer lagging
+    ``lag_s`` reports each frequency (the eighth holdout's schedule and window)."""
+    sweep = Sweep(sample_rate_hz=FS, cam_octaves_per_minute=abs(rate), window_cycles=8.0,
+                  window_min_s=0.0)
+    rig = SweptRig("cam", 1.0, (float(f_rep[0]), float(f_rep[-1]), float(f_rep[1] - f_rep[0])),
+                   force=False, direction="up" if rate > 0 else "down")
+    t, _, phase, f0, k = _schedule(rig, sweep)
     fade = np.clip(t / 2, 0, 1) * np.clip((t[-1] - t) / 2, 0, 1)
     x = np.concatenate([fade * np.cos(phase), np.zeros(int(20 * FS))])
     fk = np.maximum(np.fft.rfftfreq(x.size, 1 / FS), 1e-3)
@@ -34,9 +37,7 @@ def _swept(rate: float, lag_s: float, f_rep: np.ndarray) -> np.ndarray:
     t_rep = np.log2(f_rep / f0) / k + lag_s
     out = np.empty(f_rep.size, complex)
     for j, (tc, f) in enumerate(zip(t_rep, f_rep, strict=True)):
-        half = 4.0 / f
-        sl = slice(int((tc - half) * FS), int((tc + half) * FS) + 1)
-        w = np.hanning(sl.stop - sl.start + 2)[1:-1]
+        sl, w = _window(t, float(tc), float(f), sweep)
         demod = np.exp(-1j * phase[sl])
         out[j] = np.sum(w * y[sl] * demod) / np.sum(w * fade[sl] * np.cos(phase[sl]) * demod)
     return out
