@@ -12,12 +12,14 @@ clamp's own inertia, not a sum of inertia forces.  A finite-element model conver
 it as the mesh is refined (tests/diagnosis/test_exact_beam.py).
 
 Only linear truths; physics outside the catalogue as in :mod:`.ladder_suite`
-(:class:`ResonantPart`, :class:`AirDamping`, :class:`BaseRocking`).
+(:class:`ResonantPart`, :class:`AirDamping`, :class:`BaseRocking`), and a clamp spring
+with its own loss (:class:`ClampLoss`, a rubber-lined clamp).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -25,9 +27,17 @@ from sbcore.model import Arm, Damper
 
 from .ladder_suite import AirDamping, BaseRocking, ResonantPart
 
-__all__ = ["beam_dynamic_stiffness", "exact_response"]
+__all__ = ["ClampLoss", "beam_dynamic_stiffness", "exact_response"]
 
-Extra = ResonantPart | AirDamping | BaseRocking
+
+@dataclass(frozen=True)
+class ClampLoss:
+    """The clamp's rotational spring with a loss factor (``k (1 + i loss_factor)``)."""
+
+    loss_factor: float
+
+
+Extra = ResonantPart | AirDamping | BaseRocking | ClampLoss
 
 
 def beam_dynamic_stiffness(length_m: float, ei: np.ndarray, rho_a: float,
@@ -172,8 +182,11 @@ def exact_response(damper: Damper, f_hz: np.ndarray, extras: Sequence[Extra] = (
                 r = point(i, arm.cable.length_m + w.cg_offset_m)
                 Z += 1j * omega[:, None, None] * a.coefficient_Ns_m * np.outer(r, r)
     if clamp is not None:
-        k = damper.clamp.rotational_stiffness_Nm_per_rad
+        k: complex | float | None = damper.clamp.rotational_stiffness_Nm_per_rad
         assert k is not None
+        loss = sum(x.loss_factor for x in extras if isinstance(x, ClampLoss))
+        if loss:
+            k = k * (1 + 1j * loss)
         Z[:, clamp, clamp] += k - omega**2 * damper.clamp.rotational_inertia_kg_m2
         rhs[:, clamp] += k * theta_base  # the spring acts on the clamp's rotation vs the base
     arm_index = {a.name: i for i, a in enumerate(damper.arms)}
