@@ -20,7 +20,7 @@ PACKAGE = "diagnosis_suites_under_test"
 
 def suite(name: str) -> ModuleType:
     """``tests/diagnosis/<name>.py`` (``"suite"``, ``"qa_suite"``, ``"ladder_suite"``,
-    ``"ladder_holdout"`` ... ``"ladder_holdout7"``)."""
+    ``"ladder_holdout"`` ... ``"ladder_holdout9"``)."""
     if PACKAGE not in sys.modules:
         spec = importlib.util.spec_from_file_location(
             PACKAGE, FOLDER / "__init__.py", submodule_search_locations=[str(FOLDER)])

@@ -321,8 +321,10 @@ def _cases() -> tuple[L.LadderCase, ...]:
         # -- nulls under the analyser --
         C("h9_null_slender", "null", T(sl), det(sl, 1.08), lin, L.QUIET, E(), seed=1731,
           analyser=an),
-        C("h9_null_stubby_coarse", "null", T(st), det(st, 0.92), lin, L.QUIET, E(),
-          seed=1732, analyser=coarse),
+        # the shaker's steps no finer than the coarse lines (150 points put two steps
+        # on one line at 5 Hz)
+        C("h9_null_stubby_coarse", "null", T(st), det(st, 0.92),
+          (cam9(0.7), cam9(1.4), shaker9(100)), L.QUIET, E(), seed=1732, analyser=coarse),
         C("h9_null_slender_few_averages", "null", T(sl), det(sl, 0.92), lin, L.QUIET, E(),
           seed=1733, analyser=few),
     ]
