@@ -24,12 +24,9 @@ from .ladder_holdout9 import (
     stubby,
 )
 
-
-def _quiet(**kw: object) -> Analyser:
-    base = dict(noise_of_range=0.0, reference_noise_of_range=0.0, calibration=0.0,
-                coupling_hz=(1e-6, 1e-6), eccentricity_bias=0.0, clock_error=0.0)
-    base.update(kw)
-    return Analyser(**base)  # type: ignore[arg-type]
+#: an analyser without noise, calibration, coupling, bias or clock error
+QUIET = Analyser(noise_of_range=0.0, reference_noise_of_range=0.0, calibration=0.0,
+                 coupling_hz=(1e-6, 1e-6), eccentricity_bias=0.0, clock_error=0.0)
 
 
 def test_h1_is_biased_low_by_the_reference_noise_as_theory_says():
@@ -37,7 +34,7 @@ def test_h1_is_biased_low_by_the_reference_noise_as_theory_says():
     reference noise's rms: a cam's low frequencies (small reference) read low."""
     truth = L.LadderTruth(slender())
     rig = L.Rig("cam", 0.7, (4.5, 20.0, 0.25), force=False)
-    an = _quiet(averages=4000, reference_noise_of_range=0.02, line_hz=1e-9)
+    an = replace(QUIET, averages=4000, reference_noise_of_range=0.02, line_hz=1e-9)
     rec = simulate(truth, rig, an, (), (), np.random.default_rng(3), ("p_cab",))
     f = rig.frequencies()
     a0 = rig.base_acceleration(f)
@@ -55,7 +52,7 @@ def test_h1_is_biased_low_by_the_reference_noise_as_theory_says():
 def test_the_frequency_is_the_nearest_line():
     truth = L.LadderTruth(stubby())
     rig = L.Rig("shaker", grid=(5.0, 100.0, 60.0), velocity_m_s=0.08)
-    an = _quiet(line_hz=0.125, clock_error=4e-3)
+    an = replace(QUIET, line_hz=0.125, clock_error=4e-3)
     rec = simulate(truth, rig, an, (), (), np.random.default_rng(1), ("a_wt",))
     true = rig.frequencies() * (1 + 4e-3)
     lines = rec.frequency_hz / 0.125
@@ -115,7 +112,7 @@ def test_a_spread_mass_acts_as_its_total_at_the_sensor_at_low_frequency():
     f = np.geomspace(30, 60, 4000)
     spread, _ = exact_response(spread_mass(d, "p_cab", 0.028, 0.015), f)
     point, _ = exact_response(with_parameters(d, {"p_cab.mass_kg": 0.028}), f)
-    bare, _ = exact_response(replace(d), f)
+    bare, _ = exact_response(d, f)
 
     def peak(a: dict[str, np.ndarray]) -> float:
         return float(f[np.argmax(np.abs(a["p_wt"]))])
