@@ -61,6 +61,7 @@ from .plots import (
     side_legend,
     style_plot,
 )
+from .status_line import StatusLine
 
 __all__ = ["DiagnosisPanel"]
 
@@ -129,8 +130,8 @@ class DiagnosisPanel(QWidget):
         self.apply_button.setObjectName("apply_diagnosis")
         self.apply_button.clicked.connect(self._apply)
         self._label_apply(None)
-        self.status = QLabel("")
-        self.status.setWordWrap(True)
+        self.status = StatusLine("", lines=2)
+        self.status.setObjectName("diagnosis_status")
         self.progress = QProgressBar()
         self.progress.setRange(0, 100)
         self.verdict = QLabel()

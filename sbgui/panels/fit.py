@@ -42,6 +42,7 @@ from ..project import Project
 from ..workers import FitJob, FitUpdate, start
 from .number_field import decimal_point
 from .plots import TEXT_COLOR, ResponsePlots, style_plot
+from .status_line import StatusLine
 
 __all__ = ["FitPanel", "PARAMETER_COLUMNS"]
 
@@ -49,6 +50,9 @@ PARAMETER_COLUMNS = ("parameter", "value", "lower", "upper", "free", "per record
 RESULT_COLUMNS = ("parameter", "unit", "value", "± standard error")
 DRAW_INTERVAL_MS = 150
 PREVIEW_INTERVAL_MS = 600
+#: the convergence plot is redrawn at most this often [ms]: a redraw of its log axes costs
+#: 20 ms of the GUI thread, too much for every 150 ms status update
+CONVERGENCE_INTERVAL_MS = 1000
 
 
 class FitPanel(QWidget):
@@ -64,6 +68,7 @@ class FitPanel(QWidget):
         self._worker: GeneratorWorker | None = None
         self._latest: FitUpdate | None = None
         self._history: list[tuple[int, float]] = []
+        self._convergence_drawn = (0, -math.inf)  # points drawn, when [s, monotonic]
         self._filling = False
         self.updates_received = 0
         self.redraws = 0
@@ -109,8 +114,8 @@ class FitPanel(QWidget):
                                       "far are kept (Esc)")
         self.progress = QProgressBar()
         self.progress.setObjectName("fit_progress")
-        self.status = QLabel("ready")
-        self.status.setWordWrap(True)
+        self.status = StatusLine("ready", lines=2)
+        self.status.setObjectName("fit_status")
         self.model_kind = QLabel()
         self.model_kind.setObjectName("fit_model_kind")
         self.model_kind.setWordWrap(True)
@@ -281,6 +286,7 @@ class FitPanel(QWidget):
         self._job = job
         self._latest = None
         self._history = []
+        self._convergence_drawn = (0, -math.inf)
         self.updates_received = 0
         self.redraws = 0
         self.progress.setRange(0, job.generations)
@@ -319,8 +325,9 @@ class FitPanel(QWidget):
         if update.stage == "ga":
             self._history.append((update.generation, update.best_cost))
 
-    def _draw_latest(self) -> None:
-        """Progress, elapsed time and the estimate (every 150 ms, also between updates)."""
+    def _draw_latest(self, *, final: bool = False) -> None:
+        """Progress, elapsed time and the estimate (every 150 ms, also between updates);
+        the convergence plot every second and at the end (``final``)."""
         u = self._latest
         elapsed = time.monotonic() - self._started if self.running else \
             (u.elapsed_s if u is not None else 0.0)
@@ -338,7 +345,11 @@ class FitPanel(QWidget):
             if u.stage == "ga" else f"elapsed {format_duration(elapsed)}"
         self.status.setText(f"{u.stage}: generation {u.generation}/{u.generations}, best cost "
                             f"{u.best_cost:.4g}, {u.evaluations} evaluations; {pace}")
-        if self._history:
+        drawn, drawn_at = self._convergence_drawn
+        now = time.monotonic()
+        if len(self._history) > drawn and (
+                final or now - drawn_at >= CONVERGENCE_INTERVAL_MS / 1000):
+            self._convergence_drawn = (len(self._history), now)
             g, c = zip(*self._history, strict=True)
             self.convergence_curve.setData(list(g), [max(x, 1e-300) for x in c])
 
@@ -348,7 +359,7 @@ class FitPanel(QWidget):
 
     def _on_done(self, record: FitRecord) -> None:
         self._cancelling = False
-        self._draw_latest()
+        self._draw_latest(final=True)
         self._finished_record = record
         self._project.add_fit(record)
         elapsed = format_duration(time.monotonic() - self._started)

@@ -7,7 +7,8 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from PySide6.QtCore import QElapsedTimer, QTimer
+from PySide6.QtCore import QElapsedTimer, Qt, QTimer
+from PySide6.QtTest import QTest
 
 import sbcore
 from sbgui.components.fit_setup import GASettings
@@ -67,8 +68,15 @@ def test_cancel_keeps_best_and_ui_stays_responsive(make_window, fit_project, qtb
         gaps.append(clock.restart())
 
     ticker.timeout.connect(tick)
-    window.tabs.setCurrentWidget(panel)
-    panel.start_fit()
+    # as a person does it: open the fit page, see it drawn, press Start (the page's first
+    # drawing, 0.1-0.2 s once per session, is not the fit's doing and is not measured)
+    bar = window.tabs.tabBar()
+    QTest.mouseClick(bar, Qt.MouseButton.LeftButton,
+                     pos=bar.tabRect(window.tabs.indexOf(panel)).center())
+    qtbot.waitUntil(panel.isVisible, timeout=5_000)
+    qtbot.wait(300)
+    QTest.mouseClick(panel.start_button, Qt.MouseButton.LeftButton)
+    assert panel.running
     clock.start()
     ticker.start()
     # let it run: progress must arrive and be drawn while the event loop keeps ticking
