@@ -1,7 +1,8 @@
 """Local polish with :func:`scipy.optimize.least_squares` and the covariance of the fit.
 
-The Jacobian is computed by central differences with all 2k perturbed points evaluated
-in one vectorised residual call, so a polish step costs one population evaluation.
+The Jacobian is computed by central differences; each point the polish tries is evaluated
+in one vectorised residual call with its Jacobian's 2k perturbed points, so a step costs
+one population evaluation, not two.
 
 Covariance: with J the Jacobian of the weighted residuals at the optimum (N residuals,
 k parameters) and ``s^2 = RSS / (N - k)``, ``cov = s^2 (J^T J)^-1`` (pseudo-inverse by
@@ -77,11 +78,9 @@ class PolishResult:
     message: str
 
 
-def jacobian(residuals: Residuals, z: np.ndarray, bounds: np.ndarray, step: float = 1e-5) -> np.ndarray:
-    """(N, k) central-difference Jacobian at ``z``; one call with 2k points.
-
-    Steps are mirrored to one side where ``z`` sits on a bound.
-    """
+def _jacobian_points(z: np.ndarray, bounds: np.ndarray, step: float
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The 2k points of :func:`jacobian` at ``z`` and their upper and lower coordinates."""
     z = np.asarray(z, dtype=float)
     k = z.size
     h = step * np.maximum(1.0, np.abs(z))
@@ -91,8 +90,21 @@ def jacobian(residuals: Residuals, z: np.ndarray, bounds: np.ndarray, step: floa
     pts = np.repeat(z[None], 2 * k, axis=0)
     pts[np.arange(k), np.arange(k)] = plus
     pts[k + np.arange(k), np.arange(k)] = minus
-    r = residuals(pts)
+    return pts, plus, minus
+
+
+def _central(r: np.ndarray, plus: np.ndarray, minus: np.ndarray) -> np.ndarray:
+    k = plus.size
     return ((r[:k] - r[k:]) / (plus - minus)[:, None]).T
+
+
+def jacobian(residuals: Residuals, z: np.ndarray, bounds: np.ndarray, step: float = 1e-5) -> np.ndarray:
+    """(N, k) central-difference Jacobian at ``z``; one call with 2k points.
+
+    Steps are mirrored to one side where ``z`` sits on a bound.
+    """
+    pts, plus, minus = _jacobian_points(z, bounds, step)
+    return _central(residuals(pts), plus, minus)
 
 
 def polish(
@@ -109,12 +121,21 @@ def polish(
     Uses the trust-region-reflective method; Jacobians come from :func:`jacobian`.
     """
     count = [0]
+    # the point and its Jacobian's 2k points in one call: a population's cost is nearly
+    # that of its slowest member (harmonic-balance sweeps are solved side by side), so the
+    # Jacobian of an accepted step comes almost free; a rejected step wastes 2k members
+    last: list[tuple[np.ndarray, np.ndarray]] = []
 
     def fun(z: np.ndarray) -> np.ndarray:
-        count[0] += 1
-        return residuals(z[None])[0]
+        pts, plus, minus = _jacobian_points(z, bounds, 1e-5)
+        r = residuals(np.concatenate([z[None], pts]))
+        count[0] += 1 + 2 * z.size
+        last[:] = [(z.copy(), _central(r[1:], plus, minus))]
+        return r[0]
 
     def jac(z: np.ndarray) -> np.ndarray:
+        if last and np.array_equal(last[0][0], z):
+            return last[0][1]
         count[0] += 2 * z.size
         return jacobian(residuals, z, bounds)
 
