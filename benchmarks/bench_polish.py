@@ -88,8 +88,11 @@ def run(polisher) -> tuple[float, int, int, float, dict[str, float]]:
                     noise=NoiseModel(0.02, 1.0),
                     fixed={"large.strand_slip_curvature_per_m": 0.16})
     t0 = time.perf_counter()
-    for _ in fitter:
-        pass
+    try:
+        for _ in fitter:
+            pass
+    finally:
+        solve.polish = polish
     wall = time.perf_counter() - t0
     result = fitter.result
     return wall, calls[0], calls[1], result.cost, {k: result.parameters[k] for k in FREE}

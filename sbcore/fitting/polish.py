@@ -78,6 +78,10 @@ class PolishResult:
     message: str
 
 
+#: relative step of the central differences (times max(1, |z|) in search coordinates)
+STEP = 1e-5
+
+
 def _jacobian_points(z: np.ndarray, bounds: np.ndarray, step: float
                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The 2k points of :func:`jacobian` at ``z`` and their upper and lower coordinates."""
@@ -98,7 +102,7 @@ def _central(r: np.ndarray, plus: np.ndarray, minus: np.ndarray) -> np.ndarray:
     return ((r[:k] - r[k:]) / (plus - minus)[:, None]).T
 
 
-def jacobian(residuals: Residuals, z: np.ndarray, bounds: np.ndarray, step: float = 1e-5) -> np.ndarray:
+def jacobian(residuals: Residuals, z: np.ndarray, bounds: np.ndarray, step: float = STEP) -> np.ndarray:
     """(N, k) central-difference Jacobian at ``z``; one call with 2k points.
 
     Steps are mirrored to one side where ``z`` sits on a bound.
@@ -118,7 +122,8 @@ def polish(
 ) -> PolishResult:
     """Minimise ``sum(residuals(z)**2)`` from ``z0`` within ``bounds`` (k, 2).
 
-    Uses the trust-region-reflective method; Jacobians come from :func:`jacobian`.
+    Uses the trust-region-reflective method; the Jacobian is :func:`jacobian`'s, computed
+    in the same residual call as the point it belongs to.
     """
     count = [0]
     # the point and its Jacobian's 2k points in one call: a population's cost is nearly
@@ -127,7 +132,7 @@ def polish(
     last: list[tuple[np.ndarray, np.ndarray]] = []
 
     def fun(z: np.ndarray) -> np.ndarray:
-        pts, plus, minus = _jacobian_points(z, bounds, 1e-5)
+        pts, plus, minus = _jacobian_points(z, bounds, STEP)
         r = residuals(np.concatenate([z[None], pts]))
         count[0] += 1 + 2 * z.size
         last[:] = [(z.copy(), _central(r[1:], plus, minus))]

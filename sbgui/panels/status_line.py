@@ -30,6 +30,7 @@ class StatusLine(QWidget):
         self._lines = max(1, int(lines))
         self._max_lines = max(self._lines, int(max_lines))
         self._shown_lines = 0
+        self._needed = 1  # lines the text needs at the present width
         self.setSizePolicy(QSizePolicy.Policy.Expanding, QSizePolicy.Policy.Fixed)
         self.setText(text)
 
@@ -53,7 +54,8 @@ class StatusLine(QWidget):
         return max(1, -(-box.height() // spacing))
 
     def _fit_height(self) -> None:
-        lines = min(max(self._lines, self._needed_lines()), self._max_lines)
+        self._needed = self._needed_lines()
+        lines = min(max(self._lines, self._needed), self._max_lines)
         if lines != self._shown_lines:
             self._shown_lines = lines
             self.setFixedHeight(lines * self.fontMetrics().lineSpacing() + 2 * _PAD)
@@ -74,7 +76,7 @@ class StatusLine(QWidget):
         painter.setPen(self.palette().windowText().color())
         metrics = self.fontMetrics()
         area = self.rect().adjusted(_PAD, _PAD, -_PAD, -_PAD)
-        if self._needed_lines() <= self._shown_lines:
+        if self._needed <= self._shown_lines:
             painter.drawText(area, _WRAP, self._text)
         else:  # the lines but the last wrapped as they come, the last one elided
             head_height = (self._shown_lines - 1) * metrics.lineSpacing()

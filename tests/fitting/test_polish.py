@@ -12,13 +12,13 @@ _T = np.linspace(0.0, 2.0, 25)
 BOUNDS = np.array([[0.1, 10.0], [0.01, 5.0], [-1.0, 1.0]])
 
 
+_TARGET = 2.0 * np.exp(-0.7 * _T) + 0.3 + 0.01 * np.random.default_rng(2).normal(size=_T.size)
+
+
 def _residuals(Z: np.ndarray) -> np.ndarray:
     """(P, 25) residuals of ``a exp(-b t) + c`` against a fixed noisy curve; row by row,
     so a row's values do not depend on the other rows of the call."""
-    Z = np.atleast_2d(Z)
-    noise = 0.01 * np.random.default_rng(2).normal(size=_T.size)
-    target = 2.0 * np.exp(-0.7 * _T) + 0.3 + noise
-    return np.stack([z[0] * np.exp(-z[1] * _T) + z[2] - target for z in Z])
+    return np.stack([z[0] * np.exp(-z[1] * _T) + z[2] - _TARGET for z in np.atleast_2d(Z)])
 
 
 class _Counted:

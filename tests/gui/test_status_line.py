@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import numpy as np
 from PySide6.QtCore import QEvent, QObject
+from PySide6.QtGui import QImage
 from PySide6.QtWidgets import QLabel, QVBoxLayout, QWidget
 
 from sbgui.panels.status_line import StatusLine
@@ -65,7 +67,18 @@ def test_a_longer_text_grows_the_line_then_is_cut_with_its_whole_in_the_tooltip(
     qtbot.wait(20)
     assert line.height() < 5 * spacing + 10  # at most four lines
     assert line.text() == reason * 20 and line.toolTip() == reason * 20
+    inked = _inked_rows(line)
+    assert inked[-spacing:].any()  # the cut text's last, elided line is drawn
     line.setText("ready")
     qtbot.waitUntil(lambda: line.height() == two, timeout=2_000)
-    image = line.grab().toImage()
-    assert image.width() > 0  # paints without error at every size
+    inked = _inked_rows(line)
+    assert inked[:spacing + 2].any() and not inked[spacing + 2:].any()  # one line of ink
+
+
+def _inked_rows(line: StatusLine) -> np.ndarray:
+    """Which pixel rows of the line's picture hold text (pixels darker than the background)."""
+    image = line.grab().toImage().convertToFormat(QImage.Format.Format_Grayscale8)
+    width, height = image.width(), image.height()
+    pixels = np.frombuffer(image.constBits(), np.uint8,
+                           count=image.bytesPerLine() * height).reshape(height, -1)[:, :width]
+    return (pixels < 128).any(axis=1)
